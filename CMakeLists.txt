@@ -187,5 +187,7 @@ add_subdirectory(algo)
 add_subdirectory(hal)
 add_subdirectory(app)
 if(KESTREL_BUILD_TESTS)
-  add_subdirectory(tests)
+  add_subdirectory(tests)          # includes tests/fuzz when KESTREL_FUZZ is ON
+elseif(KESTREL_FUZZ)
+  add_subdirectory(tests/fuzz)     # host-fuzz preset: fuzz targets only, no Catch2 needed
 endif()

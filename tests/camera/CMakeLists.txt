@@ -1,0 +1,8 @@
+set(_deps kestrel_algo_camera kestrel_app_config)
+if(KESTREL_HAVE_CALIB3D)
+  list(APPEND _deps opencv_calib3d)
+endif()
+kestrel_add_test(test_camera SOURCES test_camera.cpp DEPS ${_deps})
+if(KESTREL_HAVE_CALIB3D)
+  target_compile_definitions(test_camera PRIVATE KESTREL_HAVE_CALIB3D=1)
+endif()
