@@ -1,0 +1,1 @@
+kestrel_add_test(test_hal SOURCES test_interfaces.cpp DEPS kestrel_hal_interfaces)
