@@ -1,0 +1,109 @@
+// Moving / non-moving classification of frame-to-frame feature correspondences.
+//
+// Two selectable rules:
+//  * kPaperTwoTest: the paper's rule. M_out = homography outliers (|cur - pi(H prev)| > eta1),
+//    M_moving = {M_out : Sampson distance w.r.t. E > eta2} (the Sampson version of
+//    |eps_k^T E eps_{k-1}| > eta2). Blind to targets moving along the epipolar lines, e.g. a
+//    car followed by the drone (issue 9).
+//  * kPlaneParallax (default, issue 9): plane + parallax. With H scaled to the Euclidean
+//    homography R + t~ n^T (t~ = t / d, d = camera height over the ground plane, n = plane
+//    normal in the previous camera frame), a STATIC point satisfies cur ~ H prev + gamma t~
+//    with gamma = z / Z (z its height above the plane, Z its depth), i.e. its implied height
+//    ratio rho = z / d = gamma / (n^T prev + gamma) lies in [-ground_tolerance_m / d,
+//    max_structure_height_m / d] (and below 1: nothing visible below the horizon is higher
+//    than the camera). A correspondence is moving if it is off its epipolar line (the
+//    paper's test) OR its gamma is outside that static interval by more than
+//    parallax_sigmas of its own noise-propagated uncertainty OR its point would be behind a
+//    camera. A target moving WITH the camera (following) gets rho < 0 ("below the ground");
+//    one moving against it at speed ratio a gets rho = a / (1 + a), detectable when that
+//    exceeds max_structure_height_m / d (a fundamental two- and multi-view ambiguity: such a
+//    target is indistinguishable from a static point at that height).
+//    R, t~ and n come from the essential matrix (R, t direction) and the homography (scale:
+//    lambda H - R = t~ n^T); the MotionContext (velocity, dt, height, ground normal) is
+//    the fallback when E is missing, and the height sets the structure bound.
+// Allocation-free, O(N); labels are written to a caller span. Capacity: kMaxCorrespondences.
+#pragma once
+#include <cstdint>
+#include <span>
+
+#include <Eigen/Core>
+
+#include "algo/geometry/essential.h"
+#include "algo/geometry/homography.h"
+
+namespace kestrel::algo {
+
+enum class MotionLabel : std::uint8_t {
+  kStatic = 0,    // explained by the ground-plane homography
+  kParallax = 1,  // homography outlier explained as static off-plane structure
+  kMoving = 2,    // neither: a candidate target feature
+  kUnknown = 3,   // not classifiable (no valid H, non-finite input)
+};
+
+enum class MotionSegMode : std::uint8_t { kPaperTwoTest, kPlaneParallax };
+
+enum class MotionSegStatus : std::uint8_t {
+  kOk = 0,
+  kNoHomography,     // H not kOk: every label kUnknown
+  kSizeMismatch,     // prev / cur / labels of different sizes, or > kMaxCorrespondences
+  kInvalidParams,
+  kNoTranslation,    // ok, but |t~| too small to resolve parallax: outliers beyond eta1 moving
+  kNoEpipolar,       // ok, but no E and no usable context: paper's first test only
+};
+
+struct MotionSegParams {
+  MotionSegMode mode = MotionSegMode::kPlaneParallax;
+  double eta1 = 2.0e-3;      // homography transfer threshold, normalized units (~1 px at f=500)
+  double eta2 = 2.0e-3;      // Sampson distance threshold to the epipolar line, normalized units
+  // Plane + parallax (kPlaneParallax only):
+  double noise_sigma = 1.0e-3;        // per-image point noise, normalized units (0.5 px at f=500)
+  double parallax_sigmas = 4.0;       // margin on gamma, in sigmas of its propagated noise
+  double max_structure_height_m = 15.0;  // tallest static structure expected
+  double ground_tolerance_m = 0.5;    // how far below the plane a static point may be
+  double max_height_ratio = 0.95;     // rho bound when the height is unknown or low (z < d)
+  double min_translation = 2.0e-3;    // |t~| below which parallax is unresolvable
+  double min_parallax_baseline = 1.0e-3;  // |u| (epipolar direction) below which gamma is unresolved
+};
+
+// What the vehicle knows about the frame pair. Every field has a validity flag.
+struct MotionContext {
+  double height_m = 0.0;  // camera height above the ground plane (rangefinder)
+  bool height_valid = false;
+  Eigen::Vector3d velocity_cam_mps = Eigen::Vector3d::Zero();  // camera velocity, PREVIOUS camera frame
+  double dt_s = 0.0;
+  bool velocity_valid = false;  // needs dt_s > 0 and height_valid to give t~
+  Eigen::Matrix3d R_prior = Eigen::Matrix3d::Identity();  // X_cur = R X_prev (gyro integration)
+  bool rotation_valid = false;
+  Eigen::Vector3d ground_normal_cam = Eigen::Vector3d(0, 0, 1);  // unit "down", PREVIOUS camera frame
+  bool normal_valid = false;
+};
+
+enum class ParallaxSource : std::uint8_t { kNone, kEssential, kContext };
+
+struct MotionSegStats {
+  std::size_t n_static = 0, n_parallax = 0, n_moving = 0, n_unknown = 0;
+  ParallaxSource source = ParallaxSource::kNone;
+  Eigen::Vector3d t_over_d = Eigen::Vector3d::Zero();  // t~ used (previous->current, camera frame)
+  Eigen::Vector3d normal = Eigen::Vector3d::Zero();    // n used (previous camera frame)
+  double height_ratio_max = 0.0;                       // rho upper bound used
+};
+
+// Per-correspondence parallax measurements (plane + parallax), for diagnostics and for
+// multi-frame accumulation by callers: gamma, its 1-sigma, the implied height ratio rho,
+// and the distance to the epipolar line.
+struct ParallaxMeasurement {
+  double gamma = 0.0, gamma_sigma = 0.0, rho = 0.0, epipolar_dist = 0.0;
+  bool valid = false;
+};
+
+// Classifies prev[i] <-> cur[i] (normalized). `h` must be the result for the same spans;
+// `e` may be null (or not kOk): then the context (or, failing that, the first test only) is
+// used. labels.size() must equal prev.size(). stats and parallax may be null; parallax, if
+// given, must have prev.size() entries.
+MotionSegStatus classify_motion(std::span<const Eigen::Vector2d> prev, std::span<const Eigen::Vector2d> cur,
+                                const HomographyResult& h, const EssentialResult* e,
+                                const MotionSegParams& params, const MotionContext& ctx,
+                                std::span<MotionLabel> labels, MotionSegStats* stats = nullptr,
+                                std::span<ParallaxMeasurement> parallax = {});
+
+}  // namespace kestrel::algo
