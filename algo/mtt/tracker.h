@@ -1,0 +1,100 @@
+// R-RANSAC multiple-target tracker (paper, "R-RANSAC Multiple Target Tracker"; Niedfeldt &
+// Beard, "Multiple target tracking using recursive RANSAC", ACC 2014; Petersen et al.) in
+// normalized image coordinates of the current camera frame. Per scan, step():
+//  1. moves every window measurement and every track from frame k-1 to frame k by H_{k-1}^k
+//     (Theorem 1, eqs. 10-12, frame_transform.h); without a usable H the tracks coast with
+//     inflated covariance and the window measurements get the same inflation;
+//  2. predicts each track to the scan time with the real dt (kalman.h, CV or CA model);
+//  3. associates the scan's measurements to tracks (gated global nearest neighbour via an
+//     optimal assignment, or PDA) and updates the Kalman filters;
+//  4. stores the scan in the sliding window; unassociated measurements stay available for
+//     initialization until they expire;
+//  5. initializes new tracks by RANSAC over the free window measurements (ransac_init.h),
+//     each filtered through its inliers;
+//  6. manages the bank: at most M tracks rated by window inliers and lifetime (the lowest is
+//     pruned), merges tracks whose [p v] difference is within merge_gate, removes tracks
+//     without a measurement for track_timeout_s or outside the field of view, and gives good
+//     tracks (inlier ratio and lifetime above thresholds) a unique ID that is never reused.
+// Capacities (compile time): kMaxWindowScans scans of kMaxScanMeasurements, kMaxBank tracks.
+// All storage is inside the object (about 90 kB: construct it once at init, statically or on
+// the heap, not on a small task stack); step() never allocates.
+#pragma once
+#include <array>
+#include <cstddef>
+#include <cstdint>
+
+#include "algo/mtt/assignment.h"
+#include "algo/mtt/frame_transform.h"
+#include "algo/mtt/measurement_window.h"
+#include "algo/mtt/prng.h"
+#include "algo/mtt/ransac_init.h"
+#include "algo/mtt/tracker_params.h"
+#include "algo/types/types.h"
+
+namespace kestrel::algo::mtt {
+
+// One track of the bank (internal state; TrackReport is what leaves the tracker).
+struct Track {
+  Vec6 x = Vec6::Zero();          // [p v a] in the current frame
+  Mat6 P = Mat6::Identity();
+  std::int64_t t_birth_ns = 0;    // time of its first inlier
+  std::int64_t t_update_ns = 0;   // time of its last associated measurement
+  std::uint64_t hits = 0;         // bit k: the scan of age k held an associated measurement
+  std::uint32_t scans_alive = 0;  // window scans since birth (capped at 64)
+  std::uint32_t id = 0;           // 0 until good
+  bool good = false;
+  Box box;                        // last associated extent ...
+  Vec2 box_ref = Vec2::Zero();    // ... and the track position it was taken at
+};
+
+class Tracker {
+ public:
+  explicit Tracker(const TrackerParams& params);
+
+  // Processes one scan. `out` receives every track of the bank (good or not; id 0 until good).
+  Status step(const MeasurementScan& scan, const FrameMotion& motion, TrackList& out);
+
+  // kOk, or kInvalidParams if the constructor had to clamp a parameter (see params()).
+  Status config_status() const { return config_status_; }
+  const TrackerParams& params() const { return p_; }
+  const TrackerStats& stats() const { return stats_; }
+  std::size_t num_tracks() const { return bank_.size(); }
+  const Track& track(std::size_t i) const { return bank_[i]; }
+  const MeasurementWindow& window() const { return window_; }
+  void reset();
+
+  // Inlier ratio over the window and the rating used for pruning.
+  double inlier_ratio(const Track& t) const;
+  double rating(const Track& t, std::int64_t now_ns) const;
+
+ private:
+  struct ScanMeas {
+    Vec2 z = Vec2::Zero();
+    Mat2 R = Mat2::Identity();
+    Box box;
+    bool used = false;
+  };
+  void transform_bank(const Eigen::Matrix3d& H);
+  void coast_bank();
+  void associate_gnn(std::int64_t t_ns);
+  void associate_pda(std::int64_t t_ns);
+  void assign(Track& t, const ScanMeas& m, std::int64_t t_ns);
+  bool initialize(std::int64_t t_ns, bool& bank_full);
+  void manage(std::int64_t t_ns);
+  void report(std::int64_t t_ns, TrackList& out) const;
+
+  TrackerParams p_;
+  Status config_status_ = Status::kOk;
+  TrackerStats stats_;
+  MeasurementWindow window_;
+  RansacInitializer ransac_;
+  Pcg32 rng_;
+  rt::StaticVector<Track, kMaxBank> bank_;
+  rt::StaticVector<ScanMeas, kMaxScanMeasurements> meas_;
+  GatedAssignment<kMaxBank, kMaxScanMeasurements> gnn_;
+  std::uint32_t next_id_ = 1;
+  std::int64_t last_t_ns_ = 0;
+  bool have_last_ = false;
+};
+
+}  // namespace kestrel::algo::mtt

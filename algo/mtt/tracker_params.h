@@ -1,0 +1,116 @@
+// R-RANSAC tracker configuration: compile-time capacities, run-time parameters with their
+// documented defaults, the module's status codes and its event counters.
+//
+// Units: positions in normalized image coordinates (x/z, y/z) of the current frame, velocities
+// per second, times in seconds (parameters) or int64 nanoseconds (interfaces). Gates are
+// chi-square thresholds on squared Mahalanobis distances. Every field is loaded from YAML by
+// app/ later; the defaults below suit a 30 Hz camera with a ~90 deg horizontal field of view
+// and measurement noise of a few 1e-3.
+#pragma once
+#include <cstddef>
+#include <cstdint>
+
+#include "algo/types/types.h"
+
+namespace kestrel::algo::mtt {
+
+// --- compile-time capacities ----------------------------------------------------------
+constexpr std::size_t kMaxWindowScans = 32;                    // sliding window length N (<= 64: hit bitmask)
+constexpr std::size_t kMaxScanMeasurements = kMaxMeasurements;  // per scan (types.h, 64)
+constexpr std::size_t kMaxBank = kMaxTracks;                    // bank size M (types.h, 16)
+constexpr std::size_t kMaxInitPerScan = 4;                      // RANSAC initializations per scan
+static_assert(kMaxWindowScans <= 64, "track hit history is a 64-bit mask");
+
+enum class Status : std::uint8_t {
+  kOk = 0,
+  kTimeNotIncreasing,     // scan.t_ns <= previous scan time: scan ignored, state unchanged
+  kRejectedMeasurements,  // some measurements were NaN/inf/non-positive-definite and were dropped
+  kNoMotion,              // FrameMotion invalid or unusable: tracks coasted with inflated covariance
+  kBankFull,              // a new track did not fit the bank (or a weaker one was pruned for it)
+  kInvalidParams,         // (config_status only) parameters were out of range and were clamped
+};
+// step() reports the first condition in the order above; TrackerStats counts all of them.
+
+constexpr const char* to_string(Status s) {
+  switch (s) {
+    case Status::kOk: return "ok";
+    case Status::kTimeNotIncreasing: return "time not increasing";
+    case Status::kRejectedMeasurements: return "rejected measurements";
+    case Status::kNoMotion: return "no motion (coasting)";
+    case Status::kBankFull: return "bank full";
+    case Status::kInvalidParams: return "invalid params";
+  }
+  return "?";
+}
+
+enum class MotionModel : std::uint8_t {
+  kConstantVelocity = 0,   // state [p v], white-noise acceleration
+  kConstantAcceleration,   // state [p v a], white-noise jerk
+};
+
+enum class Association : std::uint8_t {
+  kGlobalNearestNeighbor = 0,  // optimal gated assignment (Hungarian), one measurement per track
+  kProbabilisticData,          // PDA: every gated measurement weighted by its association probability
+};
+
+struct TrackerParams {
+  // --- measurement window ---
+  std::size_t window_scans = 15;     // N: scans kept for initialization (<= kMaxWindowScans)
+
+  // --- track bank and models ---
+  std::size_t max_tracks = 10;       // M: bank size (<= kMaxBank)
+  MotionModel model = MotionModel::kConstantVelocity;
+  Association association = Association::kGlobalNearestNeighbor;
+  double process_noise = 0.5;        // q: spectral density of the white-noise acceleration (CV,
+                                     //   (1/s^2)^2*s) or jerk (CA); normalized units
+  double meas_var_floor = 1e-6;      // added to every measurement covariance diagonal
+
+  // --- RANSAC initialization ---
+  std::size_t ransac_iterations = 40;     // hypotheses per initialization attempt
+  std::size_t min_init_score = 5;         // min. distinct window scans with an inlier for a new track
+  std::size_t early_stop_score = 12;      // stop RANSAC as soon as a hypothesis reaches this score
+  std::size_t max_init_per_scan = 2;      // new tracks per scan (<= kMaxInitPerScan)
+  double init_gate = 11.8;                // chi2(2) gate for hypothesis inliers (99.7 %)
+  double init_cov_scale = 2.0;            // inlier test uses init_cov_scale * R (hypothesis error)
+  double max_speed = 1.0;                 // fastest plausible target, normalized units per second
+  std::uint64_t seed = 0x6b657374726c31ull;  // PRNG seed (PCG32); same seed + inputs -> same tracks
+  double init_vel_var = 0.04;             // velocity variance at the first inlier of a new track
+  double init_acc_var = 0.25;             // acceleration variance (CA model)
+
+  // --- association and update ---
+  double gate = 11.8;                     // chi2(2) association gate on nu' S^-1 nu (99.7 %)
+  double pda_detection_prob = 0.9;        // P_D for PDA
+  double pda_clutter_density = 10.0;      // lambda: false measurements per unit normalized area (PDA)
+
+  // --- track management ---
+  double track_timeout_s = 1.0;           // remove a track with no measurement for this long (T)
+  double merge_gate = 9.49;               // chi2(4) on [p v] difference with P_i + P_j: merge below
+  double good_inlier_ratio = 0.6;         // window scans with an inlier / window scans alive
+  double keep_inlier_ratio = 0.35;        // an ID'd track stays reported good above this ratio
+  double good_min_age_s = 0.15;           // lifetime (from its first inlier) before a track is good
+  double rating_lifetime_weight = 5.0;    // rating = window inliers + weight * min(age_s, 1 s)
+  Eigen::Vector2f fov_min{-1.0f, -0.75f}; // field of view in normalized coordinates
+  Eigen::Vector2f fov_max{1.0f, 0.75f};
+  float fov_margin = 0.02f;               // a track is removed when its position leaves FOV+margin
+  double no_motion_pos_var = 1e-4;        // added to position variances on a frame without H
+  double no_motion_vel_var = 1e-3;        // added to velocity variances on a frame without H
+};
+
+// Event counters since construction (never reset by step()).
+struct TrackerStats {
+  std::uint64_t scans = 0;                 // accepted scans
+  std::uint64_t time_not_increasing = 0;   // rejected scans
+  std::uint64_t rejected_measurements = 0; // NaN/inf/non-PD measurements dropped
+  std::uint64_t no_motion_frames = 0;      // frames coasted without a usable homography
+  std::uint64_t dropped_by_transform = 0;  // stored measurements/tracks lost by the transform (behind camera)
+  std::uint64_t tracks_born = 0;
+  std::uint64_t tracks_pruned = 0;         // removed for a better one (bank full)
+  std::uint64_t births_refused = 0;        // new tracks refused (bank full of better tracks)
+  std::uint64_t tracks_merged = 0;
+  std::uint64_t tracks_timed_out = 0;
+  std::uint64_t tracks_left_fov = 0;
+  std::uint64_t ids_issued = 0;
+  std::uint64_t ransac_hypotheses = 0;
+};
+
+}  // namespace kestrel::algo::mtt
