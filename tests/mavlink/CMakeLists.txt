@@ -1,0 +1,1 @@
+kestrel_add_test(test_mavlink SOURCES test_codec.cpp DEPS kestrel_hal_mavlink)
