@@ -1,0 +1,18 @@
+#!/usr/bin/env bash
+# Interop check of Kestrel's MAVLink codec against node-mavlink (pinned in package-lock.json).
+# Usage: run_interop.sh <path to interop_tool>. Exit 0 pass, 1 fail, 77 skipped (no node).
+set -euo pipefail
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
+tool="${1:?usage: run_interop.sh <interop_tool>}"
+if ! command -v node >/dev/null 2>&1; then
+  echo "interop: node is not installed - skipped"
+  exit 77
+fi
+if [ ! -d "$here/node_modules/node-mavlink" ] || [ ! -d "$here/node_modules/mavlink-mappings" ]; then
+  if ! command -v npm >/dev/null 2>&1; then
+    echo "interop: node is installed but npm is not - cannot install node-mavlink" >&2
+    exit 1
+  fi
+  (cd "$here" && npm ci --no-audit --no-fund --loglevel=error)
+fi
+exec node "$here/interop.js" "$tool"
