@@ -20,6 +20,7 @@ set(KESTREL_STACK_LIMIT 65536 CACHE STRING "Largest allowed stack frame of a pro
 
 
 # --- third-party (Debian 12 packages) -----------------------------------------------
+find_package(Threads REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 # Debian 12 ships OpenCV's CMake package only in the full libopencv-dev meta package; the
 # per-module -dev packages Kestrel needs (core, imgproc, video) carry headers and libraries
@@ -69,6 +70,10 @@ endif()
 # Eigen must never allocate on the heap in the loop; tests assert this with
 # Eigen::internal::set_is_malloc_allowed(false) (see tests/support/alloc_guard.h).
 add_compile_definitions(EIGEN_RUNTIME_NO_MALLOC)
+# Eigen places temporaries of dynamic-size kernels (used inside its fixed-size decompositions) on
+# the stack with alloca up to this many bytes and on the heap beyond it; the memory audit accepts
+# Eigen's "dynamic" frames as bounded by this limit, and the allocation guard catches the heap.
+add_compile_definitions(EIGEN_STACK_ALLOCATION_LIMIT=16384)
 
 # --- layer rules ---------------------------------------------------------------------
 # Every project library is made by kestrel_add_module(<name> LAYER <layer> ...). The name
@@ -161,6 +166,7 @@ function(kestrel_add_firmware name)
   endforeach()
   add_executable(${name} ${M_SOURCES})
   target_link_libraries(${name} PRIVATE ${M_DEPS})
+  target_link_options(${name} PRIVATE -Wl,--as-needed)
   kestrel_target_flags(${name} app)
   set_property(GLOBAL APPEND PROPERTY KESTREL_FIRMWARE_EXES ${name})
 endfunction()
