@@ -194,6 +194,6 @@ add_subdirectory(hal)
 add_subdirectory(app)
 if(KESTREL_BUILD_TESTS)
   add_subdirectory(tests)          # includes tests/fuzz when KESTREL_FUZZ is ON
-elseif(KESTREL_FUZZ)
+elseif(KESTREL_FUZZ AND EXISTS ${PROJECT_SOURCE_DIR}/tests/fuzz/CMakeLists.txt)
   add_subdirectory(tests/fuzz)     # host-fuzz preset: fuzz targets only, no Catch2 needed
 endif()
