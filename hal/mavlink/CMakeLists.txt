@@ -2,3 +2,6 @@
 kestrel_add_module(kestrel_hal_mavlink LAYER hal
   SOURCES message_table.cpp messages.cpp frame.cpp parser.cpp
   DEPS kestrel_rt_containers)
+kestrel_add_module(kestrel_hal_fcu LAYER hal
+  SOURCES fcu_protocol.cpp tlog.cpp
+  DEPS kestrel_hal_mavlink kestrel_hal_interfaces kestrel_rt_clock kestrel_rt_containers)

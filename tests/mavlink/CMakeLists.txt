@@ -1,1 +1,2 @@
-kestrel_add_test(test_mavlink SOURCES test_codec.cpp DEPS kestrel_hal_mavlink)
+kestrel_add_test(test_mavlink SOURCES test_codec.cpp test_fcu_protocol.cpp
+  DEPS kestrel_hal_mavlink kestrel_hal_fcu)
