@@ -1,0 +1,1 @@
+kestrel_add_test(test_log_replay SOURCES test_log_replay.cpp DEPS kestrel_hal_flightlog kestrel_rt_clock)
