@@ -1,0 +1,1 @@
+kestrel_add_test(test_sim_world SOURCES test_sim_world.cpp DEPS kestrel_hal_sim)
