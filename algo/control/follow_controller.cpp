@@ -1,0 +1,342 @@
+#include "algo/control/follow_controller.h"
+
+#include <cmath>
+
+namespace kestrel::algo {
+namespace {
+
+constexpr float kNs = 1e-9f;
+
+float age_s(std::int64_t now, std::int64_t then) { return kNs * static_cast<float>(now - then); }
+
+}  // namespace
+
+const char* to_string(SetpointReason r) {
+  switch (r) {
+    case SetpointReason::kFollowing: return "following";
+    case SetpointReason::kIdle: return "idle";
+    case SetpointReason::kNotInitialized: return "not initialized";
+    case SetpointReason::kAcquiring: return "acquiring";
+    case SetpointReason::kTargetLost: return "target lost";
+    case SetpointReason::kTargetInvalid: return "target invalid";
+    case SetpointReason::kTargetStale: return "target stale";
+    case SetpointReason::kTargetBelowHorizon: return "target near horizon";
+    case SetpointReason::kAttitudeInvalid: return "attitude invalid";
+    case SetpointReason::kAttitudeStale: return "attitude stale";
+    case SetpointReason::kHeightInvalid: return "height invalid";
+    case SetpointReason::kHeightStale: return "height stale";
+    case SetpointReason::kHeightTooLow: return "height too low";
+    case SetpointReason::kTimeInvalid: return "time invalid";
+    case SetpointReason::kAcquireTimeout: return "acquire timeout";
+    case SetpointReason::kLostTimeout: return "lost timeout";
+    case SetpointReason::kNonFiniteOutput: return "non-finite output";
+  }
+  return "?";
+}
+
+const char* to_string(FollowState s) {
+  switch (s) {
+    case FollowState::kIdle: return "idle";
+    case FollowState::kAcquire: return "acquire";
+    case FollowState::kFollow: return "follow";
+    case FollowState::kLost: return "lost";
+    case FollowState::kHold: return "hold";
+  }
+  return "?";
+}
+
+Eigen::Vector2f eps_d_for_image_point(const Eigen::Matrix3f& mount_r_cb, const Eigen::Vector2f& eps_c) {
+  Eigen::Matrix3f r_hv;
+  if (virtual_from_mount(mount_r_cb, r_hv) != VirtualFrameStatus::kOk) return {0, 0};
+  const Eigen::Vector3f u = r_hv.transpose() * mount_r_cb.transpose() * Eigen::Vector3f(eps_c.x(), eps_c.y(), 1);
+  if (!(u.z() > 1e-3f)) return {0, 0};
+  return u.head<2>() / u.z();
+}
+
+ControlStatus FollowController::init(const FollowParams& p) {
+  const auto& pp = p.position;
+  const bool ok = pp.k1 > 0 && pp.k2 > 0 && std::isfinite(pp.k1) && std::isfinite(pp.k2) &&
+                  pp.eps_d_v.allFinite() && pp.accel_max_mps2 > 0 && pp.vel_max_mps > 0 &&
+                  pp.height_min_m > 0 && pp.closing_speed_max_mps > 0 && pp.autopilot_vel_tau_s >= 0 && pp.eps_v_max > 0 && p.heading.yaw_rate_max_rps > 0 &&
+                  p.heading.k_yaw > 0 && p.heading.vel_tau_s >= 0 && p.height.accel.out_max > 0 &&
+                  p.height.vel.out_max > 0 && p.attitude_max_age_s > 0 && p.height_max_age_s > 0 &&
+                  p.target_max_age_s > 0 && p.dt_max_s > 0 && p.lost_timeout_s >= 0 &&
+                  p.acquire_timeout_s >= 0;
+  Eigen::Matrix3f r_hv;
+  if (!ok || virtual_from_mount(p.mount_r_cb, r_hv) != VirtualFrameStatus::kOk) {
+    init_ = false;
+    return ControlStatus::kInvalidArgument;
+  }
+  p_ = p;
+  r_hv_ = r_hv;
+  pos_.set_params(p.position);
+  head_.set_params(p.heading);
+  height_.set_params(p.height);
+  height_.reset();
+  pos_.reset(Eigen::Vector3f::Zero());
+  head_.reset(0.0f);
+  st_ = FollowStatus{};
+  st_.state = FollowState::kIdle;
+  sp_ = Setpoint{};
+  have_t_ = false;
+  fresh_entry_ = true;
+  fd_have_ = false;
+  init_ = true;
+  return ControlStatus::kOk;
+}
+
+void FollowController::enter(FollowState s, std::int64_t t_ns) {
+  if (st_.state == FollowState::kFollow && s == FollowState::kLost) ++st_.losses;
+  if (st_.state == FollowState::kLost && s == FollowState::kFollow) ++st_.reacquisitions;
+  if (s == FollowState::kFollow) fresh_entry_ = true;
+  st_.state = s;
+  st_.state_since_ns = t_ns;
+}
+
+void FollowController::engage(std::int64_t t_ns) {
+  if (!init_) return;
+  if (st_.state == FollowState::kIdle || st_.state == FollowState::kHold) enter(FollowState::kAcquire, t_ns);
+}
+
+void FollowController::disengage(std::int64_t t_ns) {
+  if (!init_) return;
+  enter(FollowState::kIdle, t_ns);
+}
+
+const Setpoint& FollowController::hold(SetpointReason r, std::int64_t t_ns) {
+  sp_ = Setpoint{};
+  sp_.mode = SetpointMode::kHold;
+  sp_.reason = r;
+  sp_.state = st_.state;
+  sp_.accel_valid = true;
+  sp_.vel_valid = true;
+  sp_.yaw_rate_valid = true;
+  sp_.yaw_rate_rps = 0.0f;
+  if (geo_ok_ && std::isfinite(geo_.yaw_rad)) {
+    sp_.yaw_rad = wrap_pi(geo_.yaw_rad);
+    sp_.yaw_valid = true;
+  }
+  sp_.target_id = 0;
+  sp_.t_ns = t_ns;
+  st_.reason = r;
+  return sp_;
+}
+
+bool FollowController::finite_and_bounded(const Setpoint& s) const {
+  if (!s.accel_ned.allFinite() || !s.vel_ned.allFinite() || !std::isfinite(s.yaw_rad) ||
+      !std::isfinite(s.yaw_rate_rps))
+    return false;
+  const float tol = 1.0001f;
+  if (s.accel_ned.head<2>().norm() > p_.position.accel_max_mps2 * tol) return false;
+  if (s.vel_ned.head<2>().norm() > p_.position.vel_max_mps * tol) return false;
+  if (std::fabs(s.accel_ned.z()) > p_.height.accel.out_max * tol) return false;
+  if (std::fabs(s.vel_ned.z()) > p_.height.vel.out_max * tol) return false;
+  if (std::fabs(s.yaw_rate_rps) > p_.heading.yaw_rate_max_rps * tol) return false;
+  return true;
+}
+
+const Setpoint& FollowController::step(const TargetInput& target, const Attitude& att,
+                                       const HeightSample& height, const VelocitySample* vel,
+                                       std::int64_t t_ns) {
+  if (!init_) {
+    sp_ = Setpoint{};
+    sp_.mode = SetpointMode::kHold;
+    sp_.accel_valid = sp_.vel_valid = sp_.yaw_rate_valid = true;
+    sp_.reason = SetpointReason::kNotInitialized;
+    sp_.t_ns = t_ns;
+    return sp_;
+  }
+  // --- time ---
+  if (have_t_ && t_ns < t_last_) return hold(SetpointReason::kTimeInvalid, t_ns);
+  float dt = have_t_ ? age_s(t_ns, t_last_) : 0.0f;
+  const bool gap = have_t_ && dt > p_.dt_max_s;
+  if (gap) dt = 0.0f;
+  t_last_ = t_ns;
+  have_t_ = true;
+  const std::int64_t fut_ns = static_cast<std::int64_t>(p_.future_tolerance_s * 1e9f);
+
+  // --- attitude ---
+  SetpointReason fault = SetpointReason::kFollowing;
+  geo_ok_ = false;
+  if (!att.valid || att.t_ns > t_ns + fut_ns) {
+    fault = SetpointReason::kAttitudeInvalid;
+  } else if (age_s(t_ns, att.t_ns) > p_.attitude_max_age_s) {
+    fault = SetpointReason::kAttitudeStale;
+  } else if (compute_virtual_geometry(att, p_.mount_r_cb, r_hv_, geo_) != VirtualFrameStatus::kOk) {
+    fault = SetpointReason::kAttitudeInvalid;
+  } else {
+    geo_ok_ = true;
+    st_.yaw_rad = geo_.yaw_rad;
+  }
+
+  // --- height (always fed, so the filter is warm when following starts) ---
+  const float tilt_cos = geo_ok_ ? std::cos(geo_.roll_rad) * std::cos(geo_.pitch_rad) : 1.0f;
+  st_.height_sample = height_.update(height, tilt_cos, t_ns);
+  if (fault == SetpointReason::kFollowing) {
+    if (!height_.has_height())
+      fault = SetpointReason::kHeightInvalid;
+    else if (age_s(t_ns, height_.last_accepted_ns()) > p_.height_max_age_s)
+      fault = SetpointReason::kHeightStale;
+    else if (!(height_.height_m() >= p_.position.height_min_m))
+      fault = SetpointReason::kHeightTooLow;
+  }
+  st_.height_m = height_.height_m();
+
+  // --- target ---
+  const TrackReport* tr = target.track;
+  Eigen::Vector2f eps_v = Eigen::Vector2f::Zero(), eps_dot_v = Eigen::Vector2f::Zero();
+  if (fault == SetpointReason::kFollowing) {
+    if (tr == nullptr) {
+      fault = SetpointReason::kTargetLost;
+    } else if (!tr->pos.allFinite() || !tr->vel.allFinite()) {
+      fault = SetpointReason::kTargetInvalid;
+    } else if (target.t_ns > t_ns + fut_ns || age_s(t_ns, target.t_ns) > p_.target_max_age_s) {
+      fault = SetpointReason::kTargetStale;
+    } else {
+      const float ta = std::fmax(0.0f, age_s(t_ns, target.t_ns));
+      const Eigen::Vector2f eps_c = tr->pos + tr->vel * ta;  // propagate to now
+      Eigen::Vector2f rate_c = tr->vel;
+      if (p_.position.rate_source == LosRateSource::kFiniteDiff) rate_c.setZero();
+      if (los_virtual(geo_.r_vc, geo_.omega_cv_c, eps_c, rate_c, eps_v, eps_dot_v, p_.position.min_depth) !=
+              VirtualFrameStatus::kOk ||
+          !(eps_v.norm() <= p_.position.eps_v_max)) {
+        fault = SetpointReason::kTargetBelowHorizon;
+      } else if (p_.position.compensate_yaw_rate) {
+        // Rate in a non-yawing frame: eps_dot^v + psi_dot e3 x eps^v.
+        eps_dot_v += geo_.yaw_rate_rps * Eigen::Vector2f(-eps_v.y(), eps_v.x());
+      }
+    }
+  }
+  const Eigen::Vector3f* vmeas = nullptr;
+  if (vel != nullptr && vel->valid && vel->vel_ned.allFinite() && vel->t_ns <= t_ns + fut_ns &&
+      age_s(t_ns, vel->t_ns) <= p_.velocity_max_age_s)
+    vmeas = &vel->vel_ned;
+  const Eigen::Vector3f vc = vmeas != nullptr ? *vmeas : pos_.velocity_estimate();
+  if (fault == SetpointReason::kFollowing && p_.position.rate_source == LosRateSource::kFiniteDiff) {
+    // Target-velocity observer on the NED relative position (yaw-free by construction).
+    const float h = height_.height_m();
+    const Eigen::Vector3f rel3 = h * (geo_.r_nv * Eigen::Vector3f(eps_v.x(), eps_v.y(), 1.0f));
+    const Eigen::Vector2f rel = rel3.head<2>();
+    const bool same = fd_have_ && fd_id_ == tr->id && t_ns > fd_t_ && age_s(t_ns, fd_t_) <= p_.dt_max_s;
+    if (same) {
+      const float hdt = age_s(t_ns, fd_t_);
+      const Eigen::Vector2f vt_raw = vc.head<2>() + (rel - fd_rel_) / hdt;
+      if (fd_vt_ok_) {
+        fd_vt_ += (hdt / (p_.position.fd_tau_s + hdt)) * (vt_raw - fd_vt_);
+      } else {
+        fd_vt_ = vt_raw;
+        fd_vt_ok_ = true;
+      }
+    } else if (!(fd_have_ && fd_id_ == tr->id && t_ns == fd_t_)) {
+      fd_vt_ok_ = false;
+    }
+    fd_have_ = true;
+    fd_id_ = tr->id;
+    fd_rel_ = rel;
+    fd_t_ = t_ns;
+    const Eigen::Vector2f dv = fd_vt_ok_ ? Eigen::Vector2f(fd_vt_ - vc.head<2>()) : Eigen::Vector2f::Zero();
+    const Eigen::Vector3f dv_v = geo_.r_nv.transpose() * Eigen::Vector3f(dv.x(), dv.y(), 0.0f);
+    eps_dot_v = dv_v.head<2>() / h;
+  }
+  st_.eps_v = eps_v;
+  st_.eps_dot_v = eps_dot_v;
+
+  // --- state machine ---
+  switch (st_.state) {
+    case FollowState::kIdle:
+      return hold(SetpointReason::kIdle, t_ns);
+    case FollowState::kHold:
+      return hold(st_.reason == SetpointReason::kAcquireTimeout ? SetpointReason::kAcquireTimeout
+                                                                 : SetpointReason::kLostTimeout,
+                  t_ns);
+    case FollowState::kAcquire:
+      if (fault != SetpointReason::kFollowing) {
+        if (age_s(t_ns, st_.state_since_ns) > p_.acquire_timeout_s) {
+          enter(FollowState::kHold, t_ns);
+          return hold(SetpointReason::kAcquireTimeout, t_ns);
+        }
+        return hold(fault == SetpointReason::kTargetLost ? SetpointReason::kAcquiring : fault, t_ns);
+      }
+      enter(FollowState::kFollow, t_ns);
+      break;
+    case FollowState::kLost:
+      if (fault != SetpointReason::kFollowing) {
+        if (age_s(t_ns, st_.state_since_ns) > p_.lost_timeout_s) {
+          enter(FollowState::kHold, t_ns);
+          return hold(SetpointReason::kLostTimeout, t_ns);
+        }
+        return hold(fault, t_ns);
+      }
+      enter(FollowState::kFollow, t_ns);
+      break;
+    case FollowState::kFollow:
+      if (fault != SetpointReason::kFollowing) {
+        enter(FollowState::kLost, t_ns);
+        return hold(fault, t_ns);
+      }
+      break;
+  }
+
+  // --- follow: eqs. 15-19 + height PID ---
+  if (fresh_entry_ || gap || st_.target_id != tr->id) {
+    // New follow episode, new target, or a long gap: restart the integrators/filters.
+    pos_.reset(vmeas != nullptr ? *vmeas : Eigen::Vector3f::Zero());
+    head_.reset(geo_.yaw_rad);
+    height_.reset_integrator();
+    fresh_entry_ = false;
+  }
+  st_.target_id = tr->id;
+  const float h = height_.height_m();
+  const float lambda = 1.0f / h;
+  st_.lambda = lambda;
+  st_.eps_err = eps_v - p_.position.eps_d_v;
+
+  PositionOutput po;
+  pos_.step(eps_v, eps_dot_v, lambda, geo_.r_nv, vmeas, dt, po);
+  st_.accel_saturated = po.accel_saturated;
+  st_.vel_limited = po.vel_limited;
+
+  // Target ground velocity (heading law input): v_t = v_c + R_n^v h (eps_dot^v + psi_dot e3 x eps^v).
+  Eigen::Vector2f rate_nr = eps_dot_v;  // LOS rate in a non-yawing frame
+  if (p_.position.rate_source == LosRateSource::kTrack && !p_.position.compensate_yaw_rate)
+    rate_nr += geo_.yaw_rate_rps * Eigen::Vector2f(-eps_v.y(), eps_v.x());
+  Eigen::Vector3f vt = vc + geo_.r_nv * (h * Eigen::Vector3f(rate_nr.x(), rate_nr.y(), 0.0f));
+  vt.z() = 0.0f;
+  HeadingOutput ho;
+  head_.step(vt, geo_.yaw_rad, dt, ho);
+  st_.yaw_desired_rad = ho.yaw_desired_rad;
+  st_.course_valid = ho.course_valid;
+  st_.v_target_ned = ho.v_target_ned;
+
+  const bool vhold = st_.height_sample == HeightSampleStatus::kInvalid ||
+                     st_.height_sample == HeightSampleStatus::kOutlier;
+  const float up = height_.command(p_.output, dt, vhold);
+
+  Setpoint s;
+  s.state = st_.state;
+  s.reason = SetpointReason::kFollowing;
+  s.t_ns = t_ns;
+  s.target_id = tr->id;
+  if (p_.output == OutputMode::kAccel) {
+    s.mode = SetpointMode::kAccel;
+    s.accel_ned = Eigen::Vector3f(po.accel_ned.x(), po.accel_ned.y(), -up);
+    s.accel_valid = true;
+  } else {
+    s.mode = SetpointMode::kVelocity;
+    s.vel_ned = Eigen::Vector3f(po.vel_ned.x(), po.vel_ned.y(), -up);
+    s.vel_valid = true;
+  }
+  s.yaw_rate_rps = ho.yaw_rate_sp_rps;
+  s.yaw_rad = ho.yaw_sp_rad;
+  s.yaw_rate_valid = p_.yaw_output != YawOutput::kYaw;
+  s.yaw_valid = p_.yaw_output != YawOutput::kYawRate;
+  if (!finite_and_bounded(s)) {
+    enter(FollowState::kLost, t_ns);
+    return hold(SetpointReason::kNonFiniteOutput, t_ns);
+  }
+  sp_ = s;
+  st_.reason = SetpointReason::kFollowing;
+  return sp_;
+}
+
+}  // namespace kestrel::algo

@@ -1,0 +1,110 @@
+// Gains, limits and timeouts of the target-following controller (eqs. 15-19 and the height
+// PID), with their documented defaults and ranges. All SI units; rates in 1/s or rad/s.
+//
+// Stable range of k1, k2 (eq. 15). Theorem 2 needs only k1 > 0, k2 > 0: with
+// eps_ddot^v = -lambda a^v the error e = eps^v - eps_d obeys e'' + (k1+k2) e' + k1 k2 e = 0, poles
+// -k1, -k2. The DOCUMENTED range, verified by the closed-loop test (point mass with a 0.1 s
+// acceleration lag and tilt, 30 Hz, saturations on) is k1, k2 in [0.8, 3.0] 1/s:
+//   lower bound 0.8: settle to 1 % of |eps_d| + 0.01 within 10 s from |e| <= 0.6;
+//   upper bound 3.0: stays well below the autopilot's acceleration bandwidth (~10 rad/s) and
+//   the Nyquist rate of a 30 Hz loop, and keeps the eps_dot noise gain (k1+k2)/lambda bounded.
+// Outside it the law is still stable in theory but untested (slow, or noise/lag-limited).
+#pragma once
+#include <cstdint>
+
+#include <Eigen/Core>
+
+#include "algo/control/virtual_frame.h"
+
+namespace kestrel::algo {
+
+enum class OutputMode : std::uint8_t { kAccel = 0, kVelocity };  // follow-mode setpoint kind
+enum class YawOutput : std::uint8_t { kYawRate = 0, kYaw, kBoth };
+
+// How eps_dot^c enters eq. (14).
+enum class LosRateSource : std::uint8_t {
+  kTrack = 0,      // TrackReport::vel, the tracker's estimate of d eps^c / dt (paper)
+  kFiniteDiff,     // target-velocity observer: finite difference of the NED relative position
+                   // h R_n^v eps^v of the same track id plus the vehicle velocity, low-passed;
+                   // eps_dot^v = lambda R_v^n (v_t - v_c) (ignores TrackReport::vel)
+};
+
+struct PositionParams {
+  float k1 = 1.5f;  // 1/s, eq. (15); documented range [0.8, 3.0]
+  float k2 = 1.5f;  // 1/s, eq. (15); documented range [0.8, 3.0]
+  // Desired virtual line of sight eps_d^v (x, y). Default (0, -1): the target at the image
+  // centre for the default 45-deg mount in level flight, i.e. one height ahead of the vehicle
+  // (virtual y points backwards for a forward-looking camera; see eps_d_for_image_point()).
+  Eigen::Vector2f eps_d_v{0.0f, -1.0f};
+  float accel_max_mps2 = 3.0f;  // horizontal |a| limit
+  float vel_max_mps = 8.0f;     // horizontal |v| limit (setpoint, and braking in accel mode)
+  float vel_limit_gain = 2.0f;  // 1/s: braking accel per m/s of over-speed in accel mode
+  // Saturation in cascade form (see position_controller.h): the closing-speed demand
+  // h * k1 k2/(k1+k2) |eps - eps_d| is limited to this, so a saturated loop does not overshoot.
+  float closing_speed_max_mps = 3.0f;
+  // Velocity output: v_sp = v + tau * a, so that an autopilot whose horizontal velocity loop
+  // has time constant tau (PX4: 1/MPC_XY_VEL_P_ACC ~ 0.55 s) produces the acceleration a.
+  float autopilot_vel_tau_s = 0.5f;
+  float height_min_m = 1.0f;    // below this height the position law holds (lambda = 1/h)
+  float eps_v_max = 4.0f;       // |eps^v| above this (target near the horizon): hold
+  float min_depth = 0.05f;      // smallest accepted e3' R_c^v eps^c in eq. (13)
+  LosRateSource rate_source = LosRateSource::kTrack;
+  float fd_tau_s = 0.3f;        // kFiniteDiff: low-pass time constant of the target velocity
+  // Theorem 2 assumes a non-rotating virtual frame, but it turns with the vehicle's yaw; eq. (14)
+  // then contains the apparent LOS motion -psi_dot e3 x eps^v. true: use
+  // eps_dot^v + psi_dot e3 x eps^v (the rate in a non-yawing frame) in eq. (15); false: eq. (14)
+  // as printed. The yaw-induced offset is then corrected through the k1 k2 term instead of
+  // being chased as a (large, 1/lambda-amplified) rate.
+  bool compensate_yaw_rate = true;
+};
+
+struct HeadingParams {
+  float speed_on_mps = 0.7f;     // follow the target's course above this ground speed
+  float speed_off_mps = 0.5f;    // ... and hold the last desired yaw below this (hysteresis)
+  float k_yaw = 2.5f;            // 1/s, yaw-rate command per rad of yaw error
+  float yaw_rate_max_rps = 1.0f; // |yaw rate| limit (also the slew rate of the yaw setpoint)
+  float vel_tau_s = 0.3f;        // low-pass time constant of the target ground-velocity estimate
+};
+
+struct PidGains {
+  float kp = 0, ki = 0, kd = 0;  // kd acts on the measured height rate (derivative on measurement)
+  float i_max = 0;               // |integral term| limit (output units)
+  float out_max = 0;             // |output| limit
+};
+
+struct HeightParams {
+  float height_sp_m = 10.0f;  // desired height above ground
+  // Accel output (m/s^2 up per m of error; kd per m/s): wn = 1 rad/s, zeta = 0.75.
+  PidGains accel{1.0f, 0.1f, 1.5f, 1.0f, 2.0f};
+  // Velocity output (m/s up per m of error); no derivative term.
+  PidGains vel{0.8f, 0.05f, 0.0f, 0.5f, 1.5f};
+  float range_min_m = 0.2f;     // rangefinder readings outside [min, max] are invalid
+  float range_max_m = 40.0f;
+  float gate_m = 1.5f;          // outlier gate |h - h_pred| > gate_m + gate_rate_mps * dt
+  float gate_rate_mps = 4.0f;
+  int max_rejects = 5;          // after this many consecutive outliers accept (terrain step)
+  float deriv_tau_s = 0.1f;     // low-pass of the measured height rate
+  bool tilt_compensate = false; // true if HeightSample is the raw range along body z
+};
+
+struct FollowParams {
+  PositionParams position;
+  HeadingParams heading;
+  HeightParams height;
+  Eigen::Matrix3f mount_r_cb = camera_mount_pitched_down(0.78539816f);  // body -> camera
+  OutputMode output = OutputMode::kAccel;
+  YawOutput yaw_output = YawOutput::kYawRate;
+  float acquire_timeout_s = 10.0f;   // acquire -> hold
+  float lost_timeout_s = 3.0f;       // lost -> hold
+  float attitude_max_age_s = 0.1f;   // older attitude: hold
+  float height_max_age_s = 0.3f;     // no accepted rangefinder reading for this long: hold
+  float target_max_age_s = 0.25f;    // track list older than this: hold
+  float velocity_max_age_s = 0.2f;   // optional vehicle velocity older than this is ignored
+  float future_tolerance_s = 0.05f;  // inputs stamped later than t + this are rejected
+  float dt_max_s = 0.2f;             // longer control gaps reset filters/integrators
+};
+
+// eps_d^v that puts the target at the normalized image point eps_c in level flight.
+Eigen::Vector2f eps_d_for_image_point(const Eigen::Matrix3f& mount_r_cb, const Eigen::Vector2f& eps_c);
+
+}  // namespace kestrel::algo

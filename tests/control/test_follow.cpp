@@ -1,0 +1,460 @@
+// Target-following controller: closed loop with a point-mass vehicle and a constant-velocity
+// target (true geometry, no vision), heading after a 90-deg turn, failsafes, limits, NaN
+// robustness and the allocation guard.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <random>
+
+#include "algo/control/follow_controller.h"
+#include "tests/control/follow_sim.h"
+#include "tests/support/alloc_guard.h"
+
+using namespace kestrel::algo;
+using kestrel::test::FollowSim;
+
+namespace {
+
+constexpr float kDt = 1.0f / 30.0f;
+
+struct Limits {
+  float a_h = 0, v_h = 0, a_z = 0, v_z = 0, yaw_rate = 0;
+  bool finite = true;
+  void add(const Setpoint& s) {
+    finite = finite && s.accel_ned.allFinite() && s.vel_ned.allFinite() && std::isfinite(s.yaw_rad) &&
+             std::isfinite(s.yaw_rate_rps);
+    a_h = std::fmax(a_h, s.accel_ned.head<2>().norm());
+    v_h = std::fmax(v_h, s.vel_ned.head<2>().norm());
+    a_z = std::fmax(a_z, std::fabs(s.accel_ned.z()));
+    v_z = std::fmax(v_z, std::fabs(s.vel_ned.z()));
+    yaw_rate = std::fmax(yaw_rate, std::fabs(s.yaw_rate_rps));
+  }
+  void require_within(const FollowParams& p) const {
+    REQUIRE(finite);
+    REQUIRE(a_h <= p.position.accel_max_mps2 * 1.0001f);
+    REQUIRE(v_h <= p.position.vel_max_mps * 1.0001f);
+    REQUIRE(a_z <= p.height.accel.out_max * 1.0001f);
+    REQUIRE(v_z <= p.height.vel.out_max * 1.0001f);
+    REQUIRE(yaw_rate <= p.heading.yaw_rate_max_rps * 1.0001f);
+  }
+};
+
+// One control cycle: measure, control, advance the simulation.
+const Setpoint& cycle(FollowController& c, FollowSim& sim, bool with_vel = true, bool see = true) {
+  TrackReport tr;
+  const bool vis = see && sim.track(tr);
+  TargetInput ti{vis ? &tr : nullptr, sim.t_ns};
+  const VelocitySample vs = sim.velocity();
+  const Setpoint& sp = c.step(ti, sim.attitude(), sim.height(), with_vel ? &vs : nullptr, sim.t_ns);
+  sim.advance(sp, kDt);
+  return sp;
+}
+
+}  // namespace
+
+TEST_CASE("closed loop: eps^v converges to eps_d within 10 s for k1, k2 in the documented range") {
+  const float gains[][2] = {{0.8f, 0.8f}, {0.8f, 3.0f}, {3.0f, 0.8f}, {1.5f, 1.5f}, {3.0f, 3.0f}};
+  const Eigen::Vector2f starts[] = {{0.4f, 0.3f}, {-0.5f, 0.2f}, {0.3f, -0.5f}, {-0.2f, -0.4f}, {0.0f, 0.6f}};
+  const Eigen::Vector3f target_vel[] = {{2.0f, 1.0f, 0.0f}, {-1.0f, 2.5f, 0.0f}, {0.0f, 0.0f, 0.0f}};
+  int runs = 0;
+  for (const auto& k : gains) {
+    for (std::size_t si = 0; si < std::size(starts); ++si) {
+      for (int vel_mode = 0; vel_mode < 2; ++vel_mode) {
+        FollowParams p;
+        p.position.k1 = k[0];
+        p.position.k2 = k[1];
+        p.output = vel_mode ? OutputMode::kVelocity : OutputMode::kAccel;
+        FollowController c;
+        REQUIRE(c.init(p) == ControlStatus::kOk);
+        FollowSim sim;
+        sim.vt = target_vel[(si + static_cast<std::size_t>(vel_mode)) % 3];
+        // Start roughly behind the target's course (the heading law's own transient after a
+        // 90-deg turn is tested separately); a stationary target leaves the yaw held.
+        const float course = sim.vt.norm() > 0 ? std::atan2(sim.vt.y(), sim.vt.x()) : 1.0f;
+        sim.yaw = wrap_pi(course + 0.15f * (static_cast<float>(si) - 2.0f));
+        sim.settle();
+        sim.t_ns = 1'000'000'000;
+        sim.place_target(p.position.eps_d_v + starts[si]);
+        c.engage(sim.t_ns);
+        Limits lim;
+        float worst_late = 0.0f;
+        const float tol = 0.01f * p.position.eps_d_v.norm() + 0.01f;
+        for (int i = 0; i < 15 * 30; ++i) {
+          const float t = static_cast<float>(i) * kDt;
+          const Setpoint& sp = cycle(c, sim);
+          lim.add(sp);
+          REQUIRE(sp.mode != SetpointMode::kHold);
+          if (t >= 10.0f) worst_late = std::fmax(worst_late, (sim.true_eps_v() - p.position.eps_d_v).norm());
+        }
+        INFO("k1 " << k[0] << " k2 " << k[1] << " start " << si << " vel_mode " << vel_mode
+                   << " worst |eps - eps_d| after 10 s " << worst_late);
+        CHECK(worst_late < tol);
+        // The controller's own eps^v (eq. 13 on the simulated image) agrees with the truth.
+        CHECK((c.status().eps_v - sim.true_eps_v()).norm() < 0.02f);
+        lim.require_within(p);
+        // Height held at the setpoint.
+        CHECK(std::fabs(-sim.p.z() - p.height.height_sp_m) < 0.2f);
+        ++runs;
+      }
+    }
+  }
+  REQUIRE(runs == 50);
+}
+
+TEST_CASE("closed loop without a vehicle-velocity input (integrated command) still converges") {
+  FollowParams p;
+  FollowController c;
+  REQUIRE(c.init(p) == ControlStatus::kOk);
+  FollowSim sim;
+  sim.settle();
+  sim.place_target(p.position.eps_d_v + Eigen::Vector2f(0.3f, 0.3f));
+  sim.vt = Eigen::Vector3f(1.5f, 0.5f, 0);
+  c.engage(sim.t_ns);
+  float worst = 0;
+  for (int i = 0; i < 15 * 30; ++i) {
+    cycle(c, sim, false);
+    if (i >= 300) worst = std::fmax(worst, (sim.true_eps_v() - p.position.eps_d_v).norm());
+  }
+  CHECK(worst < 0.02f);
+}
+
+TEST_CASE("finite-difference LOS rate source also converges") {
+  FollowParams p;
+  p.position.rate_source = LosRateSource::kFiniteDiff;
+  FollowController c;
+  REQUIRE(c.init(p) == ControlStatus::kOk);
+  FollowSim sim;
+  sim.settle();
+  sim.place_target(p.position.eps_d_v + Eigen::Vector2f(-0.3f, 0.2f));
+  sim.vt = Eigen::Vector3f(1.0f, -1.0f, 0);
+  c.engage(sim.t_ns);
+  float worst = 0;
+  for (int i = 0; i < 15 * 30; ++i) {
+    cycle(c, sim);
+    if (i >= 300) worst = std::fmax(worst, (sim.true_eps_v() - p.position.eps_d_v).norm());
+  }
+  CHECK(worst < 0.02f);
+}
+
+TEST_CASE("heading: after the target turns 90 deg the yaw error is < 0.05 rad within 3 s; limits hold") {
+  for (int dir = -1; dir <= 1; dir += 2) {
+    FollowParams p;
+    FollowController c;
+    REQUIRE(c.init(p) == ControlStatus::kOk);
+    FollowSim sim;
+    sim.settle();
+    sim.place_target(p.position.eps_d_v);
+    sim.vt = Eigen::Vector3f(3.0f, 0, 0);  // north
+    sim.v = sim.vt;
+    c.engage(sim.t_ns);
+    Limits lim;
+    for (int i = 0; i < 8 * 30; ++i) lim.add(cycle(c, sim));
+    REQUIRE(std::fabs(wrap_pi(sim.yaw - 0.0f)) < 0.05f);
+    // Turn 90 deg (east or west).
+    sim.vt = Eigen::Vector3f(0, 3.0f * static_cast<float>(dir), 0);
+    const float course = 1.5707963f * static_cast<float>(dir);
+    float worst_after3 = 0, max_err = 0;
+    for (int i = 0; i < 8 * 30; ++i) {
+      const float t = static_cast<float>(i) * kDt;
+      lim.add(cycle(c, sim));
+      const float err = std::fabs(wrap_pi(sim.yaw - course));
+      max_err = std::fmax(max_err, err);
+      if (t >= 3.0f) worst_after3 = std::fmax(worst_after3, err);
+    }
+    INFO("dir " << dir << " worst yaw error after 3 s " << worst_after3);
+    CHECK(max_err > 1.0f);  // the turn did happen
+    CHECK(worst_after3 < 0.05f);
+    CHECK(c.status().course_valid);
+    lim.require_within(p);
+    // The target stays in view (following continues) and is re-centred.
+    CHECK(c.state() == FollowState::kFollow);
+    CHECK((sim.true_eps_v() - p.position.eps_d_v).norm() < 0.05f);
+  }
+}
+
+TEST_CASE("heading holds while the target is slow, and desired_attitude is right-handed (eqs. 16-19)") {
+  Eigen::Matrix3f rd;
+  REQUIRE(desired_attitude(Eigen::Vector3f(0, 2, 0.5f), rd));
+  CHECK(rd.col(0).isApprox(Eigen::Vector3f(0, 1, 0), 1e-6f));
+  CHECK(rd.col(2).isApprox(Eigen::Vector3f(0, 0, 1), 1e-6f));
+  CHECK(std::fabs(rd.determinant() - 1.0f) < 1e-5f);
+  CHECK_FALSE(desired_attitude(Eigen::Vector3f(0, 0, 3), rd));
+  HeadingParams hp;
+  HeadingController h;
+  h.set_params(hp);
+  h.reset(0.5f);
+  HeadingOutput o;
+  for (int i = 0; i < 100; ++i) h.step(Eigen::Vector3f(0.2f, -0.3f, 0), 0.5f, kDt, o);
+  CHECK_FALSE(o.course_valid);
+  CHECK(std::fabs(o.yaw_desired_rad - 0.5f) < 1e-6f);
+  CHECK(o.yaw_rate_sp_rps == 0.0f);
+  // Fast target to the south: yaw rate saturates, yaw setpoint slews at the limit.
+  float prev = o.yaw_sp_rad;
+  for (int i = 0; i < 90; ++i) {
+    h.step(Eigen::Vector3f(-3.0f, 0, 0), 0.5f, kDt, o);
+    CHECK(std::fabs(wrap_pi(o.yaw_sp_rad - prev)) <= hp.yaw_rate_max_rps * kDt * 1.001f);
+    prev = o.yaw_sp_rad;
+  }
+  CHECK(o.course_valid);
+  CHECK(std::fabs(std::fabs(o.yaw_desired_rad) - 3.14159265f) < 1e-3f);
+  CHECK(std::fabs(o.yaw_rate_sp_rps) == Approx(hp.yaw_rate_max_rps));
+}
+
+TEST_CASE("position law signs (eq. 15, eps_ddot = -lambda a)") {
+  // Target further ahead than desired (eps_y more negative, virtual y = back): accelerate
+  // forward, i.e. a_y^v < 0; to the right (eps_x > 0): accelerate right.
+  const Eigen::Vector2f a = position_law({0.2f, -1.3f}, {0, 0}, {0, -1}, 0.1f, 1.0f, 2.0f);
+  CHECK(a.x() == Approx(10.0f * 2.0f * 0.2f));
+  CHECK(a.y() == Approx(10.0f * 2.0f * -0.3f));
+  const Eigen::Vector2f b = position_law({0, -1}, {0.1f, 0}, {0, -1}, 0.1f, 1.0f, 2.0f);
+  CHECK(b.x() == Approx(10.0f * 3.0f * 0.1f));
+  // In NED with yaw 0 the virtual y (back) maps to -north.
+  PositionParams pp;
+  PositionController pc;
+  pc.set_params(pp);
+  pc.reset(Eigen::Vector3f::Zero());
+  Eigen::Matrix3f r_hv;
+  REQUIRE(virtual_from_mount(camera_mount_pitched_down(0.78539816f), r_hv) == VirtualFrameStatus::kOk);
+  PositionOutput o;
+  pc.step({0, -1.1f}, {0, 0}, 0.1f, r_hv, nullptr, kDt, o);
+  CHECK(o.accel_ned.x() > 0.0f);
+  CHECK(std::fabs(o.accel_ned.y()) < 1e-6f);
+  // Saturation and the velocity limit.
+  pc.step({3.0f, -1.0f}, {0, 0}, 0.05f, r_hv, nullptr, kDt, o);
+  CHECK(o.accel_saturated);
+  CHECK(o.accel_ned.head<2>().norm() == Approx(pp.accel_max_mps2));
+  const Eigen::Vector3f fast(0, pp.vel_max_mps + 1.0f, 0);  // over-speed to the east
+  pc.step({3.0f, -1.0f}, {0, 0}, 0.05f, r_hv, &fast, kDt, o);
+  CHECK(o.accel_ned.y() < 0.0f);  // brakes although eq. 15 asks for more speed east
+  for (int i = 0; i < 1000; ++i) pc.step({3.0f, -1.0f}, {0, 0}, 0.05f, r_hv, nullptr, kDt, o);
+  CHECK(o.vel_ned.head<2>().norm() <= pp.vel_max_mps * 1.0001f);
+}
+
+TEST_CASE("state machine: lost track gives hold in the same cycle, re-acquire, lost timeout -> hold") {
+  FollowParams p;
+  FollowController c;
+  REQUIRE(c.init(p) == ControlStatus::kOk);
+  FollowSim sim;
+  sim.settle();
+  sim.place_target(p.position.eps_d_v + Eigen::Vector2f(0.1f, 0.1f));
+  sim.vt = Eigen::Vector3f(1, 0, 0);
+  // Idle before engage.
+  CHECK(cycle(c, sim).reason == SetpointReason::kIdle);
+  CHECK(c.setpoint().mode == SetpointMode::kHold);
+  c.engage(sim.t_ns);
+  // Acquire -> follow on the first valid target.
+  CHECK(cycle(c, sim, true, false).reason == SetpointReason::kAcquiring);
+  CHECK(c.state() == FollowState::kAcquire);
+  for (int i = 0; i < 60; ++i) REQUIRE(cycle(c, sim).mode == SetpointMode::kAccel);
+  CHECK(c.state() == FollowState::kFollow);
+  // Lost: hold in the same cycle.
+  const Setpoint& s = cycle(c, sim, true, false);
+  CHECK(s.mode == SetpointMode::kHold);
+  CHECK(s.reason == SetpointReason::kTargetLost);
+  CHECK(s.accel_ned.isZero());
+  CHECK(s.vel_ned.isZero());
+  CHECK(s.yaw_rate_rps == 0.0f);
+  CHECK(s.accel_valid);
+  CHECK(s.vel_valid);
+  CHECK(c.state() == FollowState::kLost);
+  for (int i = 0; i < 30; ++i) REQUIRE(cycle(c, sim, true, false).mode == SetpointMode::kHold);
+  // Re-acquire.
+  CHECK(cycle(c, sim).mode == SetpointMode::kAccel);
+  CHECK(c.state() == FollowState::kFollow);
+  CHECK(c.status().reacquisitions == 1u);
+  CHECK(c.status().losses == 1u);
+  // Lost for longer than the timeout -> hold, and stays there even when the target returns.
+  for (int i = 0; i < static_cast<int>((p.lost_timeout_s + 0.2f) * 30); ++i) cycle(c, sim, true, false);
+  CHECK(c.state() == FollowState::kHold);
+  CHECK(c.setpoint().reason == SetpointReason::kLostTimeout);
+  CHECK(cycle(c, sim).mode == SetpointMode::kHold);
+  CHECK(c.state() == FollowState::kHold);
+  // Engage again -> acquire -> follow.
+  c.engage(sim.t_ns);
+  CHECK(cycle(c, sim).mode == SetpointMode::kAccel);
+  c.disengage(sim.t_ns);
+  CHECK(cycle(c, sim).reason == SetpointReason::kIdle);
+}
+
+TEST_CASE("state machine: acquire timeout -> hold") {
+  FollowParams p;
+  p.acquire_timeout_s = 1.0f;
+  FollowController c;
+  REQUIRE(c.init(p) == ControlStatus::kOk);
+  FollowSim sim;
+  sim.settle();
+  c.engage(sim.t_ns);
+  for (int i = 0; i < 25; ++i) CHECK(cycle(c, sim, true, false).reason == SetpointReason::kAcquiring);
+  for (int i = 0; i < 10; ++i) cycle(c, sim, true, false);
+  CHECK(c.state() == FollowState::kHold);
+  CHECK(c.setpoint().reason == SetpointReason::kAcquireTimeout);
+}
+
+TEST_CASE("failsafes: stale attitude, stale rangefinder, time going backwards -> hold") {
+  FollowParams p;
+  FollowController c;
+  REQUIRE(c.init(p) == ControlStatus::kOk);
+  FollowSim sim;
+  sim.settle();
+  sim.t_ns = 5'000'000'000;
+  sim.place_target(p.position.eps_d_v);
+  c.engage(sim.t_ns);
+  for (int i = 0; i < 30; ++i) cycle(c, sim);
+  REQUIRE(c.state() == FollowState::kFollow);
+  TrackReport tr;
+  REQUIRE(sim.track(tr));
+  const TargetInput ti{&tr, sim.t_ns};
+  const VelocitySample vs = sim.velocity();
+  // Stale attitude (older than the limit): hold in this cycle.
+  Attitude att = sim.attitude();
+  att.t_ns -= static_cast<std::int64_t>((p.attitude_max_age_s + 0.01f) * 1e9f);
+  const Setpoint& s1 = c.step(ti, att, sim.height(), &vs, sim.t_ns);
+  CHECK(s1.mode == SetpointMode::kHold);
+  CHECK(s1.reason == SetpointReason::kAttitudeStale);
+  CHECK(c.state() == FollowState::kLost);
+  // Fresh again -> follow.
+  sim.t_ns += 33'000'000;
+  REQUIRE(sim.track(tr));
+  const TargetInput ti2{&tr, sim.t_ns};
+  CHECK(c.step(ti2, sim.attitude(), sim.height(), &vs, sim.t_ns).mode == SetpointMode::kAccel);
+  // Attitude flagged invalid.
+  att = sim.attitude();
+  att.valid = false;
+  CHECK(c.step(ti2, att, sim.height(), &vs, sim.t_ns).reason == SetpointReason::kAttitudeInvalid);
+  // Rangefinder stops updating: follow continues briefly with a vertical hold, then hold.
+  sim.t_ns += 33'000'000;
+  CHECK(c.step({&tr, sim.t_ns}, sim.attitude(), sim.height(), &vs, sim.t_ns).mode == SetpointMode::kAccel);
+  const HeightSample frozen = sim.height();
+  bool went_hold = false;
+  float t_hold = 0;
+  for (int i = 1; i <= 30 && !went_hold; ++i) {
+    sim.t_ns += 33'333'333;
+    REQUIRE(sim.track(tr));
+    const Setpoint& s = c.step({&tr, sim.t_ns}, sim.attitude(), frozen, &vs, sim.t_ns);
+    if (s.mode == SetpointMode::kHold) {
+      CHECK(s.reason == SetpointReason::kHeightStale);
+      went_hold = true;
+      t_hold = static_cast<float>(i) / 30.0f;
+    }
+  }
+  CHECK(went_hold);
+  CHECK(t_hold <= p.height_max_age_s + 0.05f);
+  // An invalid reading while the last accepted one is fresh: vertical hold (zero z command).
+  sim.t_ns += 33'000'000;
+  REQUIRE(sim.track(tr));
+  CHECK(c.step({&tr, sim.t_ns}, sim.attitude(), sim.height(), &vs, sim.t_ns).mode == SetpointMode::kAccel);
+  sim.t_ns += 33'000'000;
+  HeightSample bad = sim.height();
+  bad.valid = false;
+  const Setpoint& s3 = c.step({&tr, sim.t_ns}, sim.attitude(), bad, &vs, sim.t_ns);
+  CHECK(s3.mode == SetpointMode::kAccel);
+  CHECK(s3.accel_ned.z() == 0.0f);
+  // Time going backwards.
+  CHECK(c.step({&tr, sim.t_ns}, sim.attitude(), sim.height(), &vs, sim.t_ns - 1).reason ==
+        SetpointReason::kTimeInvalid);
+  // Stale track list.
+  sim.t_ns += 33'000'000;
+  CHECK(c.step({&tr, sim.t_ns - 400'000'000}, sim.attitude(), sim.height(), &vs, sim.t_ns).reason ==
+        SetpointReason::kTargetStale);
+  // Too low for lambda = 1/h.
+  sim.t_ns += 33'000'000;
+  HeightSample low{0.5f, sim.t_ns, true};
+  HeightController hc;  // (the controller's own filter would gate this as an outlier first)
+  (void)hc;
+  FollowController c2;
+  REQUIRE(c2.init(p) == ControlStatus::kOk);
+  c2.engage(sim.t_ns);
+  CHECK(c2.step({&tr, sim.t_ns}, sim.attitude(), low, &vs, sim.t_ns).reason == SetpointReason::kHeightTooLow);
+}
+
+TEST_CASE("NaN / inf / garbage inputs: every setpoint is finite and within limits") {
+  FollowParams p;
+  FollowController c;
+  REQUIRE(c.init(p) == ControlStatus::kOk);
+  FollowSim sim;
+  sim.settle();
+  sim.place_target(p.position.eps_d_v);
+  sim.vt = Eigen::Vector3f(1, 1, 0);
+  c.engage(sim.t_ns);
+  std::mt19937 rng(4242);
+  std::uniform_int_distribution<int> pick(0, 9);
+  const float bad_values[] = {NAN, INFINITY, -INFINITY, 1e30f, -1e30f, 0.0f};
+  std::uniform_int_distribution<int> badv(0, 5);
+  Limits lim;
+  int holds = 0, follows = 0;
+  for (int i = 0; i < 3000; ++i) {
+    TrackReport tr;
+    const bool vis = sim.track(tr);
+    Attitude att = sim.attitude();
+    HeightSample hs = sim.height();
+    VelocitySample vs = sim.velocity();
+    const float b = bad_values[badv(rng)];
+    bool corrupt = true;
+    switch (pick(rng)) {
+      case 0: tr.pos.x() = b; break;
+      case 1: tr.vel.y() = b; break;
+      case 2: att.q_nb.coeffs()(badv(rng) % 4) = b; break;
+      case 3: att.rates_body(badv(rng) % 3) = b; break;
+      case 4: hs.height_m = b; break;
+      case 5: vs.vel_ned(badv(rng) % 3) = b; break;
+      default: corrupt = false; break;
+    }
+    const Setpoint& s = c.step({vis ? &tr : nullptr, sim.t_ns}, att, hs, &vs, sim.t_ns);
+    lim.add(s);
+    if (s.mode == SetpointMode::kHold) ++holds; else ++follows;
+    // A non-finite target or attitude can never produce a follow command.
+    if (corrupt && (!tr.pos.allFinite() || !tr.vel.allFinite() || !att.q_nb.coeffs().allFinite() ||
+                    !att.rates_body.allFinite()))
+      CHECK(s.mode == SetpointMode::kHold);
+    sim.advance(s, kDt);
+    if (c.state() == FollowState::kHold) c.engage(sim.t_ns);
+  }
+  lim.require_within(p);
+  CHECK(holds > 100);
+  CHECK(follows > 1000);
+  CHECK(std::isfinite(sim.p.norm()));
+}
+
+TEST_CASE("init rejects bad parameters") {
+  FollowController c;
+  FollowParams p;
+  p.position.k1 = 0.0f;
+  CHECK(c.init(p) == ControlStatus::kInvalidArgument);
+  p = FollowParams{};
+  p.position.k2 = NAN;
+  CHECK(c.init(p) == ControlStatus::kInvalidArgument);
+  p = FollowParams{};
+  p.mount_r_cb(0, 0) = 3.0f;
+  CHECK(c.init(p) == ControlStatus::kInvalidArgument);
+  // An uninitialised controller still answers with a finite hold.
+  const Setpoint& s = c.step({}, Attitude{}, HeightSample{}, nullptr, 0);
+  CHECK(s.mode == SetpointMode::kHold);
+  CHECK(s.reason == SetpointReason::kNotInitialized);
+}
+
+TEST_CASE("allocation guard: 10 000 control steps allocate nothing") {
+  for (int mode = 0; mode < 2; ++mode) {
+    FollowParams p;
+    p.output = mode ? OutputMode::kVelocity : OutputMode::kAccel;
+    p.position.rate_source = mode ? LosRateSource::kFiniteDiff : LosRateSource::kTrack;
+    FollowController c;
+    REQUIRE(c.init(p) == ControlStatus::kOk);
+    FollowSim sim;
+    sim.settle();
+    sim.place_target(p.position.eps_d_v + Eigen::Vector2f(0.2f, 0.1f));
+    sim.vt = Eigen::Vector3f(1.5f, 0.5f, 0);
+    c.engage(sim.t_ns);
+    int follows = 0;
+    kestrel::test::AllocGuard g;
+    for (int i = 0; i < 10000; ++i) {
+      const bool see = (i % 500) < 450;  // lose the target now and then
+      const Setpoint& s = cycle(c, sim, true, see);
+      if (s.mode != SetpointMode::kHold) ++follows;
+      if (c.state() == FollowState::kHold) c.engage(sim.t_ns);
+    }
+    const auto n = g.count();
+    g.disarm();
+    CHECK(n == 0u);
+    CHECK(follows > 8000);
+  }
+}
