@@ -37,7 +37,18 @@ struct RansacParams {
   int min_iterations = 0;         // lower cap (0: purely adaptive)
   std::uint64_t seed = 0x5eed;    // PRNG seed: equal inputs + seed -> equal output
   bool local_optimization = true; // least-squares refit + Gauss-Newton on the inliers
+  // Smallest consensus accepted as a model (kNoConsensus below it). 0: the default
+  // min(N, max(minimal sample + 2, 5 % of N)).
+  std::size_t min_inliers = 0;
 };
+
+inline std::size_t ransac_min_inliers(const RansacParams& p, std::size_t n, std::size_t minimal) {
+  if (p.min_inliers > 0) return p.min_inliers;
+  std::size_t m = minimal + 2;
+  const std::size_t pct = (n + 19) / 20;
+  if (pct > m) m = pct;
+  return m < n ? m : n;
+}
 
 // xoshiro256** seeded with splitmix64. Deterministic, 32 bytes of state.
 class Prng {

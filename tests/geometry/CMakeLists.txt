@@ -1,0 +1,8 @@
+set(_deps kestrel_algo_geometry)
+if(KESTREL_HAVE_CALIB3D)
+  list(APPEND _deps opencv_calib3d)
+endif()
+kestrel_add_test(test_geometry SOURCES test_geometry.cpp DEPS ${_deps})
+if(KESTREL_HAVE_CALIB3D)
+  target_compile_definitions(test_geometry PRIVATE KESTREL_HAVE_CALIB3D=1)
+endif()
