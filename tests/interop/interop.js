@@ -12,8 +12,12 @@ const { MavLinkPacketSplitter, MavLinkPacketParser, MavLinkProtocolV1, MavLinkPr
         MavLinkPacketSignature } = require('node-mavlink');
 const mappings = require('mavlink-mappings');
 
-const tool = process.argv[2] && require('path').resolve(process.argv[2]);
-if (!tool) { console.error('usage: node interop.js <interop_tool>'); process.exit(2); }
+// argv: [emulator args...] <interop_tool>; the last one is the tool, anything before it runs it.
+const toolArgs = process.argv.slice(2);
+if (toolArgs.length === 0) { console.error('usage: node interop.js [emulator...] <interop_tool>'); process.exit(2); }
+toolArgs[toolArgs.length - 1] = require('path').resolve(toolArgs[toolArgs.length - 1]);
+const tool = toolArgs[0];
+const toolPrefix = toolArgs.slice(1);
 const REGISTRY = { ...mappings.minimal.REGISTRY, ...mappings.common.REGISTRY };
 const MAGIC = mappings.MSG_ID_MAGIC_NUMBER;
 let failures = 0;
@@ -62,7 +66,7 @@ async function splitAndParse(buffers) {
 }
 
 async function kestrelToNode() {
-  const lines = execFileSync(tool, ['encode'], { encoding: 'utf8' }).trim().split('\n');
+  const lines = execFileSync(tool, [...toolPrefix, 'encode'], { encoding: 'utf8', maxBuffer: 1 << 26 }).trim().split('\n');
   const frames = lines.map((l) => {
     const [name, hexs, ...rest] = l.split(' ');
     return { name, buf: Buffer.from(hexs, 'hex'), fields: JSON.parse(rest.join(' ')) };
@@ -130,7 +134,7 @@ function zeroValue(fd) {
 }
 
 function kestrelDecode(hexLines) {
-  const out = execFileSync(tool, ['decode'], { input: hexLines.join('\n') + '\n', encoding: 'utf8' });
+  const out = execFileSync(tool, [...toolPrefix, 'decode'], { input: hexLines.join('\n') + '\n', encoding: 'utf8', maxBuffer: 1 << 26 });
   return out.trim().split('\n');
 }
 

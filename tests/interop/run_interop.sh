@@ -1,9 +1,12 @@
 #!/usr/bin/env bash
 # Interop check of Kestrel's MAVLink codec against node-mavlink (pinned in package-lock.json).
-# Usage: run_interop.sh <path to interop_tool>. Exit 0 pass, 1 fail, 77 skipped (no node).
+# Usage: run_interop.sh [emulator args...] <path to interop_tool>
+#   (a cross build passes its CMAKE_CROSSCOMPILING_EMULATOR first). Exit 0 pass, 1 fail,
+#   77 skipped (node not installed).
 set -euo pipefail
-here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
-tool="${1:?usage: run_interop.sh <interop_tool>}"
+src="${BASH_SOURCE[0]}"
+case "$src" in */*) here="$(cd "${src%/*}" && pwd)" ;; *) here="$(pwd)" ;; esac
+[ $# -ge 1 ] || { echo "usage: run_interop.sh [emulator...] <interop_tool>" >&2; exit 2; }
 if ! command -v node >/dev/null 2>&1; then
   echo "interop: node is not installed - skipped"
   exit 77
@@ -15,4 +18,4 @@ if [ ! -d "$here/node_modules/node-mavlink" ] || [ ! -d "$here/node_modules/mavl
   fi
   (cd "$here" && npm ci --no-audit --no-fund --loglevel=error)
 fi
-exec node "$here/interop.js" "$tool"
+exec node "$here/interop.js" "$@"
