@@ -18,9 +18,14 @@
 //    one moving against it at speed ratio a gets rho = a / (1 + a), detectable when that
 //    exceeds max_structure_height_m / d (a fundamental two- and multi-view ambiguity: such a
 //    target is indistinguishable from a static point at that height).
-//    R, t~ and n come from the essential matrix (R, t direction) and the homography (scale:
-//    lambda H - R = t~ n^T); the MotionContext (velocity, dt, height, ground normal) is
-//    the fallback when E is missing, and the height sets the structure bound.
+//    R, t~ and n come, in this order of preference, from (1) the essential matrix (R, t
+//    direction) and the homography scaled to its Euclidean form (middle singular value 1):
+//    Hs - R = t~ n^T, accepted if n agrees with the attitude's "down" when that is known (a
+//    nearly planar scene leaves E with the homography's two-fold ambiguity); (2) Hs and the
+//    context's velocity, dt, height, normal and gyro rotation (t~ = -R v dt / h) when all are
+//    valid; (3) Hs and the attitude's ground normal alone (Hs m = R m for m orthogonal to n,
+//    t~ = (Hs - R) n); (4) the context without rotation (R = I). The height sets the
+//    structure bound; without it only rho < max_height_ratio is used.
 // Allocation-free, O(N); labels are written to a caller span. Capacity: kMaxCorrespondences.
 #pragma once
 #include <cstdint>
@@ -54,15 +59,20 @@ enum class MotionSegStatus : std::uint8_t {
 struct MotionSegParams {
   MotionSegMode mode = MotionSegMode::kPlaneParallax;
   double eta1 = 2.0e-3;      // homography transfer threshold, normalized units (~1 px at f=500)
-  double eta2 = 2.0e-3;      // Sampson distance threshold to the epipolar line, normalized units
+  // Epipolar threshold, normalized units: the Sampson distance w.r.t. E in kPaperTwoTest; in
+  // kPlaneParallax the perpendicular distance to the epipolar line through pi(H prev) and the
+  // epipole, compared with sqrt(2) eta2 (its Sampson equivalent when both images are noisy).
+  double eta2 = 2.0e-3;
   // Plane + parallax (kPlaneParallax only):
   double noise_sigma = 1.0e-3;        // per-image point noise, normalized units (0.5 px at f=500)
-  double parallax_sigmas = 4.0;       // margin on gamma, in sigmas of its propagated noise
+  double parallax_sigmas = 3.0;       // margin on gamma, in sigmas of its propagated noise
   double max_structure_height_m = 15.0;  // tallest static structure expected
   double ground_tolerance_m = 0.5;    // how far below the plane a static point may be
   double max_height_ratio = 0.95;     // rho bound when the height is unknown or low (z < d)
+  double default_ground_ratio = 0.05; // -rho lower bound when the height is unknown
   double min_translation = 2.0e-3;    // |t~| below which parallax is unresolvable
-  double min_parallax_baseline = 1.0e-3;  // |u| (epipolar direction) below which gamma is unresolved
+  double max_normal_disagreement_rad = 0.1;  // E-derived plane normal vs attitude normal
+  double min_parallax_baseline = 1.0e-3;  // |u| / q3 below which gamma is unresolved (near the epipole)
 };
 
 // What the vehicle knows about the frame pair. Every field has a validity flag.
@@ -78,7 +88,7 @@ struct MotionContext {
   bool normal_valid = false;
 };
 
-enum class ParallaxSource : std::uint8_t { kNone, kEssential, kContext };
+enum class ParallaxSource : std::uint8_t { kNone, kEssential, kNormalPrior, kContext };
 
 struct MotionSegStats {
   std::size_t n_static = 0, n_parallax = 0, n_moving = 0, n_unknown = 0;

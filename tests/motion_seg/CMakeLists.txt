@@ -1,0 +1,1 @@
+kestrel_add_test(test_motion_seg SOURCES test_motion_seg.cpp DEPS kestrel_algo_motion_seg)
