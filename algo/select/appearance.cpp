@@ -56,6 +56,11 @@ AppearanceStatus AppearanceExtractor::init(const AppearanceParams& p) {
       const float dx = (static_cast<float>(x) - c) / (c + 1.0f), dy = (static_cast<float>(y) - c) / (c + 1.0f);
       w_[static_cast<std::size_t>(y * kPatchPx + x)] = std::fmax(0.0f, 1.0f - (dx * dx + dy * dy));
     }
+  // Warm-up: OpenCV allocates its colour-conversion tables and per-thread state on the first
+  // call; do that here so extract() never allocates.
+  patch3_.setTo(cv::Scalar(0, 0, 0));
+  patch1_.setTo(cv::Scalar(0));
+  cv::cvtColor(patch3_, hsv_, cv::COLOR_BGR2HSV);
   init_ = true;
   return AppearanceStatus::kOk;
 }

@@ -431,14 +431,19 @@ TEST_CASE("allocation guard: 10 000 selection steps with frames allocate nothing
   std::uint32_t next_id = 1;
   std::uint32_t tid = next_id++;
   const std::uint32_t did = 1000;
-  // Warm-up (first-use paths inside OpenCV), outside the guard.
+  // Armed from the first step after init(): init() owns every allocation (incl. OpenCV's
+  // first-use tables).
+  TrackSelector fresh;
+  REQUIRE(fresh.init(p) == SelectStatus::kOk);
+  kestrel::test::AllocGuard g;
   for (int i = 0; i < 10; ++i) {
     tl.tracks.clear();
     tl.tracks.push_back(track_at(tid, {70, 60}));
     tl.tracks.push_back(track_at(did, {100, 50}));
-    sel.step(tl, &both, {}, t += kDtNs);
+    fresh.step(tl, &both, {}, t += kDtNs);
+    sel.step(tl, &both, {}, t);
   }
-  kestrel::test::AllocGuard g;
+  REQUIRE(fresh.selection().profile_valid);
   for (int i = 0; i < 10000; ++i) {
     const int phase = i % 100;
     tl.tracks.clear();
