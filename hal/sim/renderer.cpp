@@ -368,6 +368,7 @@ void Renderer::render(const World& world, const Eigen::Vector3d& p_n, const Eige
         draw_box(world.structure_box(i), s.grey, s.bgr, s.kind == StructureKind::kBox ? 1 : 0, opt.colour);
       }
     } else {
+      if (static_cast<int>(i - ns) == opt.hidden_target) continue;
       const auto& tc = wc.targets[i - ns];
       draw_box(world.target_box(i - ns), tc.grey, tc.bgr, tc.kind == TargetKind::kVehicle ? 2 : 3, opt.colour);
     }

@@ -42,6 +42,7 @@ struct RenderOptions {
   int blur_px = 0;             // motion blur box length (0/1: none)
   bool blur_vertical = false;  // blur along image y instead of x
   bool colour = false;         // also fill the BGR image
+  int hidden_target = -1;      // target index not drawn (occlusion fault)
 };
 
 class Renderer {

@@ -34,20 +34,20 @@ void VehicleModel::step(const AccelCommand& cmd, double dt) {
   // Desired thrust direction: body -z along (g e3 - a_d), tilt-limited.
   Eigen::Vector3d a_d = cmd.accel_ned;
   if (!a_d.allFinite()) a_d.setZero();
-  Eigen::Vector3d f = Eigen::Vector3d(0, 0, kGravity) - a_d;  // = -specific force wanted (points up)
-  if (f.z() < 0.2 * kGravity) f.z() = 0.2 * kGravity;         // never command upside-down
-  Eigen::Vector3d up = f.normalized();                        // desired body -z in NED, "up"-ish
-  const double tilt = std::acos(std::clamp(up.z(), -1.0, 1.0));
+  // m a = m g e3 - T R e3  =>  body z (down) must point along f = g e3 - a_d.
+  Eigen::Vector3d f = Eigen::Vector3d(0, 0, kGravity) - a_d;
+  if (f.z() < 0.2 * kGravity) f.z() = 0.2 * kGravity;  // never command upside-down
+  Eigen::Vector3d zb = f.normalized();
+  const double tilt = std::acos(std::clamp(zb.z(), -1.0, 1.0));
   if (tilt > p_.max_tilt_rad) {
-    const Eigen::Vector2d h = up.head<2>().normalized();
-    up = Eigen::Vector3d(h.x() * std::sin(p_.max_tilt_rad), h.y() * std::sin(p_.max_tilt_rad), std::cos(p_.max_tilt_rad));
+    const Eigen::Vector2d h = zb.head<2>().normalized();
+    zb = Eigen::Vector3d(h.x() * std::sin(p_.max_tilt_rad), h.y() * std::sin(p_.max_tilt_rad), std::cos(p_.max_tilt_rad));
   }
   // Desired heading.
   const double yaw = yaw_rad();
   double yaw_d = cmd.use_yaw_rate ? yaw + std::clamp(cmd.yaw_rate_rad_s, -p_.max_yaw_rate_rad_s, p_.max_yaw_rate_rad_s) / p_.att_gain
                                   : cmd.yaw_rad;
   if (!std::isfinite(yaw_d)) yaw_d = yaw;
-  const Eigen::Vector3d zb = -up;  // body z (down) in NED
   const Eigen::Vector3d xc(std::cos(yaw_d), std::sin(yaw_d), 0);
   Eigen::Vector3d yb = zb.cross(xc);
   if (yb.norm() < 1e-6) yb = Eigen::Vector3d(-std::sin(yaw_d), std::cos(yaw_d), 0);
@@ -62,10 +62,6 @@ void VehicleModel::step(const AccelCommand& cmd, double dt) {
   Eigen::Quaterniond qe = s_.q_nb.conjugate() * qd;
   if (qe.w() < 0) qe.coeffs() = -qe.coeffs();
   Eigen::Vector3d rate_cmd = 2.0 * p_.att_gain * qe.vec();
-  if (cmd.use_yaw_rate) {
-    // Feed-forward the commanded yaw rate about the world down axis, expressed in body.
-    rate_cmd += s_.q_nb.conjugate() * Eigen::Vector3d(0, 0, cmd.yaw_rate_rad_s) * 0.5;
-  }
   for (int i = 0; i < 2; ++i) rate_cmd[i] = std::clamp(rate_cmd[i], -p_.max_rate_rad_s, p_.max_rate_rad_s);
   rate_cmd[2] = std::clamp(rate_cmd[2], -p_.max_yaw_rate_rad_s, p_.max_yaw_rate_rad_s);
   s_.omega_b += (rate_cmd - s_.omega_b) * std::min(1.0, dt / p_.tau_rate_s);
@@ -77,8 +73,7 @@ void VehicleModel::step(const AccelCommand& cmd, double dt) {
   }
   // Thrust magnitude: project the wanted force on the actual body axis.
   const Eigen::Matrix3d R = s_.q_nb.toRotationMatrix();
-  const Eigen::Vector3d body_up = -R.col(2);
-  const double cos_t = std::max(0.3, body_up.dot(f.normalized()));
+  const double cos_t = std::max(0.3, R.col(2).dot(f.normalized()));
   double T_cmd = p_.mass_kg * f.norm() * cos_t;
   T_cmd = std::clamp(T_cmd, p_.thrust_min_g * mg, p_.thrust_max_g * mg);
   s_.thrust_n += (T_cmd - s_.thrust_n) * std::min(1.0, dt / p_.tau_thrust_s);

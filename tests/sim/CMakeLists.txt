@@ -1,1 +1,2 @@
 kestrel_add_test(test_sim_world SOURCES test_sim_world.cpp DEPS kestrel_hal_sim)
+kestrel_add_test(test_sim_fcu SOURCES test_sim_fcu.cpp DEPS kestrel_hal_sim kestrel_hal_fcu)
