@@ -1,0 +1,284 @@
+#include "app/core/app_config.h"
+
+#include <cmath>
+#include <set>
+
+#include <opencv2/core.hpp>
+
+#include "algo/control/virtual_frame.h"
+#include "app/config/calibration.h"
+
+namespace kestrel::app {
+namespace {
+
+constexpr double kDeg = 3.14159265358979323846 / 180.0;
+
+// One mapping of the YAML file: typed getters that record which keys were read, range checks,
+// and an unknown-key report at the end.
+class Section {
+ public:
+  Section(const cv::FileNode& n, std::string name, std::vector<std::string>& errors)
+      : n_(n), name_(std::move(name)), errors_(errors) {
+    if (!n_.empty() && !n_.isMap()) err("", "must be a mapping of keys");
+  }
+  bool present() const { return !n_.empty() && n_.isMap(); }
+
+  template <typename T>
+  void num(const char* key, T& v, double lo, double hi) {
+    const cv::FileNode k = node(key);
+    if (k.empty()) return;
+    if (!k.isReal() && !k.isInt()) return err(key, "must be a number");
+    const double d = static_cast<double>(k);
+    if (!std::isfinite(d) || d < lo || d > hi) {
+      return err(key, std::to_string(d) + " is outside " + std::to_string(lo) + " .. " + std::to_string(hi));
+    }
+    if constexpr (std::is_integral_v<T>) {
+      if (d != std::floor(d)) return err(key, "must be an integer");
+    }
+    v = static_cast<T>(d);
+  }
+  void flag(const char* key, bool& v) {
+    const cv::FileNode k = node(key);
+    if (k.empty()) return;
+    if (k.isInt()) {
+      const int i = static_cast<int>(k);
+      if (i == 0 || i == 1) {
+        v = i == 1;
+        return;
+      }
+    } else if (k.isString()) {
+      const std::string s = static_cast<std::string>(k);
+      if (s == "true" || s == "yes" || s == "on") { v = true; return; }
+      if (s == "false" || s == "no" || s == "off") { v = false; return; }
+    }
+    err(key, "must be true or false");
+  }
+  void text(const char* key, std::string& v) {
+    const cv::FileNode k = node(key);
+    if (k.empty()) return;
+    if (!k.isString()) return err(key, "must be a string");
+    v = static_cast<std::string>(k);
+  }
+  // One of `choices`; returns the index or -1 (key absent or invalid).
+  int choice(const char* key, std::initializer_list<const char*> choices) {
+    const cv::FileNode k = node(key);
+    if (k.empty()) return -1;
+    std::string s = k.isString() ? static_cast<std::string>(k) : std::string();
+    int i = 0;
+    std::string all;
+    for (const char* c : choices) {
+      if (s == c) return i;
+      all += (i ? " | " : "") + std::string(c);
+      ++i;
+    }
+    err(key, "'" + s + "' is not one of " + all);
+    return -1;
+  }
+  void vec2(const char* key, Eigen::Vector2f& v, double lo, double hi) {
+    const cv::FileNode k = node(key);
+    if (k.empty()) return;
+    if (!k.isSeq() || k.size() != 2) return err(key, "must be a list of two numbers [x, y]");
+    Eigen::Vector2f out;
+    for (int i = 0; i < 2; ++i) {
+      const cv::FileNode e = k[i];
+      if (!e.isReal() && !e.isInt()) return err(key, "must be a list of two numbers [x, y]");
+      const double d = static_cast<double>(e);
+      if (!std::isfinite(d) || d < lo || d > hi) return err(key, "element outside " + std::to_string(lo) + " .. " + std::to_string(hi));
+      out[i] = static_cast<float>(d);
+    }
+    v = out;
+  }
+  void error(const char* key, const std::string& what) { err(key, what); }
+  void finish() {
+    if (!present()) return;
+    for (auto it = n_.begin(); it != n_.end(); ++it) {
+      const std::string k = (*it).name();
+      if (!used_.count(k)) err(k.c_str(), "unknown key");
+    }
+  }
+
+ private:
+  cv::FileNode node(const char* key) {
+    used_.insert(key);
+    return present() ? n_[key] : cv::FileNode();
+  }
+  void err(const char* key, const std::string& what) {
+    errors_.push_back(name_ + (key[0] ? std::string(".") + key : std::string()) + ": " + what);
+  }
+  cv::FileNode n_;
+  std::string name_;
+  std::vector<std::string>& errors_;
+  std::set<std::string> used_;
+};
+
+void read_camera(Section s, CameraConfig& c) {
+  if (int i = s.choice("source", {"v4l2", "y4m"}); i >= 0) c.source = static_cast<CameraSource>(i);
+  s.text("device", c.device);
+  s.num("width", c.width, 16, 8192);
+  s.num("height", c.height, 16, 8192);
+  s.num("fps", c.fps, 1, 240);
+  if (int i = s.choice("pixel_format", {"GREY", "YUYV", "NV12"}); i >= 0) c.pixel_format = i == 0 ? "GREY" : i == 1 ? "YUYV" : "NV12";
+  s.text("calibration", c.calibration);
+  s.num("hfov_deg", c.hfov_deg, 10, 170);
+  s.finish();
+}
+
+void read_fcu(Section s, FcuConfigFile& f) {
+  s.text("port", f.port);
+  int baud = f.baud;
+  s.num("baud", baud, 1200, 3000000);
+  static const std::set<int> kBauds{9600, 19200, 38400, 57600, 115200, 230400, 460800, 500000, 576000, 921600, 1000000, 1500000, 2000000};
+  if (kBauds.count(baud)) {
+    f.baud = baud;
+  } else {
+    s.error("baud", std::to_string(baud) + " is not a supported baud rate (9600 .. 2000000, e.g. 57600, 115200, 921600)");
+  }
+  s.num("system_id", f.system_id, 0, 255);
+  s.flag("dry_run", f.dry_run);
+  s.flag("allow_mode_switch", f.allow_mode_switch);
+  s.flag("allow_arm", f.allow_arm);
+  s.text("tlog", f.tlog);
+  s.finish();
+}
+
+void read_control(Section s, algo::FollowParams& p, bool& auto_engage) {
+  s.flag("auto_engage", auto_engage);
+  if (int i = s.choice("output", {"acceleration", "velocity"}); i >= 0) p.output = static_cast<algo::OutputMode>(i);
+  s.num("k1", p.position.k1, 0.05, 10);
+  s.num("k2", p.position.k2, 0.05, 10);
+  s.vec2("eps_d", p.position.eps_d_v, -5, 5);
+  s.num("accel_max_mps2", p.position.accel_max_mps2, 0.1, 20);
+  s.num("vel_max_mps", p.position.vel_max_mps, 0.1, 30);
+  s.num("closing_speed_max_mps", p.position.closing_speed_max_mps, 0.1, 30);
+  s.num("height_min_m", p.position.height_min_m, 0.1, 100);
+  s.num("height_sp_m", p.height.height_sp_m, 0.5, 120);
+  s.num("range_max_m", p.height.range_max_m, 1, 500);
+  s.num("yaw_rate_max_rps", p.heading.yaw_rate_max_rps, 0.05, 6);
+  s.num("k_yaw", p.heading.k_yaw, 0.05, 20);
+  s.num("heading_speed_on_mps", p.heading.speed_on_mps, 0, 20);
+  s.num("heading_speed_off_mps", p.heading.speed_off_mps, 0, 20);
+  s.num("acquire_timeout_s", p.acquire_timeout_s, 0.1, 3600);
+  s.num("lost_timeout_s", p.lost_timeout_s, 0.1, 3600);
+  s.num("attitude_max_age_s", p.attitude_max_age_s, 0.01, 5);
+  s.num("height_max_age_s", p.height_max_age_s, 0.01, 5);
+  s.num("target_max_age_s", p.target_max_age_s, 0.01, 5);
+  s.finish();
+}
+
+void read_tracker(Section s, algo::mtt::TrackerParams& t) {
+  s.num("window_scans", t.window_scans, 2, algo::mtt::kMaxWindowScans);
+  s.num("max_tracks", t.max_tracks, 1, algo::mtt::kMaxBank);
+  s.num("process_noise", t.process_noise, 1e-6, 100);
+  s.num("ransac_iterations", t.ransac_iterations, 1, 1000);
+  s.num("min_init_score", t.min_init_score, 2, algo::mtt::kMaxWindowScans);
+  s.num("early_stop_score", t.early_stop_score, 2, algo::mtt::kMaxWindowScans);
+  s.num("max_speed", t.max_speed, 1e-3, 100);
+  s.num("gate", t.gate, 0.5, 1000);
+  s.num("track_timeout_s", t.track_timeout_s, 0.05, 60);
+  s.num("good_inlier_ratio", t.good_inlier_ratio, 0, 1);
+  s.num("good_min_age_s", t.good_min_age_s, 0, 60);
+  if (int i = s.choice("association", {"gnn", "pda"}); i >= 0) t.association = static_cast<algo::mtt::Association>(i);
+  if (int i = s.choice("model", {"constant_velocity", "constant_acceleration"}); i >= 0) t.model = static_cast<algo::mtt::MotionModel>(i);
+  std::uint64_t seed = t.seed;
+  s.num("seed", seed, 0, 9.0e15);
+  t.seed = seed;
+  s.finish();
+}
+
+void read_frontend(Section s, algo::FrontendParams& f) {
+  s.num("features", f.features.target_features, 16, algo::kMaxFeatures);
+  s.num("grid_cols", f.features.grid_cols, 1, 64);
+  s.num("grid_rows", f.features.grid_rows, 1, 64);
+  s.num("lk_window", f.features.lk_window, 5, 31);
+  s.num("pyramid_levels", f.features.pyramid_levels, 1, 6);
+  s.num("fb_threshold_px", f.features.fb_threshold_px, 0.05, 10);
+  if (int i = s.choice("classifier", {"paper", "parallax"}); i >= 0) f.seg.mode = static_cast<algo::MotionSegMode>(i);
+  s.num("eta1_px", f.eta1_px, 0.1, 50);
+  s.num("eta2_px", f.eta2_px, 0.1, 50);
+  s.num("homography_threshold_px", f.homography_threshold_px, 0.1, 50);
+  s.num("max_structure_height_m", f.seg.max_structure_height_m, 0, 500);
+  if (int i = s.choice("measurements", {"clusters", "difference"}); i >= 0) f.source = static_cast<algo::MeasurementSource>(i);
+  s.num("cluster_radius_px", f.cluster_radius_px, 1, 500);
+  s.num("min_cluster_size", f.min_cluster_size, 1, 1000);
+  s.flag("use_essential", f.use_essential);
+  s.finish();
+}
+
+}  // namespace
+
+void apply_mount(AppConfig& cfg) {
+  const Eigen::Matrix3f r_cb = algo::camera_mount_pitched_down(static_cast<float>(cfg.mount.pitch_down_deg * kDeg));
+  // Extra roll about the optical axis and yaw about body z, applied body-side.
+  const Eigen::Matrix3f yaw = Eigen::AngleAxisf(static_cast<float>(cfg.mount.yaw_deg * kDeg), Eigen::Vector3f::UnitZ()).toRotationMatrix();
+  const Eigen::Matrix3f roll = Eigen::AngleAxisf(static_cast<float>(cfg.mount.roll_deg * kDeg), Eigen::Vector3f::UnitZ()).toRotationMatrix();
+  cfg.control.mount_r_cb = roll * r_cb * yaw.transpose();
+  cfg.frontend.q_body_cam = Eigen::Quaternionf(cfg.control.mount_r_cb.transpose());
+}
+
+bool load_app_config(const std::string& path, AppConfig& cfg, std::vector<std::string>& errors) {
+  const std::size_t before = errors.size();
+  cfg.source_path = path;
+  try {
+    cv::FileStorage fs(path, cv::FileStorage::READ | cv::FileStorage::FORMAT_YAML);
+    if (!fs.isOpened()) {
+      errors.push_back(path + ": cannot open or parse (is it YAML with a '%YAML:1.0' first line?)");
+      return false;
+    }
+    const cv::FileNode root = fs.root();
+    static const std::set<std::string> kSections{"camera", "mount", "fcu", "rangefinder", "control",
+                                                 "selection", "tracker", "frontend", "realtime"};
+    for (auto it = root.begin(); it != root.end(); ++it) {
+      if (!kSections.count((*it).name())) errors.push_back((*it).name() + ": unknown section");
+    }
+    read_camera(Section(root["camera"], "camera", errors), cfg.camera);
+    {
+      Section s(root["mount"], "mount", errors);
+      s.num("pitch_down_deg", cfg.mount.pitch_down_deg, -90, 90);
+      s.num("roll_deg", cfg.mount.roll_deg, -180, 180);
+      s.num("yaw_deg", cfg.mount.yaw_deg, -180, 180);
+      s.finish();
+    }
+    read_fcu(Section(root["fcu"], "fcu", errors), cfg.fcu);
+    {
+      Section s(root["rangefinder"], "rangefinder", errors);
+      if (int i = s.choice("source", {"fcu", "tfmini"}); i >= 0) cfg.rangefinder.source = static_cast<RangefinderSource>(i);
+      s.text("port", cfg.rangefinder.port);
+      s.num("baud", cfg.rangefinder.baud, 1200, 3000000);
+      s.finish();
+    }
+    read_control(Section(root["control"], "control", errors), cfg.control, cfg.auto_engage);
+    {
+      Section s(root["selection"], "selection", errors);
+      if (int i = s.choice("policy", {"center", "user"}); i >= 0) cfg.select.policy = static_cast<algo::SelectPolicy>(i);
+      s.flag("reid", cfg.select.reid_enabled);
+      s.num("confirm_frames", cfg.select.confirm_frames, 1, 100);
+      s.num("reid_min_score", cfg.select.reid_min_score, 0, 1);
+      s.num("reid_timeout_s", cfg.select.reid_timeout_s, 0.1, 3600);
+      s.finish();
+    }
+    read_tracker(Section(root["tracker"], "tracker", errors), cfg.tracker);
+    read_frontend(Section(root["frontend"], "frontend", errors), cfg.frontend);
+    {
+      Section s(root["realtime"], "realtime", errors);
+      s.num("fifo_priority", cfg.realtime.fifo_priority, 0, 99);
+      s.flag("lock_memory", cfg.realtime.lock_memory);
+      s.num("cpu", cfg.realtime.cpu, -1, 1023);
+      s.finish();
+    }
+  } catch (const cv::Exception& e) {
+    errors.push_back(path + ": " + e.what());
+  }
+  apply_mount(cfg);
+  return errors.size() == before;
+}
+
+bool resolve_intrinsics(const AppConfig& cfg, algo::CameraIntrinsics& k, std::string& err) {
+  if (cfg.camera.calibration.empty()) {
+    k = algo::intrinsics_from_hfov(cfg.camera.width, cfg.camera.height, cfg.camera.hfov_deg);
+    return true;
+  }
+  if (!load_calibration(cfg.camera.calibration, k, err)) return false;
+  return check_calibration_size(k, cfg.camera.width, cfg.camera.height, err);
+}
+
+}  // namespace kestrel::app

@@ -1,0 +1,94 @@
+// Kestrel's one YAML configuration (read at init with cv::FileStorage; see
+// app/kestrel/kestrel.example.yaml for every key with its default and meaning). Sections:
+//   camera      source (v4l2 | y4m), device, width, height, fps, pixel_format, calibration, hfov_deg
+//   mount       pitch_down_deg (camera pitched down from the body x axis), roll_deg, yaw_deg
+//   fcu         port, baud, system_id, dry_run,
+//               allow_mode_switch, allow_arm, tlog
+//   rangefinder source (fcu | tfmini), port, baud
+//   control     output (acceleration | velocity), auto_engage, gains, desired line of sight,
+//               limits, height hold, timeouts
+//   selection   policy (center | user), reid (true: re-acquire a lost target by appearance)
+//   tracker     R-RANSAC parameters
+//   frontend    feature and classifier parameters
+//   realtime    fifo_priority (0 = off), lock_memory, cpu (-1 = any)
+// Every key is optional (defaults are the module defaults); an unknown key, a value of the wrong
+// type or out of range is an error that names the key ("fcu.baud: 12345 is not a supported
+// baud rate"). Errors are collected, not thrown: load_app_config() returns them all at once.
+#pragma once
+#include <string>
+#include <vector>
+
+#include "algo/camera/camera_model.h"
+#include "algo/control/follow_params.h"
+#include "algo/frontend/frontend.h"
+#include "algo/mtt/tracker_params.h"
+#include "algo/select/track_selector.h"
+
+namespace kestrel::app {
+
+enum class CameraSource { kV4l2, kY4m };
+enum class RangefinderSource { kFcu, kTfmini };
+
+struct CameraConfig {
+  CameraSource source = CameraSource::kV4l2;
+  std::string device = "/dev/video0";
+  int width = 640, height = 480;
+  double fps = 30;
+  std::string pixel_format = "YUYV";  // GREY | YUYV | NV12
+  std::string calibration;            // OpenCV calibration file; empty: hfov_deg pinhole
+  double hfov_deg = 70;
+};
+
+struct MountConfig {
+  double pitch_down_deg = 45, roll_deg = 0, yaw_deg = 0;
+};
+
+struct FcuConfigFile {
+  std::string port = "/dev/ttyAMA0";
+  int baud = 921600;
+  int system_id = 0;  // 0: adopt the autopilot's
+  bool dry_run = false;
+  bool allow_mode_switch = false;
+  bool allow_arm = false;
+  std::string tlog;  // empty: no telemetry log
+};
+
+struct RangefinderConfig {
+  RangefinderSource source = RangefinderSource::kFcu;
+  std::string port = "/dev/ttyS0";
+  int baud = 115200;
+};
+
+struct RealtimeConfig {
+  int fifo_priority = 0;
+  bool lock_memory = false;
+  int cpu = -1;
+};
+
+struct AppConfig {
+  CameraConfig camera;
+  MountConfig mount;
+  FcuConfigFile fcu;
+  RangefinderConfig rangefinder;
+  algo::FollowParams control{};
+  algo::SelectParams select{};
+  bool auto_engage = false;  // control.auto_engage: follow as soon as a target is selected (sim)
+  algo::mtt::TrackerParams tracker{};
+  algo::FrontendParams frontend{};
+  RealtimeConfig realtime;
+  std::string source_path;  // the file it was read from
+};
+
+// Reads `path` into `cfg` (which holds the defaults on entry). Returns false and one message
+// per problem in `errors`. Calibration files named in it are not read here.
+bool load_app_config(const std::string& path, AppConfig& cfg, std::vector<std::string>& errors);
+
+// Applies the mount to the modules that need it (controller's body->camera rotation, front
+// end's camera->body attitude prior). Called by load_app_config and by code that builds an
+// AppConfig by hand.
+void apply_mount(AppConfig& cfg);
+
+// The camera intrinsics the config asks for: the calibration file, or a pinhole from hfov_deg.
+bool resolve_intrinsics(const AppConfig& cfg, algo::CameraIntrinsics& k, std::string& err);
+
+}  // namespace kestrel::app

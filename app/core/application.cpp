@@ -1,0 +1,344 @@
+#include "app/core/application.h"
+
+#include <cmath>
+#include <cstdio>
+
+#include <opencv2/imgproc.hpp>
+
+namespace kestrel::app {
+namespace {
+
+using hal::mavlink::FcuStatus;
+
+// Stand-ins for an absent FCU link (video replay) and a missing clock (reported by init()).
+class NullLink final : public hal::FcuLink {
+ public:
+  hal::LinkStatus read(std::uint8_t*, std::size_t, std::size_t& n) override {
+    n = 0;
+    return hal::LinkStatus::kClosed;
+  }
+  hal::LinkStatus write(const std::uint8_t*, std::size_t, std::size_t& n) override {
+    n = 0;
+    return hal::LinkStatus::kClosed;
+  }
+};
+NullLink g_null_link;
+rt::VirtualClock g_null_clock;
+
+hal::mavlink::FcuConfig fcu_config(const AppConfig& c) {
+  hal::mavlink::FcuConfig f;
+  f.system_id = static_cast<std::uint8_t>(c.fcu.system_id);
+  f.dry_run = c.fcu.dry_run;
+  f.allow_mode_switch = c.fcu.allow_mode_switch;
+  f.allow_arm = c.fcu.allow_arm;
+  return f;
+}
+
+VisionParams vision_params(const AppConfig& c) {
+  VisionParams v;
+  v.frontend = c.frontend;
+  v.tracker = c.tracker;
+  v.select = c.select;
+  return v;
+}
+
+constexpr std::array<rt::TaskSpec, Application::kTaskCount> kTable{{
+    {"fcu_rx", 1, 0, 500, nullptr},
+    {"vision", 4, 0, 6000, nullptr},
+    {"control", 4, 1, 300, nullptr},
+    {"fcu_tx", 4, 1, 300, nullptr},
+    {"health", 120, 2, 200, nullptr},
+}};
+
+bool finite(const Eigen::Vector3f& v) { return v.allFinite(); }
+
+}  // namespace
+
+const std::array<rt::TaskSpec, Application::kTaskCount>& Application::task_table() {
+  static constexpr std::array<rt::TaskSpec, kTaskCount> table{{
+      {kTable[0].name, kTable[0].period, kTable[0].phase, kTable[0].budget_us, &Application::task_fcu_rx},
+      {kTable[1].name, kTable[1].period, kTable[1].phase, kTable[1].budget_us, &Application::task_vision},
+      {kTable[2].name, kTable[2].period, kTable[2].phase, kTable[2].budget_us, &Application::task_control},
+      {kTable[3].name, kTable[3].period, kTable[3].phase, kTable[3].budget_us, &Application::task_fcu_tx},
+      {kTable[4].name, kTable[4].period, kTable[4].phase, kTable[4].budget_us, &Application::task_health},
+  }};
+  static_assert(rt::feasible(table, kMinorUs), "Kestrel's task table does not fit its minor frame");
+  static_assert(rt::major_frame_length(table) == 120);
+  return table;
+}
+
+Application::Application(const AppConfig& cfg, const AppHal& hal)
+    : cfg_(cfg),
+      hal_(hal),
+      fcu_(hal.fcu_link ? *hal.fcu_link : g_null_link, hal.clock ? *hal.clock : g_null_clock, fcu_config(cfg), hal.tlog),
+      fcu_imu_(fcu_),
+      fcu_range_(fcu_),
+      vision_(vision_params(cfg)),
+      exec_(task_table(), kMinorUs, hal.clock ? *hal.clock : g_null_clock, this, hal.cost_clock) {}
+
+bool Application::init(std::string& err) {
+  initialized_ = false;
+  if (!hal_.clock) {
+    err = "no clock bound";
+    return false;
+  }
+  if (!hal_.camera) {
+    err = "no camera bound";
+    return false;
+  }
+  if (exec_.status() != rt::Status::kOk) {
+    err = "task table rejected by the executive";
+    return false;
+  }
+  algo::CameraIntrinsics k;
+  if (!resolve_intrinsics(cfg_, k, err)) return false;
+  const hal::CameraInfo info = hal_.camera->info();
+  if (info.width > 0 && (info.width != k.width || info.height != k.height)) {
+    err = "camera delivers " + std::to_string(info.width) + "x" + std::to_string(info.height) +
+          " but the calibration/config is for " + std::to_string(k.width) + "x" + std::to_string(k.height);
+    return false;
+  }
+  if (k.width > kMaxFrameW || k.height > kMaxFrameH) {
+    err = "frame size " + std::to_string(k.width) + "x" + std::to_string(k.height) + " exceeds the compiled maximum " +
+          std::to_string(kMaxFrameW) + "x" + std::to_string(kMaxFrameH);
+    return false;
+  }
+  const char* why = nullptr;
+  if (!vision_.init(k, &why)) {
+    err = std::string("vision pipeline: ") + (why ? why : "init failed");
+    return false;
+  }
+  if (follow_.init(cfg_.control) != algo::ControlStatus::kOk) {
+    err = "control: parameters rejected (gains must be positive, limits positive and finite)";
+    return false;
+  }
+  bgr_.create(k.height, k.width, CV_8UC3);
+  exec_.start(hal_.clock->now_ns());
+  initialized_ = true;
+  return true;
+}
+
+void Application::engage(std::int64_t t_ns) { follow_.engage(t_ns); }
+void Application::disengage(std::int64_t t_ns) { follow_.disengage(t_ns); }
+
+// --- tasks ---------------------------------------------------------------------------------
+
+void Application::task_fcu_rx(void* self, const rt::TaskTick&) {
+  auto& a = *static_cast<Application*>(self);
+  a.fcu_.poll_rx();
+  a.handle_commands(a.clock().now_ns());
+}
+
+void Application::handle_commands(std::int64_t now) {
+  hal::mavlink::GroundCommand c;
+  while (fcu_.pop_command(c)) {
+    ++counters_.commands;
+    switch (c.type) {
+      case hal::mavlink::GroundCommandType::kStartFollow:
+        if (c.track_id != 0) pending_select_ = {algo::SelectCommand::Kind::kSelectId, c.track_id, cfg_.select.policy};
+        follow_.engage(now);
+        break;
+      case hal::mavlink::GroundCommandType::kStopFollow:
+        follow_.disengage(now);
+        break;
+      case hal::mavlink::GroundCommandType::kSelectTrack:
+        pending_select_ = {algo::SelectCommand::Kind::kSelectId, c.track_id, cfg_.select.policy};
+        break;
+      case hal::mavlink::GroundCommandType::kSelectAtPoint: {
+        // Nearest track to the image point (0..1) given by the ground station.
+        const auto& cam = vision_.camera();
+        Eigen::Vector2d n;
+        if (cam.unproject({c.x01 * cam.intrinsics().width, c.y01 * cam.intrinsics().height}, n) ==
+            algo::CameraStatus::kOk) {
+          float best = 1e9f;
+          std::uint32_t id = 0;
+          for (const auto& tr : vision_.output().tracks.tracks) {
+            const float d = (tr.pos - n.cast<float>()).norm();
+            if (tr.good && d < best) {
+              best = d;
+              id = tr.id;
+            }
+          }
+          if (id != 0) pending_select_ = {algo::SelectCommand::Kind::kSelectId, id, cfg_.select.policy};
+        }
+        break;
+      }
+    }
+  }
+}
+
+algo::Attitude Application::attitude_now() const {
+  hal::ImuSample s;
+  const hal::Imu& imu = hal_.imu ? *hal_.imu : static_cast<const hal::Imu&>(fcu_imu_);
+  algo::Attitude a;
+  if (imu.latest(s) != hal::SensorStatus::kOk || !s.attitude_valid) return a;
+  a.q_nb = Eigen::Quaternionf(s.q_nb[0], s.q_nb[1], s.q_nb[2], s.q_nb[3]);
+  a.rates_body = Eigen::Vector3f(s.rates_body_rad_s[0], s.rates_body_rad_s[1], s.rates_body_rad_s[2]);
+  a.t_ns = s.t_ns;
+  a.valid = a.q_nb.coeffs().allFinite() && std::abs(a.q_nb.norm() - 1.0f) < 0.05f;
+  if (a.valid) a.q_nb.normalize();
+  return a;
+}
+
+algo::HeightSample Application::height_now() const {
+  hal::RangeSample r;
+  const hal::Rangefinder& rf = hal_.rangefinder ? *hal_.rangefinder : static_cast<const hal::Rangefinder&>(fcu_range_);
+  algo::HeightSample h;
+  if (rf.latest(r) != hal::SensorStatus::kOk) return h;
+  h.height_m = r.distance_m;
+  h.t_ns = r.t_ns;
+  h.valid = r.valid && std::isfinite(r.distance_m);
+  return h;
+}
+
+void Application::task_vision(void* self, const rt::TaskTick&) {
+  auto& a = *static_cast<Application*>(self);
+  const hal::CameraStatus cs = a.hal_.camera->grab(a.frame_, 0);
+  if (cs == hal::CameraStatus::kNoFrame) {
+    ++a.counters_.camera_no_frame;
+    return;
+  }
+  if (cs == hal::CameraStatus::kEndOfStream) {
+    ++a.counters_.camera_end;
+    return;
+  }
+  if (cs != hal::CameraStatus::kOk) {
+    ++a.counters_.camera_errors;
+    return;
+  }
+  const hal::FrameView& f = a.frame_.view();
+  const cv::Mat grey(f.height, f.width, CV_8UC1, const_cast<std::uint8_t*>(f.y), static_cast<std::size_t>(f.stride));
+  const cv::Mat* appearance = &grey;
+  if (a.cfg_.select.reid_enabled && f.stride == f.width && f.width == a.bgr_.cols && f.height == a.bgr_.rows &&
+      (f.chroma == hal::ChromaLayout::kI420 || f.chroma == hal::ChromaLayout::kNv12)) {
+    // Y, then chroma, contiguous in the frame buffer: one (h * 3/2) x w view.
+    const cv::Mat yuv(f.height * 3 / 2, f.width, CV_8UC1, const_cast<std::uint8_t*>(f.y));
+    cv::cvtColor(yuv, a.bgr_, f.chroma == hal::ChromaLayout::kI420 ? cv::COLOR_YUV2BGR_I420 : cv::COLOR_YUV2BGR_NV12);
+    appearance = &a.bgr_;
+  }
+  algo::FrontendContext ctx;
+  ctx.attitude = a.attitude_now();
+  ctx.height = a.height_now();
+  const auto& lp = a.fcu_.local_position();
+  if (lp.valid) {
+    ctx.velocity_ned_mps = Eigen::Vector3f(lp.vel_ned_m_s[0], lp.vel_ned_m_s[1], lp.vel_ned_m_s[2]);
+    ctx.velocity_valid = finite(ctx.velocity_ned_mps);
+  }
+  const algo::SelectCommand cmd = a.pending_select_;
+  a.pending_select_ = {};
+  const VisionOutput& out =
+      a.vision_.process(grey, f.t_ns, ctx, appearance, cmd, &a.debug_, a.hal_.profile_now_ns);
+  ++a.counters_.frames;
+  if (out.frontend_status != algo::FrontendStatus::kOk) ++a.counters_.frontend_rejects;
+  if (a.cfg_.auto_engage && out.selection.has_target && a.follow_.state() == algo::FollowState::kIdle) {
+    a.follow_.engage(f.t_ns);
+  }
+}
+
+void Application::task_control(void* self, const rt::TaskTick&) {
+  auto& a = *static_cast<Application*>(self);
+  const std::int64_t now = a.clock().now_ns();
+  const VisionOutput& v = a.vision_.output();
+  algo::TargetInput target;
+  target.track = v.selection.target_ptr();
+  target.t_ns = v.tracks.t_ns;
+  algo::VelocitySample vel;
+  const auto& lp = a.fcu_.local_position();
+  if (lp.valid) {
+    vel.vel_ned = Eigen::Vector3f(lp.vel_ned_m_s[0], lp.vel_ned_m_s[1], lp.vel_ned_m_s[2]);
+    vel.t_ns = lp.t_ns;
+    vel.valid = finite(vel.vel_ned);
+  }
+  // FCU loss stops following (reported by the health task).
+  const bool alive = a.fcu_.fcu_alive();
+  if (a.was_fcu_alive_ && !alive) {
+    ++a.counters_.fcu_losses;
+    a.follow_.disengage(now);
+  }
+  a.was_fcu_alive_ = alive;
+  const algo::Setpoint& sp = a.follow_.step(target, a.attitude_now(), a.height_now(), vel.valid ? &vel : nullptr, now);
+  a.send_setpoint(sp);
+}
+
+void Application::send_setpoint(const algo::Setpoint& sp) {
+  // Only engaged states command the vehicle; idle sends nothing (the autopilot keeps its mode).
+  if (sp.state == algo::FollowState::kIdle) return;
+  hal::mavlink::SetpointInput in;
+  bool ok = true;
+  if (sp.mode == algo::SetpointMode::kAccel) {
+    in.mode = hal::mavlink::SetpointMode::kAcceleration;
+    for (int i = 0; i < 3; ++i) in.accel_ned_m_s2[i] = sp.accel_ned[i];
+    ok = finite(sp.accel_ned);
+  } else {
+    // kVelocity, and kHold as zero velocity + zero yaw rate (holds position, type_mask 1479).
+    in.mode = hal::mavlink::SetpointMode::kVelocityYawRate;
+    const bool hold = sp.mode == algo::SetpointMode::kHold;
+    for (int i = 0; i < 3; ++i) in.vel_ned_m_s[i] = hold ? 0.0f : sp.vel_ned[i];
+    in.yaw_rate_rad_s = hold ? 0.0f : sp.yaw_rate_rps;
+    ok = hold || (finite(sp.vel_ned) && std::isfinite(sp.yaw_rate_rps));
+  }
+  if (!ok) {  // never a NaN on the wire: the controller guarantees it, this is the last guard
+    in = hal::mavlink::SetpointInput{};
+    in.mode = hal::mavlink::SetpointMode::kVelocityYawRate;
+  }
+  ++counters_.setpoints;
+  if (sp.mode == algo::SetpointMode::kHold || !ok) ++counters_.holds;
+  (void)fcu_.send_setpoint(in);
+}
+
+void Application::task_fcu_tx(void* self, const rt::TaskTick&) {
+  auto& a = *static_cast<Application*>(self);
+  if (++a.telemetry_div_ >= 3) {  // 10 Hz
+    a.telemetry_div_ = 0;
+    a.publish_telemetry();
+  }
+  a.fcu_.step_tx();
+}
+
+void Application::publish_telemetry() {
+  const VisionOutput& v = vision_.output();
+  hal::mavlink::TargetImageStatus st;
+  const auto& cam = vision_.camera();
+  if (v.selection.has_target && cam.valid()) {
+    const auto& k = cam.intrinsics();
+    auto px = [&](float x, float y) { return cam.project({x, y}); };
+    const Eigen::Vector2d c = px(v.selection.target.pos.x(), v.selection.target.pos.y());
+    const Eigen::Vector2d tl = px(v.selection.target.box.x0, v.selection.target.box.y0);
+    const Eigen::Vector2d br = px(v.selection.target.box.x1, v.selection.target.box.y1);
+    st.active = true;
+    st.point_x = static_cast<float>(c.x() / k.width);
+    st.point_y = static_cast<float>(c.y() / k.height);
+    st.top_x = static_cast<float>(tl.x() / k.width);
+    st.top_y = static_cast<float>(tl.y() / k.height);
+    st.bottom_x = static_cast<float>(br.x() / k.width);
+    st.bottom_y = static_cast<float>(br.y() / k.height);
+    st.radius = 0.5f * std::abs(st.bottom_x - st.top_x);
+  }
+  (void)fcu_.publish_target(st);
+  for (const auto& tr : v.tracks.tracks) {
+    if (tr.good) (void)fcu_.publish_track_debug(tr.id, tr.pos.x(), tr.pos.y(), tr.inlier_ratio);
+  }
+}
+
+void Application::task_health(void* self, const rt::TaskTick&) {
+  auto& a = *static_cast<Application*>(self);
+  const AppCounters& c = a.counters_;
+  AppCounters& r = a.reported_;
+  char msg[50];
+  if (c.fcu_losses != r.fcu_losses) {
+    (void)a.fcu_.send_statustext(3, "Kestrel: FCU link lost, following stopped");
+  }
+  if (c.camera_errors > r.camera_errors) {
+    std::snprintf(msg, sizeof msg, "Kestrel: camera errors %llu", static_cast<unsigned long long>(c.camera_errors));
+    (void)a.fcu_.send_statustext(4, msg);
+  }
+  const algo::FollowState s = a.follow_.state();
+  if (s != a.last_state_) {
+    std::snprintf(msg, sizeof msg, "Kestrel: %s (%s)", algo::to_string(s), algo::to_string(a.follow_.status().reason));
+    (void)a.fcu_.send_statustext(s == algo::FollowState::kLost || s == algo::FollowState::kHold ? 4 : 6, msg);
+    a.last_state_ = s;
+  }
+  r = c;
+}
+
+}  // namespace kestrel::app

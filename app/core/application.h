@@ -1,0 +1,133 @@
+// Application: Kestrel's composition root. It owns the vision pipeline (front end, tracker,
+// selection), the follow controller and the FCU protocol, binds them to a HAL (real Linux
+// drivers on the board, fakes in kestrel-sim, recorded data in kestrel-replay) and runs them
+// from ONE static task table under the cyclic executive (rtos_shim/executive):
+//
+//   task      rate    phase  budget   does
+//   fcu_rx    120 Hz  0      500 us   drain the UART, parse MAVLink, ground commands
+//   vision     30 Hz  0     6000 us   grab the newest frame, front end, tracker, selection
+//   control    30 Hz  1      300 us   follow state machine, eqs. 13-19, height PID -> setpoint
+//   fcu_tx     30 Hz  1      300 us   setpoint, heartbeat, stream requests, telemetry (10 Hz)
+//   health      1 Hz  2      200 us   staleness checks, counters, STATUSTEXT on state changes
+//
+// Minor frame 8333 us (120 Hz), major frame 120 minor frames (1 s); feasible() is asserted at
+// compile time. Late frames are skipped, never burst (see executive.h). The Application is
+// large (frame buffer, feature and track arrays): construct it once at start-up (one `new`,
+// or static storage); after init() nothing the tasks call allocates.
+//
+// Safety: the controller holds (zero velocity, zero yaw rate) in the same cycle on a lost
+// target, a stale/NaN attitude or height, and the executive keeps sending those holds; FCU loss
+// disengages following (reported); dry_run never sends a setpoint.
+#pragma once
+#include <array>
+#include <cstdint>
+#include <string>
+
+#include "algo/control/follow_controller.h"
+#include "app/core/app_config.h"
+#include "app/core/vision_pipeline.h"
+#include "hal/interfaces/camera.h"
+#include "hal/interfaces/fcu_link.h"
+#include "hal/interfaces/imu.h"
+#include "hal/interfaces/rangefinder.h"
+#include "hal/mavlink/fcu_protocol.h"
+#include "hal/mavlink/fcu_sensors.h"
+#include "rtos_shim/clock/clock.h"
+#include "rtos_shim/executive/executive.h"
+
+namespace kestrel::app {
+
+constexpr std::uint32_t kMinorUs = 8333;
+constexpr int kMaxFrameW = 1280, kMaxFrameH = 720;
+
+struct AppHal {
+  hal::Camera* camera = nullptr;
+  hal::FcuLink* fcu_link = nullptr;
+  rt::Clock* clock = nullptr;             // schedules the tasks (POSIX on the board, virtual in sim)
+  rt::Clock* cost_clock = nullptr;        // measures task cost (default: clock)
+  hal::Imu* imu = nullptr;                // nullptr: attitude from the FCU (ATTITUDE_QUATERNION)
+  hal::Rangefinder* rangefinder = nullptr;  // nullptr: DISTANCE_SENSOR from the FCU
+  hal::mavlink::TlogWriter* tlog = nullptr;
+  std::int64_t (*profile_now_ns)() = nullptr;  // per-stage profiling clock (optional)
+};
+
+// Counters of what was rejected and why (health task reports changes).
+struct AppCounters {
+  std::uint64_t frames = 0;            // frames processed
+  std::uint64_t camera_no_frame = 0;   // vision task found no new frame
+  std::uint64_t camera_errors = 0;     // grab failed (kError / kTimeout / kBufferTooSmall)
+  std::uint64_t camera_end = 0;        // end of stream
+  std::uint64_t frontend_rejects = 0;  // frames with no estimate (any FrontendStatus but kOk)
+  std::uint64_t setpoints = 0;         // setpoints handed to the FCU layer (incl. dry run)
+  std::uint64_t holds = 0;             // of which holds
+  std::uint64_t commands = 0;          // ground commands handled
+  std::uint64_t fcu_losses = 0;
+};
+
+class Application {
+ public:
+  // Binds the HAL (a null fcu_link means "no FCU": nothing is sent; a null clock is an error
+  // reported by init()).
+  Application(const AppConfig& cfg, const AppHal& hal);
+  Application(const Application&) = delete;
+  Application& operator=(const Application&) = delete;
+
+  // Loads the camera model, checks the camera's frame size against it, initializes every
+  // module. false + a message that names what is wrong. Call once, before the executive runs.
+  bool init(std::string& err);
+  bool initialized() const { return initialized_; }
+
+  rt::Executive& executive() { return exec_; }
+  static constexpr std::size_t kTaskCount = 5;
+  static const std::array<rt::TaskSpec, kTaskCount>& task_table();
+
+  void engage(std::int64_t t_ns);     // start following (as the ground command does)
+  void disengage(std::int64_t t_ns);  // stop following
+
+  // Observation (sim reports, replay outputs, annotated video).
+  const VisionOutput& vision() const { return vision_.output(); }
+  const VisionPipeline& pipeline() const { return vision_; }
+  const algo::FrontendDebug& frontend_debug() const { return debug_; }
+  const algo::Setpoint& setpoint() const { return follow_.setpoint(); }
+  const algo::FollowStatus& follow_status() const { return follow_.status(); }
+  const hal::mavlink::FcuProtocol& fcu() const { return fcu_; }
+  const AppCounters& counters() const { return counters_; }
+  const hal::FrameView& last_frame() const { return frame_.view(); }
+  std::uint64_t vision_frame_seq() const { return counters_.frames; }
+  const AppConfig& config() const { return cfg_; }
+
+ private:
+  static void task_fcu_rx(void* self, const rt::TaskTick& t);
+  static void task_vision(void* self, const rt::TaskTick& t);
+  static void task_control(void* self, const rt::TaskTick& t);
+  static void task_fcu_tx(void* self, const rt::TaskTick& t);
+  static void task_health(void* self, const rt::TaskTick& t);
+
+  void handle_commands(std::int64_t now);
+  algo::Attitude attitude_now() const;
+  algo::HeightSample height_now() const;
+  void send_setpoint(const algo::Setpoint& sp);
+  void publish_telemetry();
+  rt::Clock& clock() { return *hal_.clock; }
+
+  AppConfig cfg_;
+  AppHal hal_{};
+  hal::mavlink::FcuProtocol fcu_;
+  hal::mavlink::FcuImuSource fcu_imu_;
+  hal::mavlink::FcuRangefinder fcu_range_;
+  VisionPipeline vision_;
+  algo::FollowController follow_;
+  hal::StaticFrameBuffer<kMaxFrameW, kMaxFrameH, true> frame_;
+  cv::Mat bgr_;  // appearance frame for re-identification (allocated at init)
+  algo::FrontendDebug debug_;
+  algo::SelectCommand pending_select_{};
+  rt::Executive exec_;
+  AppCounters counters_;
+  AppCounters reported_;  // counters at the last health report
+  std::uint32_t telemetry_div_ = 0;
+  bool was_fcu_alive_ = false;
+  algo::FollowState last_state_ = algo::FollowState::kIdle;
+  bool initialized_ = false;
+};
+
+}  // namespace kestrel::app

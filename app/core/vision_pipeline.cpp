@@ -1,0 +1,72 @@
+#include "app/core/vision_pipeline.h"
+
+namespace kestrel::app {
+
+VisionPipeline::VisionPipeline(const VisionParams& p) : p_(p), tracker_(p.tracker) {}
+
+bool VisionPipeline::init(const algo::CameraIntrinsics& k, const char** why) {
+  ready_ = false;
+  if (cam_.init(k) != algo::CameraStatus::kOk) {
+    if (why) *why = "camera intrinsics are invalid (size, focal length or distortion not finite/positive)";
+    return false;
+  }
+  algo::FrontendParams fp = p_.frontend;
+  fp.features.width = k.width;
+  fp.features.height = k.height;
+  const algo::FrontendStatus s = frontend_.init(fp, cam_);
+  if (s != algo::FrontendStatus::kOk) {
+    if (why) *why = algo::to_string(s);
+    return false;
+  }
+  algo::SelectParams sp = p_.select;
+  sp.appearance.fx = static_cast<float>(k.fx);
+  sp.appearance.fy = static_cast<float>(k.fy);
+  sp.appearance.cx = static_cast<float>(k.cx);
+  sp.appearance.cy = static_cast<float>(k.cy);
+  if (selector_.init(sp) != algo::SelectStatus::kOk) {
+    if (why) *why = "track selection parameters are invalid";
+    return false;
+  }
+  tracker_.reset();
+  out_ = VisionOutput{};
+  last_scan_t_ns_ = 0;
+  ready_ = true;
+  return true;
+}
+
+void VisionPipeline::reset() {
+  frontend_.reset();
+  tracker_.reset();
+  out_ = VisionOutput{};
+  last_scan_t_ns_ = 0;
+}
+
+const VisionOutput& VisionPipeline::process(const cv::Mat& grey, std::int64_t t_ns, const algo::FrontendContext& ctx,
+                                            const cv::Mat* appearance, const algo::SelectCommand& cmd,
+                                            algo::FrontendDebug* debug, std::int64_t (*now_ns)()) {
+  if (!ready_) {
+    out_.frontend_status = algo::FrontendStatus::kNotInitialized;
+    return out_;
+  }
+  const std::int64_t t0 = now_ns ? now_ns() : 0;
+  out_.frontend_status = frontend_.process(grey, t_ns, ctx, out_.motion, out_.scan, debug);
+  const std::int64_t t1 = now_ns ? now_ns() : 0;
+  // The tracker needs strictly increasing scan times. A frame rejected for its time (or
+  // before the first good frame) does not step it; any other failure steps it with an empty
+  // scan and an invalid motion so the tracks coast.
+  if (out_.frontend_status != algo::FrontendStatus::kBadTime && t_ns > last_scan_t_ns_) {
+    out_.scan.t_ns = t_ns;
+    out_.motion.t_ns = t_ns;
+    out_.tracker_status = tracker_.step(out_.scan, out_.motion, out_.tracks);
+    last_scan_t_ns_ = t_ns;
+  }
+  const std::int64_t t2 = now_ns ? now_ns() : 0;
+  out_.selection = selector_.step(out_.tracks, appearance, cmd, out_.tracks.t_ns);
+  const std::int64_t t3 = now_ns ? now_ns() : 0;
+  out_.frontend_ns = t1 - t0;
+  out_.tracker_ns = t2 - t1;
+  out_.select_ns = t3 - t2;
+  return out_;
+}
+
+}  // namespace kestrel::app

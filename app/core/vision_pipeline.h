@@ -1,0 +1,71 @@
+// VisionPipeline: one frame's way through the algo stages (README "One frame's way"):
+//   grey frame k, t_k, context -> Frontend::process -> FrameMotion + MeasurementScan
+//                              -> mtt::Tracker::step -> TrackList
+//                              -> TrackSelector::step (policy, hysteresis, re-identification)
+// Control is a separate stage the Application runs on the selection (kestrel-replay stops here). Everything is owned by value and sized at compile time: construct once at
+// init (statically or with one new at start-up; about 0.5 MB), then process() never allocates.
+// A frame the front end cannot use still steps the tracker (tracks coast) so a bad frame never
+// freezes the track list; the statuses of both stages are reported.
+#pragma once
+#include <cstdint>
+
+#include <opencv2/core.hpp>
+
+#include "algo/camera/camera_model.h"
+#include "algo/frontend/frontend.h"
+#include "algo/mtt/tracker.h"
+#include "algo/select/track_selector.h"
+#include "algo/types/types.h"
+
+namespace kestrel::app {
+
+struct VisionParams {
+  algo::FrontendParams frontend{};
+  algo::mtt::TrackerParams tracker{};
+  algo::SelectParams select{};
+};
+
+struct VisionOutput {
+  algo::FrontendStatus frontend_status = algo::FrontendStatus::kNotInitialized;
+  algo::mtt::Status tracker_status = algo::mtt::Status::kOk;
+  algo::FrameMotion motion{};
+  algo::MeasurementScan scan{};
+  algo::TrackList tracks{};
+  algo::Selection selection{};
+  std::int64_t frontend_ns = 0;  // wall time of each stage when a profiling clock is given
+  std::int64_t tracker_ns = 0;
+  std::int64_t select_ns = 0;
+};
+
+class VisionPipeline {
+ public:
+  explicit VisionPipeline(const VisionParams& p);
+  VisionPipeline(const VisionPipeline&) = delete;
+  VisionPipeline& operator=(const VisionPipeline&) = delete;
+
+  // false + a reason when the camera or the parameters are unusable.
+  bool init(const algo::CameraIntrinsics& k, const char** why);
+  // grey: CV_8UC1 view of the frame (not owned, not copied); appearance: the same frame in
+  // BGR (CV_8UC3) or grey for re-identification, or nullptr. now_ns: optional profiling clock.
+  const VisionOutput& process(const cv::Mat& grey, std::int64_t t_ns, const algo::FrontendContext& ctx,
+                              const cv::Mat* appearance = nullptr, const algo::SelectCommand& cmd = {},
+                              algo::FrontendDebug* debug = nullptr, std::int64_t (*now_ns)() = nullptr);
+  const VisionOutput& output() const { return out_; }
+  const algo::CameraModel& camera() const { return cam_; }
+  const algo::Frontend& frontend() const { return frontend_; }
+  const algo::mtt::Tracker& tracker() const { return tracker_; }
+  const algo::TrackSelector& selector() const { return selector_; }
+  void reset();
+
+ private:
+  VisionParams p_;
+  algo::CameraModel cam_;
+  algo::Frontend frontend_;
+  algo::mtt::Tracker tracker_;
+  algo::TrackSelector selector_;
+  VisionOutput out_;
+  bool ready_ = false;
+  std::int64_t last_scan_t_ns_ = 0;
+};
+
+}  // namespace kestrel::app
