@@ -1,5 +1,6 @@
 #include "algo/mtt/frame_transform.h"
 
+#include <Eigen/LU>
 #include <cmath>
 
 namespace kestrel::algo::mtt {

@@ -1,5 +1,6 @@
 #include "algo/mtt/kalman.h"
 
+#include <Eigen/LU>
 #include <Eigen/Cholesky>
 #include <limits>
 

@@ -1,5 +1,6 @@
 #include "algo/mtt/ransac_init.h"
 
+#include <Eigen/LU>
 #include <Eigen/Cholesky>
 #include <cmath>
 
@@ -191,6 +192,31 @@ bool RansacInitializer::find(const MeasurementWindow& window, const TrackerParam
     }
   }
   if (h.score < params.min_init_score || h.n_inliers == 0 || h.inliers[0].age != 0) return false;
+  // Consensus check: the WLS fit of the final inliers must explain them as one trajectory
+  // (chi-square per degree of freedom); a hypothesis stitched from two targets fails here.
+  {
+    double taus[kMaxWindowScans];
+    Vec2 zs[kMaxWindowScans];
+    Mat2 Ws[kMaxWindowScans];
+    for (std::size_t k = 0; k < h.n_inliers; ++k) {
+      const WindowScan& sc = window.scan(h.inliers[k].age);
+      taus[k] = tau_[h.inliers[k].age];
+      zs[k] = sc.pos(h.inliers[k].index);
+      Ws[k] = sc.cov(h.inliers[k].index).inverse();
+    }
+    Vec6 fit;
+    const int dim = ca ? 6 : 4;
+    if (!fit_trajectory(taus, zs, Ws, h.n_inliers, params.model, fit)) return false;
+    double chi2 = 0.0;
+    for (std::size_t k = 0; k < h.n_inliers; ++k) {
+      const double t = taus[k];
+      const Vec2 r = zs[k] - (fit.segment<2>(0) + fit.segment<2>(2) * t + 0.5 * fit.segment<2>(4) * t * t);
+      chi2 += r.dot(Ws[k] * r);
+    }
+    const double dof = static_cast<double>(2 * h.n_inliers) - dim;
+    if (dof > 0.0 && chi2 / dof > params.init_max_chi2_per_dof) return false;
+    h.theta = fit;
+  }
   best = h;
   return true;
 }

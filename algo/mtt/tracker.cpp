@@ -1,5 +1,6 @@
 #include "algo/mtt/tracker.h"
 
+#include <Eigen/LU>
 #include <Eigen/Cholesky>
 #include <algorithm>
 #include <bit>
@@ -47,6 +48,7 @@ Tracker::Tracker(const TrackerParams& params) : p_(params), window_(kMaxWindowSc
   fix(p_.process_noise, d.process_noise);
   fix(p_.init_gate, d.init_gate);
   fix(p_.init_cov_scale, d.init_cov_scale);
+  fix(p_.init_max_chi2_per_dof, d.init_max_chi2_per_dof);
   fix(p_.max_speed, d.max_speed);
   fix(p_.init_vel_var, d.init_vel_var);
   fix(p_.init_acc_var, d.init_acc_var);
@@ -54,10 +56,12 @@ Tracker::Tracker(const TrackerParams& params) : p_(params), window_(kMaxWindowSc
   fix(p_.pda_clutter_density, d.pda_clutter_density);
   fix(p_.track_timeout_s, d.track_timeout_s);
   fix(p_.merge_gate, d.merge_gate);
+  if (!(std::isfinite(p_.merge_starved_s) && p_.merge_starved_s >= 0.0)) { p_.merge_starved_s = d.merge_starved_s; bad = true; }
   if (!(std::isfinite(p_.meas_var_floor) && p_.meas_var_floor >= 0.0)) { p_.meas_var_floor = d.meas_var_floor; bad = true; }
   if (!(p_.pda_detection_prob > 0.0 && p_.pda_detection_prob <= 1.0)) { p_.pda_detection_prob = d.pda_detection_prob; bad = true; }
   if (!(p_.good_inlier_ratio >= 0.0 && p_.good_inlier_ratio <= 1.0)) { p_.good_inlier_ratio = d.good_inlier_ratio; bad = true; }
   if (!(p_.keep_inlier_ratio >= 0.0 && p_.keep_inlier_ratio <= p_.good_inlier_ratio)) { p_.keep_inlier_ratio = p_.good_inlier_ratio; bad = true; }
+  if (!(std::isfinite(p_.good_max_coast_s) && p_.good_max_coast_s >= 0.0)) { p_.good_max_coast_s = d.good_max_coast_s; bad = true; }
   if (!(std::isfinite(p_.good_min_age_s) && p_.good_min_age_s >= 0.0)) { p_.good_min_age_s = d.good_min_age_s; bad = true; }
   if (!(std::isfinite(p_.rating_lifetime_weight) && p_.rating_lifetime_weight >= 0.0)) { p_.rating_lifetime_weight = d.rating_lifetime_weight; bad = true; }
   if (!(std::isfinite(p_.no_motion_pos_var) && p_.no_motion_pos_var >= 0.0)) { p_.no_motion_pos_var = d.no_motion_pos_var; bad = true; }
@@ -148,17 +152,15 @@ void Tracker::associate_gnn(std::int64_t t_ns) {
       Mat2 S;
       kf_innovation(bank_[i].x, bank_[i].P, meas_[j].z, meas_[j].R, nu, S);
       const double d2 = mahalanobis2(nu, S);
-      if (d2 <= p_.gate) {
-        gnn_.set(i, j, d2);
-        meas_[j].used = true;  // inside a track's gate: not free for initialization
-      }
+      if (d2 <= p_.gate) gnn_.set(i, j, d2);
     }
   }
   (void)gnn_.solve(p_.gate);
   for (std::size_t i = 0; i < rows; ++i) {
     const int j = gnn_.result(i);
     if (j < 0) continue;
-    const ScanMeas& m = meas_[static_cast<std::size_t>(j)];
+    ScanMeas& m = meas_[static_cast<std::size_t>(j)];
+    m.used = true;  // associated: no longer free for initialization
     if (kf_update(bank_[i].x, bank_[i].P, m.z, m.R)) assign(bank_[i], m, t_ns);
   }
 }
@@ -292,7 +294,11 @@ void Tracker::manage(std::int64_t t_ns) {
       const Eigen::Matrix4d S = bank_[i].P.topLeftCorner<4, 4>() + bank_[j].P.topLeftCorner<4, 4>();
       Eigen::LDLT<Eigen::Matrix4d> ldlt(S);
       const double d2 = ldlt.info() == Eigen::Success ? d.dot(ldlt.solve(d)) : 1e300;
-      if (!(d2 < p_.merge_gate)) {
+      const std::int64_t starved_ns =
+          t_ns - std::min(bank_[i].t_update_ns, bank_[j].t_update_ns);  // longer of the two gaps
+      const bool starved = p_.association == Association::kProbabilisticData ||
+                           static_cast<double>(starved_ns) * 1e-9 >= p_.merge_starved_s;
+      if (!(d2 < p_.merge_gate) || !starved) {
         ++j;
         continue;
       }
@@ -325,14 +331,15 @@ void Tracker::manage(std::int64_t t_ns) {
   for (Track& t : bank_) {
     const double ratio = inlier_ratio(t);
     const double age_s = static_cast<double>(t_ns - t.t_birth_ns) * 1e-9;
+    const bool fresh = static_cast<double>(t_ns - t.t_update_ns) * 1e-9 <= p_.good_max_coast_s;
     if (t.id == 0) {
-      if (ratio >= p_.good_inlier_ratio && age_s >= p_.good_min_age_s) {
+      if (fresh && ratio >= p_.good_inlier_ratio && age_s >= p_.good_min_age_s) {
         t.id = next_id_++;
         ++stats_.ids_issued;
         t.good = true;
       }
     } else {
-      t.good = ratio >= p_.keep_inlier_ratio;
+      t.good = fresh && ratio >= p_.keep_inlier_ratio;
     }
   }
 }

@@ -61,7 +61,7 @@ struct TrackerParams {
   std::size_t max_tracks = 10;       // M: bank size (<= kMaxBank)
   MotionModel model = MotionModel::kConstantVelocity;
   Association association = Association::kGlobalNearestNeighbor;
-  double process_noise = 0.5;        // q: spectral density of the white-noise acceleration (CV,
+  double process_noise = 0.05;        // q: spectral density of the white-noise acceleration (CV,
                                      //   (1/s^2)^2*s) or jerk (CA); normalized units
   double meas_var_floor = 1e-6;      // added to every measurement covariance diagonal
 
@@ -72,6 +72,7 @@ struct TrackerParams {
   std::size_t max_init_per_scan = 2;      // new tracks per scan (<= kMaxInitPerScan)
   double init_gate = 11.8;                // chi2(2) gate for hypothesis inliers (99.7 %)
   double init_cov_scale = 2.0;            // inlier test uses init_cov_scale * R (hypothesis error)
+  double init_max_chi2_per_dof = 2.5;     // WLS residual chi2 / dof of the final inliers (consensus check)
   double max_speed = 1.0;                 // fastest plausible target, normalized units per second
   std::uint64_t seed = 0x6b657374726c31ull;  // PRNG seed (PCG32); same seed + inputs -> same tracks
   double init_vel_var = 0.04;             // velocity variance at the first inlier of a new track
@@ -85,13 +86,18 @@ struct TrackerParams {
   // --- track management ---
   double track_timeout_s = 1.0;           // remove a track with no measurement for this long (T)
   double merge_gate = 9.49;               // chi2(4) on [p v] difference with P_i + P_j: merge below
+  double merge_starved_s = 0.1;           // GNN: merge only if one of the pair got no measurement for
+                                          //   this long (a duplicate starves; two crossing targets
+                                          //   both keep theirs). 0: distance alone decides (PDA always)
   double good_inlier_ratio = 0.6;         // window scans with an inlier / window scans alive
   double keep_inlier_ratio = 0.35;        // an ID'd track stays reported good above this ratio
+  double good_max_coast_s = 0.15;         // a track without a measurement for longer is not reported
+                                          //   good (keeps its ID; removed after track_timeout_s)
   double good_min_age_s = 0.15;           // lifetime (from its first inlier) before a track is good
   double rating_lifetime_weight = 5.0;    // rating = window inliers + weight * min(age_s, 1 s)
   Eigen::Vector2f fov_min{-1.0f, -0.75f}; // field of view in normalized coordinates
   Eigen::Vector2f fov_max{1.0f, 0.75f};
-  float fov_margin = 0.02f;               // a track is removed when its position leaves FOV+margin
+  float fov_margin = 0.0f;                // a track is removed when its position leaves FOV+margin
   double no_motion_pos_var = 1e-4;        // added to position variances on a frame without H
   double no_motion_vel_var = 1e-3;        // added to velocity variances on a frame without H
 };
