@@ -48,6 +48,7 @@ constexpr std::array<rt::TaskSpec, Application::kTaskCount> kTable{{
     {"control", 4, 1, 300, nullptr},
     {"fcu_tx", 4, 1, 300, nullptr},
     {"health", 120, 2, 200, nullptr},
+    {"recorder", 12, 3, 1000, nullptr},
 }};
 
 bool finite(const Eigen::Vector3f& v) { return v.allFinite(); }
@@ -61,6 +62,7 @@ const std::array<rt::TaskSpec, Application::kTaskCount>& Application::task_table
       {kTable[2].name, kTable[2].period, kTable[2].phase, kTable[2].budget_us, &Application::task_control},
       {kTable[3].name, kTable[3].period, kTable[3].phase, kTable[3].budget_us, &Application::task_fcu_tx},
       {kTable[4].name, kTable[4].period, kTable[4].phase, kTable[4].budget_us, &Application::task_health},
+      {kTable[5].name, kTable[5].period, kTable[5].phase, kTable[5].budget_us, &Application::task_recorder},
   }};
   static_assert(rt::feasible(table, kMinorUs), "Kestrel's task table does not fit its minor frame");
   static_assert(rt::major_frame_length(table) == 120);
@@ -125,8 +127,14 @@ void Application::disengage(std::int64_t t_ns) { follow_.disengage(t_ns); }
 
 void Application::task_fcu_rx(void* self, const rt::TaskTick&) {
   auto& a = *static_cast<Application*>(self);
+  if (a.hal_.on_fcu_rx) a.hal_.on_fcu_rx(a.hal_.hook_ctx);
   a.fcu_.poll_rx();
   a.handle_commands(a.clock().now_ns());
+}
+
+void Application::task_recorder(void* self, const rt::TaskTick&) {
+  auto& a = *static_cast<Application*>(self);
+  if (a.hal_.on_recorder) a.hal_.on_recorder(a.hal_.hook_ctx);
 }
 
 void Application::handle_commands(std::int64_t now) {

@@ -8,6 +8,7 @@
 //   vision     30 Hz  0     6000 us   grab the newest frame, front end, tracker, selection
 //   control    30 Hz  1      300 us   follow state machine, eqs. 13-19, height PID -> setpoint
 //   fcu_tx     30 Hz  1      300 us   setpoint, heartbeat, stream requests, telemetry (10 Hz)
+//   recorder   10 Hz  3     1000 us   flush logs (.tlog, flight recorder) through the HAL hook
 //   health      1 Hz  2      200 us   staleness checks, counters, STATUSTEXT on state changes
 //
 // Minor frame 8333 us (120 Hz), major frame 120 minor frames (1 s); feasible() is asserted at
@@ -49,6 +50,11 @@ struct AppHal {
   hal::Rangefinder* rangefinder = nullptr;  // nullptr: DISTANCE_SENSOR from the FCU
   hal::mavlink::TlogWriter* tlog = nullptr;
   std::int64_t (*profile_now_ns)() = nullptr;  // per-stage profiling clock (optional)
+  // Platform hooks, called from the task table: on_fcu_rx from fcu_rx (e.g. poll a serial
+  // rangefinder), on_recorder from recorder (flush logs). Bounded work only.
+  void (*on_fcu_rx)(void* ctx) = nullptr;
+  void (*on_recorder)(void* ctx) = nullptr;
+  void* hook_ctx = nullptr;
 };
 
 // Counters of what was rejected and why (health task reports changes).
@@ -78,7 +84,7 @@ class Application {
   bool initialized() const { return initialized_; }
 
   rt::Executive& executive() { return exec_; }
-  static constexpr std::size_t kTaskCount = 5;
+  static constexpr std::size_t kTaskCount = 6;
   static const std::array<rt::TaskSpec, kTaskCount>& task_table();
 
   void engage(std::int64_t t_ns);     // start following (as the ground command does)
@@ -102,6 +108,7 @@ class Application {
   static void task_control(void* self, const rt::TaskTick& t);
   static void task_fcu_tx(void* self, const rt::TaskTick& t);
   static void task_health(void* self, const rt::TaskTick& t);
+  static void task_recorder(void* self, const rt::TaskTick& t);
 
   void handle_commands(std::int64_t now);
   algo::Attitude attitude_now() const;

@@ -1,0 +1,123 @@
+%YAML:1.0
+---
+# Kestrel configuration. Every key is optional; the value shown is the default.
+# Comments must stand on their own lines (OpenCV's YAML reader keeps a trailing '# ...' as part
+# of a plain value).
+# Check a file without flying:  kestrel --config kestrel.yaml --check-config
+camera:
+  # v4l2 | y4m (a YUV4MPEG2 file played as the camera, bench tests)
+  source: v4l2
+  # V4L2 device, or the .y4m path
+  device: /dev/video0
+  width: 640
+  height: 480
+  fps: 30
+  # GREY | YUYV | NV12 (the Y plane is used; chroma for re-identification)
+  pixel_format: YUYV
+  # OpenCV calibration YAML (camera_matrix, distortion_coefficients, image_width,
+  # image_height); empty: pinhole from hfov_deg
+  calibration: ""
+  hfov_deg: 70
+mount:
+  # camera looking forward, pitched down from the body x axis
+  pitch_down_deg: 45
+  roll_deg: 0
+  yaw_deg: 0
+fcu:
+  # UART wired to the autopilot's TELEM port (MAVLink 2)
+  port: /dev/ttyAMA0
+  baud: 921600
+  # 0: adopt the autopilot's system id
+  system_id: 0
+  # true: telemetry only, never a setpoint (also --dry-run)
+  dry_run: false
+  # may request OFFBOARD (PX4) / GUIDED (ArduPilot)
+  allow_mode_switch: false
+  # may arm
+  allow_arm: false
+  # path of a .tlog telemetry log (QGroundControl / MAVProxy read it)
+  tlog: ""
+rangefinder:
+  # fcu: DISTANCE_SENSOR (downward) from the autopilot | tfmini: serial TFmini
+  source: fcu
+  # tfmini only
+  port: /dev/ttyS0
+  baud: 115200
+control:
+  # acceleration (SET_POSITION_TARGET_LOCAL_NED type_mask 3135) | velocity (1479)
+  output: acceleration
+  # follow as soon as a target is selected (else: ground command MAV_CMD_USER_1)
+  auto_engage: false
+  # eq. (15) gains, 1/s; tested range 0.8 .. 3.0
+  k1: 1.5
+  k2: 1.5
+  # desired line of sight in the virtual image plane (target one height ahead)
+  eps_d: [0.0, -1.0]
+  accel_max_mps2: 3.0
+  vel_max_mps: 8.0
+  closing_speed_max_mps: 3.0
+  height_min_m: 1.0
+  # height hold above ground (rangefinder)
+  height_sp_m: 10.0
+  range_max_m: 40.0
+  yaw_rate_max_rps: 1.0
+  k_yaw: 2.5
+  # align heading with the target's course above this speed
+  heading_speed_on_mps: 0.7
+  heading_speed_off_mps: 0.5
+  acquire_timeout_s: 10.0
+  lost_timeout_s: 3.0
+  # older attitude: hold
+  attitude_max_age_s: 0.1
+  # older rangefinder reading: hold
+  height_max_age_s: 0.3
+  target_max_age_s: 0.25
+selection:
+  # center (closest to the image centre) | user (ground command MAV_CMD_USER_3)
+  policy: center
+  # re-acquire a lost target by appearance
+  reid: true
+  confirm_frames: 3
+  reid_min_score: 0.7
+  reid_timeout_s: 10.0
+tracker:
+  window_scans: 15
+  max_tracks: 10
+  process_noise: 0.5
+  ransac_iterations: 40
+  min_init_score: 5
+  early_stop_score: 12
+  max_speed: 1.0
+  gate: 11.8
+  track_timeout_s: 1.0
+  good_inlier_ratio: 0.6
+  good_min_age_s: 0.15
+  # gnn | pda
+  association: gnn
+  # constant_velocity | constant_acceleration
+  model: constant_velocity
+frontend:
+  features: 500
+  grid_cols: 16
+  grid_rows: 12
+  lk_window: 11
+  pyramid_levels: 4
+  fb_threshold_px: 0.5
+  # parallax (plane + parallax, keeps targets moving along epipolar lines) | paper
+  classifier: parallax
+  eta1_px: 2.0
+  eta2_px: 1.0
+  homography_threshold_px: 1.5
+  max_structure_height_m: 15.0
+  # clusters (of moving features) | difference (homography-compensated differencing)
+  measurements: clusters
+  cluster_radius_px: 30.0
+  min_cluster_size: 3
+  use_essential: true
+realtime:
+  # 1..99: SCHED_FIFO (needs root or CAP_SYS_NICE); 0: normal scheduling
+  fifo_priority: 0
+  # mlockall (needs root or CAP_IPC_LOCK)
+  lock_memory: false
+  # pin to this CPU; -1: any
+  cpu: -1

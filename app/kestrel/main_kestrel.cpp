@@ -1,0 +1,199 @@
+// kestrel: the onboard program. Reads one YAML config (camera, serial port, calibration, mount,
+// gains, limits), opens the Linux HAL, and runs the Application's task table in real time until
+// SIGINT/SIGTERM, then prints the per-task timing table.
+//   kestrel --config kestrel.yaml [--dry-run] [--duration S] [--check-config]
+// --dry-run sends telemetry (heartbeat, tracks, target status) but never a setpoint.
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "app/core/application.h"
+#include "hal/linux/serial_port.h"
+#include "hal/linux/tfmini.h"
+#include "hal/linux/v4l2_camera.h"
+#include "hal/mavlink/tlog.h"
+#include "hal/replay/y4m_camera.h"
+#include "rtos_shim/clock/clock.h"
+#include "rtos_shim/realtime/realtime.h"
+
+namespace {
+
+volatile std::sig_atomic_t g_stop = 0;
+void on_signal(int) { g_stop = 1; }
+
+void usage() {
+  std::printf(
+      "usage: kestrel --config FILE [--dry-run] [--duration S] [--check-config]\n"
+      "  --config FILE    YAML configuration (see share/kestrel/kestrel.example.yaml)\n"
+      "  --dry-run        send telemetry only, never a setpoint (overrides fcu.dry_run)\n"
+      "  --duration S     stop after S seconds (default: until SIGINT/SIGTERM)\n"
+      "  --check-config   validate the configuration and the calibration, then exit\n");
+}
+
+struct Platform {
+  kestrel::hal::mavlink::TlogWriter tlog;
+  int tlog_fd = -1;
+  kestrel::hal::linux_hal::Tfmini* tfmini = nullptr;
+};
+
+void poll_hook(void* ctx) {
+  auto* p = static_cast<Platform*>(ctx);
+  if (p->tfmini) p->tfmini->poll();
+}
+void recorder_hook(void* ctx) {
+  auto* p = static_cast<Platform*>(ctx);
+  if (p->tlog_fd >= 0 && p->tlog.size() > 0) (void)p->tlog.flush(p->tlog_fd);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace kestrel;
+  std::string config_path;
+  bool dry_run = false, check_only = false;
+  double duration_s = 0;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--config" && i + 1 < argc) {
+      config_path = argv[++i];
+    } else if (a == "--dry-run") {
+      dry_run = true;
+    } else if (a == "--check-config") {
+      check_only = true;
+    } else if (a == "--duration" && i + 1 < argc) {
+      duration_s = std::atof(argv[++i]);
+    } else if (a == "--help" || a == "-h") {
+      usage();
+      return 0;
+    } else {
+      std::fprintf(stderr, "kestrel: unknown argument '%s'\n", argv[i]);
+      usage();
+      return 2;
+    }
+  }
+  if (config_path.empty()) {
+    std::fprintf(stderr, "kestrel: --config FILE is required\n");
+    usage();
+    return 2;
+  }
+  app::AppConfig cfg;
+  std::vector<std::string> errors;
+  if (!app::load_app_config(config_path, cfg, errors)) {
+    for (const auto& e : errors) std::fprintf(stderr, "kestrel: config %s\n", e.c_str());
+    return 2;
+  }
+  if (dry_run) cfg.fcu.dry_run = true;
+  algo::CameraIntrinsics k;
+  std::string err;
+  if (!app::resolve_intrinsics(cfg, k, err)) {
+    std::fprintf(stderr, "kestrel: %s\n", err.c_str());
+    return 2;
+  }
+  if (check_only) {
+    std::printf("kestrel: %s is valid (camera %dx%d, fx %.1f, %s)\n", config_path.c_str(), k.width, k.height, k.fx,
+                cfg.camera.calibration.empty() ? "pinhole from hfov_deg" : cfg.camera.calibration.c_str());
+    return 0;
+  }
+
+  static rt::PosixClock clock;
+  char why[256] = {};
+  if (cfg.realtime.lock_memory && rt::lock_memory(why, sizeof why) != rt::Status::kOk)
+    std::fprintf(stderr, "kestrel: warning: %s\n", why);
+  if (cfg.realtime.cpu >= 0 && rt::set_cpu_affinity(cfg.realtime.cpu, why, sizeof why) != rt::Status::kOk)
+    std::fprintf(stderr, "kestrel: warning: %s\n", why);
+  if (cfg.realtime.fifo_priority > 0 &&
+      rt::set_fifo_priority(cfg.realtime.fifo_priority, why, sizeof why) != rt::Status::kOk)
+    std::fprintf(stderr, "kestrel: warning: %s (running without real-time priority)\n", why);
+
+  // Camera.
+  std::unique_ptr<hal::Camera> camera;
+  if (cfg.camera.source == app::CameraSource::kV4l2) {
+    auto v = std::make_unique<hal::linux_hal::V4l2Camera>(clock);
+    hal::linux_hal::V4l2Config vc;
+    vc.device = cfg.camera.device.c_str();
+    vc.width = cfg.camera.width;
+    vc.height = cfg.camera.height;
+    vc.fps = static_cast<float>(cfg.camera.fps);
+    vc.format = cfg.camera.pixel_format == "GREY"   ? hal::linux_hal::V4l2Format::kGrey
+                : cfg.camera.pixel_format == "NV12" ? hal::linux_hal::V4l2Format::kNv12
+                                                    : hal::linux_hal::V4l2Format::kYuyv;
+    if (v->start(vc) != hal::CameraStatus::kOk) {
+      std::fprintf(stderr, "kestrel: camera %s: %s\n", vc.device, v->last_error());
+      return 1;
+    }
+    camera = std::move(v);
+  } else {
+    auto y = std::make_unique<hal::replay::Y4mCamera>();
+    if (y->open(cfg.camera.device.c_str(), clock.now_ns()) != hal::CameraStatus::kOk) {
+      std::fprintf(stderr, "kestrel: camera %s: %s\n", cfg.camera.device.c_str(), y->last_error());
+      return 1;
+    }
+    camera = std::move(y);
+  }
+
+  // FCU UART.
+  static hal::linux_hal::SerialPort fcu_port;
+  if (fcu_port.open(cfg.fcu.port.c_str(), static_cast<std::uint32_t>(cfg.fcu.baud)) != hal::linux_hal::SerialStatus::kOk) {
+    std::fprintf(stderr, "kestrel: cannot open FCU serial port %s at %d baud: %s\n", cfg.fcu.port.c_str(),
+                 cfg.fcu.baud, std::strerror(errno));
+    return 1;
+  }
+  static Platform platform;
+  app::AppHal h;
+  h.camera = camera.get();
+  h.fcu_link = &fcu_port;
+  h.clock = &clock;
+  h.hook_ctx = &platform;
+  h.on_fcu_rx = &poll_hook;
+  h.on_recorder = &recorder_hook;
+  static hal::linux_hal::SerialPort range_port;
+  std::unique_ptr<hal::linux_hal::Tfmini> tfmini;
+  if (cfg.rangefinder.source == app::RangefinderSource::kTfmini) {
+    if (range_port.open(cfg.rangefinder.port.c_str(), static_cast<std::uint32_t>(cfg.rangefinder.baud)) !=
+        hal::linux_hal::SerialStatus::kOk) {
+      std::fprintf(stderr, "kestrel: cannot open rangefinder port %s: %s\n", cfg.rangefinder.port.c_str(),
+                   std::strerror(errno));
+      return 1;
+    }
+    tfmini = std::make_unique<hal::linux_hal::Tfmini>(range_port, clock);
+    platform.tfmini = tfmini.get();
+    h.rangefinder = tfmini.get();
+  }
+  if (!cfg.fcu.tlog.empty()) {
+    platform.tlog_fd = ::open(cfg.fcu.tlog.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+    if (platform.tlog_fd < 0) {
+      std::fprintf(stderr, "kestrel: cannot open telemetry log %s: %s\n", cfg.fcu.tlog.c_str(), std::strerror(errno));
+      return 1;
+    }
+    h.tlog = &platform.tlog;
+  }
+
+  auto application = std::make_unique<app::Application>(cfg, h);
+  if (!application->init(err)) {
+    std::fprintf(stderr, "kestrel: %s\n", err.c_str());
+    return 1;
+  }
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  std::printf("kestrel: running (%s), camera %s, FCU %s @ %d%s\n", config_path.c_str(), cfg.camera.device.c_str(),
+              cfg.fcu.port.c_str(), cfg.fcu.baud, cfg.fcu.dry_run ? ", DRY RUN (no setpoints)" : "");
+  rt::Executive& ex = application->executive();
+  const std::int64_t end = duration_s > 0 ? clock.now_ns() + static_cast<std::int64_t>(duration_s * 1e9) : 0;
+  while (!g_stop && (end == 0 || clock.now_ns() < end)) (void)ex.run_minor_frame();
+  recorder_hook(&platform);
+  ex.print_table(stdout);
+  const auto& c = application->counters();
+  std::printf("frames %llu, camera errors %llu, front-end rejects %llu, setpoints %llu (holds %llu), FCU losses %llu\n",
+              static_cast<unsigned long long>(c.frames), static_cast<unsigned long long>(c.camera_errors),
+              static_cast<unsigned long long>(c.frontend_rejects), static_cast<unsigned long long>(c.setpoints),
+              static_cast<unsigned long long>(c.holds), static_cast<unsigned long long>(c.fcu_losses));
+  if (platform.tlog_fd >= 0) ::close(platform.tlog_fd);
+  return 0;
+}
