@@ -73,7 +73,9 @@ FeatureStatus FeatureTracker::init(const FeatureTrackerParams& p) {
                   p.fb_threshold_px > 0 && std::isfinite(p.min_eigen) && p.min_eigen > 0 &&
                   std::isfinite(p.min_distance_px) && p.min_distance_px >= 0 && p.border_px >= 2 &&
                   2 * p.border_px < std::min(p.width, p.height) && p.cell_sleep_frames >= 0 &&
-                  p.cell_sleep_frames <= 250;
+                  p.cell_sleep_frames <= 250 && p.boost_factor >= 1 && p.boost_factor <= 64 &&
+                  std::isfinite(p.boost_min_distance_px) && p.boost_min_distance_px >= 0 && p.boost_extra_features >= 0 &&
+                  p.boost_frames >= 0 && p.boost_frames <= 250;
   if (!ok) return FeatureStatus::kInvalidParams;
   // The coarsest level must still hold a window.
   if (((p.width >> (p.pyramid_levels - 1)) < p.lk_window) || ((p.height >> (p.pyramid_levels - 1)) < p.lk_window))
@@ -108,6 +110,7 @@ FeatureStatus FeatureTracker::init(const FeatureTrackerParams& p) {
   scratch_.assign(std::max(4 * plane, static_cast<std::size_t>(p.width + 2 * pad_ + 4)), 0.f);
   cand_.assign(static_cast<std::size_t>(cell_w_) * cell_h_, Candidate{0, 0, 0});
   cell_sleep_.fill(0);
+  cell_boost_.fill(0);
   n_ = 0;
   have_prev_ = false;
   cur_ = 0;
@@ -121,6 +124,21 @@ void FeatureTracker::reset() {
   n_ = 0;
   have_prev_ = false;
   cell_sleep_.fill(0);
+  cell_boost_.fill(0);
+}
+
+void FeatureTracker::request_density(const Eigen::Vector2f& px, float radius_px) {
+  if (!initialized_ || !finite2(px) || !(radius_px >= 0.f) || p_.boost_frames <= 0) return;
+  const float r = std::min(radius_px, static_cast<float>(std::max(p_.width, p_.height)));
+  const int cx0 = std::clamp(static_cast<int>((px.x() - r) / static_cast<float>(cell_w_)), 0, p_.grid_cols - 1);
+  const int cx1 = std::clamp(static_cast<int>((px.x() + r) / static_cast<float>(cell_w_)), 0, p_.grid_cols - 1);
+  const int cy0 = std::clamp(static_cast<int>((px.y() - r) / static_cast<float>(cell_h_)), 0, p_.grid_rows - 1);
+  const int cy1 = std::clamp(static_cast<int>((px.y() + r) / static_cast<float>(cell_h_)), 0, p_.grid_rows - 1);
+  for (int y = cy0; y <= cy1; ++y)
+    for (int x = cx0; x <= cx1; ++x) {
+      cell_boost_[static_cast<std::size_t>(y * p_.grid_cols + x)] = static_cast<std::uint8_t>(std::min(p_.boost_frames, 255));
+      cell_sleep_[static_cast<std::size_t>(y * p_.grid_cols + x)] = 0;
+    }
 }
 
 int FeatureTracker::cell_of(const Eigen::Vector2f& px) const {
@@ -260,7 +278,7 @@ bool FeatureTracker::far_from_features(float x, float y, float min_d2) const {
   return true;
 }
 
-void FeatureTracker::replenish() {
+void FeatureTracker::link_cells() {
   const int cells = p_.grid_cols * p_.grid_rows;
   std::fill(head_.begin(), head_.begin() + cells, static_cast<std::int16_t>(-1));
   std::fill(cell_count_.begin(), cell_count_.begin() + cells, static_cast<std::uint16_t>(0));
@@ -270,19 +288,61 @@ void FeatureTracker::replenish() {
     head_[c] = static_cast<std::int16_t>(i);
     ++cell_count_[c];
   }
+}
+
+void FeatureTracker::prune_excess() {
+  // Over the target (boosted corners left behind): drop the youngest features of over-full,
+  // non-boosted cells until the target holds again.
+  const int cells = p_.grid_cols * p_.grid_rows;
+  int excess = static_cast<int>(n_) - p_.target_features;
+  if (excess <= 0) return;
+  for (int c = 0; c < cells && excess > 0; ++c) {
+    if (cell_boost_[c] > 0) continue;
+    while (cell_count_[c] > cell_cap_ && excess > 0) {
+      int youngest = -1;
+      for (int i = head_[c]; i >= 0; i = next_[i])
+        if (!drop_[i] && (youngest < 0 || feats_[i].age < feats_[youngest].age)) youngest = i;
+      if (youngest < 0) break;
+      drop_[youngest] = 1;
+      ++stats_.pruned;
+      --cell_count_[c];
+      --excess;
+    }
+  }
+  std::size_t w = 0;
+  for (std::size_t i = 0; i < n_; ++i) {
+    if (drop_[i]) {
+      drop_[i] = 0;
+      continue;
+    }
+    feats_[w++] = feats_[i];
+  }
+  n_ = w;
+  link_cells();
+}
+
+void FeatureTracker::replenish() {
+  const int cells = p_.grid_cols * p_.grid_rows;
+  link_cells();
+  prune_excess();
   for (int c = 0; c < cells; ++c)
     if (cell_sleep_[c] > 0) --cell_sleep_[c];
 
   const Level& L0 = pyr_[cur_][0];
   const int target = p_.target_features;
-  const float min_d2 = p_.min_distance_px * p_.min_distance_px;
+  const int hard_cap = std::min(static_cast<int>(kMaxFeatures), target + p_.boost_extra_features);
   const float thr = p_.min_eigen;
   // Recovery (e.g. after a blank frame): below half the target, sleeping cells are searched too.
   const bool recovery = 2 * static_cast<int>(n_) < target;
-  for (int step = 0; step < cells && static_cast<int>(n_) < target; ++step) {
+  for (int step = 0; step < cells && static_cast<int>(n_) < hard_cap; ++step) {
     const int c = (rotate_ + step) % cells;
-    if (cell_sleep_[c] > 0 && !recovery) continue;
-    const int need = std::min(cell_cap_ - static_cast<int>(cell_count_[c]), target - static_cast<int>(n_));
+    const bool boosted = cell_boost_[c] > 0;
+    if (cell_sleep_[c] > 0 && !recovery && !boosted) continue;
+    const int cap = boosted ? cell_cap_ * p_.boost_factor : cell_cap_;
+    const int budget = (boosted ? hard_cap : target) - static_cast<int>(n_);
+    const float md = boosted ? std::min(p_.boost_min_distance_px, p_.min_distance_px) : p_.min_distance_px;
+    const float min_d2 = md * md;
+    const int need = std::min(cap - static_cast<int>(cell_count_[c]), budget);
     if (need <= 0) continue;
     ++stats_.cells_searched;
     const int cx = c % p_.grid_cols, cy = c / p_.grid_cols;
@@ -370,8 +430,10 @@ void FeatureTracker::replenish() {
       ++accepted;
       ++stats_.detected;
     }
-    if (accepted < need) cell_sleep_[c] = static_cast<std::uint8_t>(p_.cell_sleep_frames);
+    if (accepted < need && !boosted) cell_sleep_[c] = static_cast<std::uint8_t>(p_.cell_sleep_frames);
   }
+  for (int c = 0; c < cells; ++c)
+    if (cell_boost_[c] > 0) --cell_boost_[c];
   rotate_ = (rotate_ + 1) % cells;
 }
 

@@ -64,6 +64,14 @@ struct FeatureTrackerParams {
   float min_distance_px = 8.0f;   // between a new corner and every existing feature
   int border_px = 8;              // no features closer than this to the image edge
   int cell_sleep_frames = 4;      // a cell that yielded too few corners is skipped this many frames
+  // Densification (request_density): boosted cells get boost_factor x their share, a smaller
+  // minimum distance, and may exceed target_features by up to boost_extra_features in total.
+  int boost_factor = 4;
+  float boost_min_distance_px = 4.0f;
+  int boost_extra_features = 150;
+  int boost_frames = 5;           // a request lasts this many frames
+  // Features beyond target_features (left over from boosts) are pruned from over-full,
+  // non-boosted cells, youngest first.
 };
 
 struct TrackedFeature {
@@ -79,6 +87,7 @@ struct FeatureFrameStats {
   int lost_fb = 0;      // ... of which by the forward-backward check
   int detected = 0;     // new corners this frame
   int cells_searched = 0;
+  int pruned = 0;       // boosted leftovers dropped to get back to the target
 };
 
 class FeatureTracker {
@@ -95,6 +104,9 @@ class FeatureTracker {
   FeatureStatus process(const cv::Mat& grey, const Eigen::Matrix3f* prior_px = nullptr);
   // Forget features and the previous frame (the next process() only detects). IDs continue.
   void reset();
+  // Asks for denser features around px (radius in pixels) for the next boost_frames frames,
+  // e.g. where moving features were seen, so that small targets carry enough features.
+  void request_density(const Eigen::Vector2f& px, float radius_px);
 
   std::size_t size() const { return n_; }
   const TrackedFeature* features() const { return feats_.data(); }
@@ -119,6 +131,8 @@ class FeatureTracker {
   // pyramid b starting at guess q (level-0 px). Returns false on failure.
   bool track_point(int a, int b, const Eigen::Vector2f& p, Eigen::Vector2f& q) const;
   void replenish();
+  void link_cells();
+  void prune_excess();
   bool far_from_features(float x, float y, float min_d2) const;
 
   FeatureTrackerParams p_{};
@@ -138,10 +152,12 @@ class FeatureTracker {
   int rotate_ = 0;  // first cell searched this frame (fair filling)
   std::array<std::uint16_t, kMaxGridCells> cell_count_{};
   std::array<std::uint8_t, kMaxGridCells> cell_sleep_{};
+  std::array<std::uint8_t, kMaxGridCells> cell_boost_{};
   // Features linked per cell (rebuilt per frame, extended as corners are added), for the
   // min-distance test: head_[cell] -> next_[i] -> ... -> -1.
   std::array<std::int16_t, kMaxGridCells> head_{};
   std::array<std::int16_t, kMaxFeatures> next_{};
+  std::array<std::uint8_t, kMaxFeatures> drop_{};
 
   // Detection scratch (one cell): gradient products and responses.
   std::vector<float> scratch_;

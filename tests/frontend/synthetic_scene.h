@@ -66,7 +66,8 @@ struct SceneParams {
   double wobble_deg = 1.0;
   int n_targets = 2;
   int target_w = 46, target_h = 26;  // texels (~image pixels)
-  int target_speed = 4;             // texels per frame (on the ground)
+  int target_speed = 4;             // texels per frame on the ground, RELATIVE to the camera's ground track
+  bool targets_follow_camera = true;  // add the camera's ground velocity (targets stay in view)
   double noise_sigma = 1.0;         // grey levels of sensor noise
   std::uint32_t seed = 7;
 };
@@ -87,13 +88,17 @@ class SyntheticScene {
       SceneTarget t;
       t.tex = make_texture(p.target_w, p.target_h, p.seed * 31u + 17u * static_cast<std::uint32_t>(i) + 5u, 1.6);
       const double ang = (i == 0 ? 0.3 : 2.2 + 0.7 * i);
-      t.vel = Eigen::Vector2i(static_cast<int>(std::lround(p.target_speed * std::cos(ang))),
-                              static_cast<int>(std::lround(p.target_speed * std::sin(ang))));
-      // Start near the point the camera looks at, offset per target.
-      const double off = 90.0 + 40.0 * i;
-      const double a2 = 0.9 + 2.4 * i;
-      t.pos0 = Eigen::Vector2i(static_cast<int>(0.5 * tw_ + off * std::cos(a2)) - p.target_w / 2,
-                               static_cast<int>(0.5 * th_ + off * std::sin(a2)) - p.target_h / 2);
+      // The camera's ground track advances cam_speed_px * (0.8, 0.6) texels per frame (pose()).
+      const double cu = p.targets_follow_camera ? 0.8 * p.cam_speed_px : 0.0;
+      const double cv = p.targets_follow_camera ? 0.6 * p.cam_speed_px : 0.0;
+      t.vel = Eigen::Vector2i(static_cast<int>(std::lround(cu + p.target_speed * std::cos(ang))),
+                              static_cast<int>(std::lround(cv + p.target_speed * std::sin(ang))));
+      // Start upstream of the point the camera looks at (they cross the view over ~30 frames),
+      // offset sideways per target.
+      const double side = 55.0 + 20.0 * (i / 2);  // targets 0/1 move in opposite directions
+      const double ux = std::cos(ang), uy = std::sin(ang);
+      const double sx = -60.0 * ux - side * uy, sy = -60.0 * uy + side * ux;
+      t.pos0 = Eigen::Vector2i(static_cast<int>(0.5 * tw_ + sx) - p.target_w / 2, static_cast<int>(0.5 * th_ + sy) - p.target_h / 2);
       targets_.push_back(t);
     }
   }
