@@ -1,0 +1,301 @@
+#include "algo/frontend/frontend.h"
+
+#include <algorithm>
+#include <cmath>
+#include <span>
+
+#include <Eigen/LU>
+
+namespace kestrel::algo {
+
+const char* to_string(FrontendStatus s) {
+  switch (s) {
+    case FrontendStatus::kOk: return "ok";
+    case FrontendStatus::kFirstFrame: return "first frame";
+    case FrontendStatus::kNotInitialized: return "not initialized";
+    case FrontendStatus::kInvalidParams: return "invalid params";
+    case FrontendStatus::kBadImage: return "bad image";
+    case FrontendStatus::kBadTime: return "bad time";
+    case FrontendStatus::kTooFewFeatures: return "too few features";
+    case FrontendStatus::kHomographyFailed: return "homography failed";
+    case FrontendStatus::kEssentialFailed: return "essential failed";
+    case FrontendStatus::kAllMoving: return "all moving";
+    case FrontendStatus::kSegmentationFailed: return "segmentation failed";
+    case FrontendStatus::kNonFinite: return "non-finite";
+  }
+  return "?";
+}
+
+namespace {
+bool finite_pos(double v) { return std::isfinite(v) && v > 0; }
+}  // namespace
+
+FrontendStatus Frontend::init(const FrontendParams& p, const CameraModel& cam) {
+  initialized_ = false;
+  if (!cam.valid()) return FrontendStatus::kInvalidParams;
+  const bool ok = finite_pos(p.homography_threshold_px) && finite_pos(p.essential_threshold_px) &&
+                  finite_pos(p.eta1_px) && finite_pos(p.eta2_px) && finite_pos(p.noise_px) &&
+                  finite_pos(p.cluster_radius_px) && p.min_cluster_size >= 1 && finite_pos(p.max_cluster_extent_px) &&
+                  std::isfinite(p.min_flow_px) && p.min_flow_px >= 0 && p.min_features >= 5 &&
+                  std::isfinite(p.min_inlier_fraction) && p.min_inlier_fraction >= 0 && p.min_inlier_fraction <= 1 &&
+                  std::isfinite(p.max_moving_fraction) && p.max_moving_fraction > 0 && p.max_moving_fraction <= 1 &&
+                  p.essential_max_points >= 5 && std::isfinite(p.densify_radius_px) && p.densify_radius_px >= 0 && p.q_body_cam.coeffs().allFinite() &&
+                  std::abs(p.q_body_cam.norm() - 1.f) < 1e-3f;
+  if (!ok) return FrontendStatus::kInvalidParams;
+  p_ = p;
+  cam_ = cam;
+  const double npp = cam.normalized_per_pixel();
+  p_.features.width = cam.intrinsics().width;
+  p_.features.height = cam.intrinsics().height;
+  p_.homography.threshold = p.homography_threshold_px * npp;
+  p_.essential.threshold = p.essential_threshold_px * npp;
+  p_.seg.eta1 = p.eta1_px * npp;
+  p_.seg.eta2 = p.eta2_px * npp;
+  p_.seg.noise_sigma = p.noise_px * npp;
+  if (tracker_.init(p_.features) != FeatureStatus::kOk) return FrontendStatus::kInvalidParams;
+  if (!differ_.init(p_.features.width, p_.features.height, p_.difference)) return FrontendStatus::kInvalidParams;
+  const CameraIntrinsics& k = cam.intrinsics();
+  K_ << k.fx, 0, k.cx, 0, k.fy, k.cy, 0, 0, 1;
+  Kinv_ = K_.inverse();
+  have_prev_ = false;
+  att_prev_ = Attitude{};
+  initialized_ = true;
+  return FrontendStatus::kOk;
+}
+
+void Frontend::reset() {
+  tracker_.reset();
+  have_prev_ = false;
+  att_prev_ = Attitude{};
+}
+
+bool Frontend::attitude_rotation(const Attitude& a, Eigen::Matrix3d& R) const {
+  if (!a.valid || !att_prev_.valid || !a.q_nb.coeffs().allFinite() || !att_prev_.q_nb.coeffs().allFinite()) return false;
+  const float n0 = a.q_nb.norm(), n1 = att_prev_.q_nb.norm();
+  if (!(std::abs(n0 - 1.f) < 0.01f) || !(std::abs(n1 - 1.f) < 0.01f)) return false;
+  const Eigen::Matrix3d Rbc = p_.q_body_cam.normalized().toRotationMatrix().cast<double>();
+  const Eigen::Matrix3d Rk = a.q_nb.normalized().toRotationMatrix().cast<double>();
+  const Eigen::Matrix3d Rp = att_prev_.q_nb.normalized().toRotationMatrix().cast<double>();
+  R = Rbc.transpose() * Rk.transpose() * Rp * Rbc;
+  return R.allFinite();
+}
+
+FrontendStatus Frontend::finish(FrontendStatus s, FrameMotion& m, MeasurementScan& scan, FrontendDebug* dbg,
+                                std::int64_t t0) {
+  if (s != FrontendStatus::kOk) {
+    m.valid = false;
+    m.H.setIdentity();
+    scan.z.clear();
+  }
+  if (dbg) {
+    dbg->features.clear();
+    for (std::size_t i = 0; i < nc_; ++i) {
+      const TrackedFeature& f = tracker_[idx_[i]];
+      DebugFeature d;
+      d.id = f.id;
+      d.prev_px = f.prev_px;
+      d.cur_px = f.cur_px;
+      d.label = labels_[i];
+      d.cluster = -1;
+      (void)dbg->features.push_back(d);
+    }
+    if (s == FrontendStatus::kOk && p_.source == MeasurementSource::kFeatureClusters) {
+      std::size_t j = 0;
+      for (std::size_t i = 0; i < nc_; ++i)
+        if (labels_[i] == MotionLabel::kMoving && j < nc_) {
+          // moving_idx_ lists the correspondences fed to the clusterer, in order.
+          while (j < nc_ && moving_idx_[j] < i) ++j;
+          if (j < nc_ && moving_idx_[j] == i) dbg->features[i].cluster = static_cast<std::int16_t>(clusterer_.label(j));
+        }
+    }
+    dbg->n_inliers_h = hres_.num_inliers;
+    dbg->n_inliers_e = eres_.num_inliers;
+    dbg->h_status = hres_.status;
+    dbg->e_status = eres_.status;
+    dbg->tracker = tracker_.stats();
+  }
+  timings_.total_ns = now() - t0;
+  return s;
+}
+
+FrontendStatus Frontend::process(const cv::Mat& grey, std::int64_t t_ns, const FrontendContext& ctx,
+                                 FrameMotion& motion_out, MeasurementScan& scan_out, FrontendDebug* debug) {
+  motion_out.valid = false;
+  motion_out.H.setIdentity();
+  motion_out.t_ns = t_ns;
+  motion_out.dt_ns = 0;
+  scan_out.z.clear();
+  scan_out.t_ns = t_ns;
+  if (debug) {
+    debug->features.clear();
+    debug->n_moving = debug->n_inliers_h = debug->n_inliers_e = 0;
+  }
+  if (!initialized_) return FrontendStatus::kNotInitialized;
+  if (grey.empty() || grey.type() != CV_8UC1 || grey.dims != 2 || grey.cols != p_.features.width ||
+      grey.rows != p_.features.height)
+    return FrontendStatus::kBadImage;
+  if (have_prev_ && t_ns <= t_prev_ns_) return FrontendStatus::kBadTime;
+  timings_ = {};
+  const std::int64_t t0 = now();
+  nc_ = 0;
+  hres_.status = GeometryStatus::kNoConsensus;
+  hres_.num_inliers = 0;
+  eres_.status = GeometryStatus::kNoConsensus;
+  eres_.num_inliers = 0;
+  const std::int64_t dt_ns = have_prev_ ? t_ns - t_prev_ns_ : 0;
+  const double dt_s = static_cast<double>(dt_ns) * 1e-9;
+  motion_out.dt_ns = dt_ns;
+
+  // Context: rotation prior from the attitude pair.
+  Eigen::Matrix3d R_att = Eigen::Matrix3d::Identity();
+  const bool have_rot = have_prev_ && attitude_rotation(ctx.attitude, R_att);
+  Eigen::Matrix3f prior_px;
+  const Eigen::Matrix3f* prior = nullptr;
+  if (have_rot && p_.use_attitude_prior) {
+    prior_px = (K_ * R_att * Kinv_).cast<float>();
+    prior = &prior_px;
+  }
+  const Attitude att_prev = att_prev_;
+  att_prev_ = (ctx.attitude.valid && ctx.attitude.q_nb.coeffs().allFinite()) ? ctx.attitude : Attitude{};
+
+  // 1. Features.
+  const bool tracked_from_prev = tracker_.has_previous();
+  (void)tracker_.process(grey, prior);  // image already validated; a bad prior is ignored inside
+  const std::int64_t t1 = now();
+  timings_.track_ns = t1 - t0;
+  const bool first = !have_prev_ || !tracked_from_prev;
+  have_prev_ = true;
+  t_prev_ns_ = t_ns;
+  if (first) return finish(FrontendStatus::kFirstFrame, motion_out, scan_out, debug, t0);
+
+  // 2. Correspondences in normalized coordinates.
+  for (std::size_t i = 0; i < tracker_.size() && nc_ < kMaxFeatures; ++i) {
+    const TrackedFeature& f = tracker_[i];
+    if (f.age == 0) continue;
+    Eigen::Vector2d a, b;
+    if (cam_.unproject(f.prev_px.cast<double>(), a) != CameraStatus::kOk) continue;
+    if (cam_.unproject(f.cur_px.cast<double>(), b) != CameraStatus::kOk) continue;
+    prev_n_[nc_] = a;
+    cur_n_[nc_] = b;
+    idx_[nc_] = static_cast<std::uint16_t>(i);
+    labels_[nc_] = MotionLabel::kUnknown;
+    ++nc_;
+  }
+  const std::int64_t t2 = now();
+  timings_.undistort_ns = t2 - t1;
+  if (nc_ < static_cast<std::size_t>(p_.min_features)) return finish(FrontendStatus::kTooFewFeatures, motion_out, scan_out, debug, t0);
+  const std::span<const Eigen::Vector2d> prev(prev_n_.data(), nc_), cur(cur_n_.data(), nc_);
+
+  // 3. Homography H_{k-1}^k.
+  const GeometryStatus hs = estimate_homography(prev, cur, p_.homography, hres_);
+  const std::int64_t t3 = now();
+  timings_.homography_ns = t3 - t2;
+  if (hs != GeometryStatus::kOk) return finish(FrontendStatus::kHomographyFailed, motion_out, scan_out, debug, t0);
+  if (!hres_.H.allFinite()) return finish(FrontendStatus::kNonFinite, motion_out, scan_out, debug, t0);
+  if (static_cast<double>(hres_.num_inliers) < p_.min_inlier_fraction * static_cast<double>(nc_))
+    return finish(FrontendStatus::kHomographyFailed, motion_out, scan_out, debug, t0);
+
+  // 4. Essential matrix on an evenly spread subset.
+  const EssentialResult* e = nullptr;
+  if (p_.use_essential) {
+    const std::size_t stride = (nc_ + static_cast<std::size_t>(p_.essential_max_points) - 1) / static_cast<std::size_t>(p_.essential_max_points);
+    std::size_t ns = 0;
+    for (std::size_t i = 0; i < nc_; i += stride) {
+      sub_prev_[ns] = prev_n_[i];
+      sub_cur_[ns] = cur_n_[i];
+      ++ns;
+    }
+    const GeometryStatus es = estimate_essential(std::span<const Eigen::Vector2d>(sub_prev_.data(), ns),
+                                                 std::span<const Eigen::Vector2d>(sub_cur_.data(), ns), p_.essential, eres_);
+    if (es == GeometryStatus::kOk && eres_.E.allFinite()) {
+      e = &eres_;
+    } else if (p_.require_essential) {
+      timings_.essential_ns = now() - t3;
+      return finish(FrontendStatus::kEssentialFailed, motion_out, scan_out, debug, t0);
+    }
+  }
+  const std::int64_t t4 = now();
+  timings_.essential_ns = t4 - t3;
+
+  // 5. Moving / non-moving classification.
+  MotionContext mc;
+  const Eigen::Matrix3d Rbc = p_.q_body_cam.normalized().toRotationMatrix().cast<double>();
+  if (ctx.height.valid && std::isfinite(ctx.height.height_m) && ctx.height.height_m > 0) {
+    mc.height_m = ctx.height.height_m;
+    mc.height_valid = true;
+  }
+  if (have_rot) {
+    mc.R_prior = R_att;
+    mc.rotation_valid = true;
+  }
+  if (att_prev.valid && att_prev.q_nb.coeffs().allFinite() && std::abs(att_prev.q_nb.norm() - 1.f) < 0.01f) {
+    const Eigen::Matrix3d Rp = att_prev.q_nb.normalized().toRotationMatrix().cast<double>();
+    mc.ground_normal_cam = (Rbc.transpose() * Rp.transpose() * Eigen::Vector3d::UnitZ()).normalized();
+    mc.normal_valid = mc.ground_normal_cam.allFinite();
+    if (ctx.velocity_valid && ctx.velocity_ned_mps.allFinite()) {
+      mc.velocity_cam_mps = Rbc.transpose() * Rp.transpose() * ctx.velocity_ned_mps.cast<double>();
+      mc.dt_s = dt_s;
+      mc.velocity_valid = true;
+    }
+  }
+  MotionSegStats st;
+  const MotionSegStatus ss = classify_motion(prev, cur, hres_, e, p_.seg, mc, std::span<MotionLabel>(labels_.data(), nc_), &st);
+  const std::int64_t t5 = now();
+  timings_.classify_ns = t5 - t4;
+  if (debug) debug->seg_status = ss;
+  if (ss == MotionSegStatus::kNoHomography) return finish(FrontendStatus::kHomographyFailed, motion_out, scan_out, debug, t0);
+  if (ss == MotionSegStatus::kSizeMismatch || ss == MotionSegStatus::kInvalidParams)
+    return finish(FrontendStatus::kSegmentationFailed, motion_out, scan_out, debug, t0);
+  std::size_t n_moving = 0, n_known = 0;
+  for (std::size_t i = 0; i < nc_; ++i) {
+    if (labels_[i] == MotionLabel::kMoving) ++n_moving;
+    if (labels_[i] != MotionLabel::kUnknown) ++n_known;
+  }
+  if (debug) debug->n_moving = n_moving;
+  if (p_.densify_moving && n_moving > 0 && static_cast<double>(n_moving) <= p_.max_moving_fraction * static_cast<double>(n_known))
+    for (std::size_t i = 0; i < nc_; ++i)
+      if (labels_[i] == MotionLabel::kMoving)
+        tracker_.request_density(tracker_[idx_[i]].cur_px, static_cast<float>(p_.densify_radius_px));
+  if (n_known < static_cast<std::size_t>(p_.min_features)) return finish(FrontendStatus::kTooFewFeatures, motion_out, scan_out, debug, t0);
+  if (static_cast<double>(n_moving) > p_.max_moving_fraction * static_cast<double>(n_known))
+    return finish(FrontendStatus::kAllMoving, motion_out, scan_out, debug, t0);
+
+  // 6. Measurements.
+  const double npp = cam_.normalized_per_pixel();
+  if (p_.source == MeasurementSource::kFeatureClusters) {
+    std::size_t nm = 0;
+    const double min_flow = p_.min_flow_px * npp;
+    for (std::size_t i = 0; i < nc_; ++i) {
+      if (labels_[i] != MotionLabel::kMoving) continue;
+      const Eigen::Vector3d hp = hres_.H * Eigen::Vector3d(prev_n_[i].x(), prev_n_[i].y(), 1.0);
+      if (!(std::abs(hp.z()) > 1e-12)) continue;
+      const Eigen::Vector2d flow = cur_n_[i] - hp.head<2>() / hp.z();
+      if (!flow.allFinite() || flow.norm() < min_flow) continue;
+      moving_[nm].pos = cur_n_[i].cast<float>();
+      moving_[nm].flow = flow.cast<float>();
+      moving_idx_[nm] = static_cast<std::uint16_t>(i);
+      ++nm;
+    }
+    for (std::size_t j = nm; j < nc_; ++j) moving_idx_[j] = 0xFFFF;
+    ClusterParams cp;
+    cp.radius = static_cast<float>(p_.cluster_radius_px * npp);
+    cp.min_size = p_.min_cluster_size;
+    cp.max_extent = static_cast<float>(p_.max_cluster_extent_px * npp);
+    cp.cov_floor = static_cast<float>(p_.noise_px * p_.noise_px * npp * npp);
+    clusterer_.run(moving_.data(), nm, static_cast<float>(dt_s), cp, scan_out);
+  } else {
+    const int prev_pyr = 1 - tracker_.current_pyramid();
+    const FeatureTracker::Level& L = tracker_.level(prev_pyr, 0);
+    const Eigen::Matrix3d H_px = K_ * hres_.H * Kinv_;
+    if (differ_.run(L.data, L.stride, grey, H_px, cam_, scan_out) < 0)
+      return finish(FrontendStatus::kNonFinite, motion_out, scan_out, debug, t0);
+  }
+  timings_.measure_ns = now() - t5;
+
+  motion_out.H = hres_.H / hres_.H(2, 2);
+  if (!motion_out.H.allFinite()) return finish(FrontendStatus::kNonFinite, motion_out, scan_out, debug, t0);
+  motion_out.valid = true;
+  return finish(FrontendStatus::kOk, motion_out, scan_out, debug, t0);
+}
+
+}  // namespace kestrel::algo

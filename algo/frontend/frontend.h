@@ -1,0 +1,172 @@
+// Visual front end (the paper's Fig. 1 "Visual Front End" block and Section of that name):
+//   grey frame k -> KLT features (algo/features) -> undistortion to normalized coordinates
+//   (algo/camera) -> homography H_{k-1}^k by RANSAC (Eq. 3-4, algo/geometry) -> essential
+//   matrix by 5-point RANSAC (Eq. 9) -> moving / non-moving classification (M_k^in / M_k^out
+//   with eta1, M_k^moving with eta2, or the plane+parallax classifier; algo/motion_seg) ->
+//   target measurements: clusters of moving features (algo/frontend/clustering.h) or, selectable,
+//   homography-compensated image differencing (algo/frontend/image_difference.h).
+// Outputs FrameMotion (H in normalized coordinates, valid flag, t, dt) and a MeasurementScan
+// for the tracker. Every failure (bad image, dt <= 0, too few features, uniform image, every
+// feature moving, homography / essential / classifier failure, non-finite values) returns a
+// defined FrontendStatus with FrameMotion.valid = false and an empty scan: never an exception,
+// never NaN. The optional attitude seeds LK with the rotation homography K R K^-1 and the
+// classifier with the rotation prior; the optional height / velocity feed the classifier.
+// Profiling: FrontendParams::now_ns (a clock the app injects; algo has none) fills per-stage
+// times in FrontendTimings. Allocation-free after init(); capacity kMaxFeatures features,
+// kMaxMeasurements measurements.
+#pragma once
+#include <array>
+#include <cstdint>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <opencv2/core.hpp>
+
+#include "algo/camera/camera_model.h"
+#include "algo/features/feature_tracker.h"
+#include "algo/frontend/clustering.h"
+#include "algo/frontend/image_difference.h"
+#include "algo/geometry/essential.h"
+#include "algo/geometry/homography.h"
+#include "algo/motion_seg/motion_seg.h"
+#include "algo/types/types.h"
+#include "rtos_shim/containers/static_vector.h"
+
+namespace kestrel::algo {
+
+enum class FrontendStatus : std::uint8_t {
+  kOk = 0,
+  kFirstFrame,         // no previous frame yet: features detected, nothing estimated
+  kNotInitialized,
+  kInvalidParams,      // init only
+  kBadImage,           // empty, not CV_8UC1, or not the camera's size (state untouched)
+  kBadTime,            // t_ns <= previous t_ns (state untouched)
+  kTooFewFeatures,     // fewer than min_features correspondences (e.g. a uniform image)
+  kHomographyFailed,   // RANSAC found no plane / too small an inlier share
+  kEssentialFailed,    // 5-point RANSAC failed and require_essential is set
+  kAllMoving,          // more than max_moving_fraction of the features labelled moving
+  kSegmentationFailed, // the motion classifier refused the input
+  kNonFinite,          // a non-finite value appeared in an estimate
+};
+
+const char* to_string(FrontendStatus s);
+
+enum class MeasurementSource : std::uint8_t { kFeatureClusters, kImageDifference };
+
+struct FrontendParams {
+  FeatureTrackerParams features{};  // width/height are taken from the camera model
+  // RANSAC for H_{k-1}^k; the threshold is set from homography_threshold_px.
+  RansacParams homography{};
+  double homography_threshold_px = 1.5;
+  // RANSAC for E_{k-1}^k (Sampson distance); threshold from essential_threshold_px.
+  bool use_essential = true;
+  bool require_essential = true;    // E failing -> kEssentialFailed (no estimate)
+  RansacParams essential{};
+  double essential_threshold_px = 1.0;
+  int essential_max_points = 300;   // E is estimated on an evenly spread subset (cost), labels on all
+  // Classifier (mode: the paper's two tests or plane+parallax). eta1/eta2/noise_sigma are set
+  // from the pixel values below.
+  MotionSegParams seg{};
+  double eta1_px = 2.0;             // homography transfer threshold (paper's eta1), pixels
+  double eta2_px = 1.0;             // epipolar (Sampson) threshold (paper's eta2), pixels
+  double noise_px = 0.5;            // per-point noise for the parallax test, pixels
+  // Measurements.
+  MeasurementSource source = MeasurementSource::kFeatureClusters;
+  double cluster_radius_px = 30.0;  // link distance between moving features
+  int min_cluster_size = 3;
+  double max_cluster_extent_px = 200.0;
+  double min_flow_px = 0.0;         // moving features with |compensated flow| below this are ignored
+  DifferenceParams difference{};
+  // Ask the tracker for denser features around moving features (small targets need several).
+  bool densify_moving = true;
+  double densify_radius_px = 40.0;
+  // Degeneracy limits.
+  int min_features = 12;            // correspondences needed to estimate anything
+  double min_inlier_fraction = 0.25;  // homography inliers / correspondences
+  double max_moving_fraction = 0.6;   // more moving than this -> kAllMoving
+  // Attitude prior: camera -> body rotation (default: camera looking forward, x right,
+  // y down: camera x = body y, camera y = body z, camera z = body x).
+  bool use_attitude_prior = true;
+  Eigen::Quaternionf q_body_cam = Eigen::Quaternionf(Eigen::Matrix3f((Eigen::Matrix3f() << 0, 0, 1, 1, 0, 0, 0, 1, 0).finished()));
+  std::int64_t (*now_ns)() = nullptr;  // optional profiling clock (app-provided)
+};
+
+// What the vehicle knows at frame k; every field has a validity flag (invalid or non-finite
+// fields are ignored).
+struct FrontendContext {
+  Attitude attitude{};                       // q_nb at (about) t_k
+  HeightSample height{};                     // camera height above ground
+  Eigen::Vector3f velocity_ned_mps = Eigen::Vector3f::Zero();
+  bool velocity_valid = false;
+};
+
+struct FrontendTimings {
+  std::int64_t track_ns = 0, undistort_ns = 0, homography_ns = 0, essential_ns = 0, classify_ns = 0,
+               measure_ns = 0, total_ns = 0;
+};
+
+struct DebugFeature {
+  std::uint32_t id = 0;
+  Eigen::Vector2f prev_px = Eigen::Vector2f::Zero(), cur_px = Eigen::Vector2f::Zero();
+  MotionLabel label = MotionLabel::kUnknown;
+  std::int16_t cluster = -1;  // index into the scan, -1: none
+};
+
+struct FrontendDebug {
+  rt::StaticVector<DebugFeature, kMaxFeatures> features;
+  std::size_t n_inliers_h = 0, n_inliers_e = 0, n_moving = 0;
+  GeometryStatus h_status = GeometryStatus::kNoConsensus, e_status = GeometryStatus::kNoConsensus;
+  MotionSegStatus seg_status = MotionSegStatus::kOk;
+  FeatureFrameStats tracker{};
+};
+
+class Frontend {
+ public:
+  Frontend() = default;
+  Frontend(const Frontend&) = delete;
+  Frontend& operator=(const Frontend&) = delete;
+
+  FrontendStatus init(const FrontendParams& p, const CameraModel& cam);
+  FrontendStatus process(const cv::Mat& grey, std::int64_t t_ns, const FrontendContext& ctx, FrameMotion& motion_out,
+                         MeasurementScan& scan_out, FrontendDebug* debug = nullptr);
+  void reset();  // forget the previous frame (e.g. after a camera gap)
+
+  const FeatureTracker& tracker() const { return tracker_; }
+  const FrontendTimings& timings() const { return timings_; }
+  const HomographyResult& homography() const { return hres_; }
+  const EssentialResult& essential() const { return eres_; }
+  const FrontendParams& params() const { return p_; }
+  // Labels of the last frame's correspondences (same order as correspondence_index()).
+  std::size_t correspondences() const { return nc_; }
+  MotionLabel label(std::size_t i) const { return labels_[i]; }
+  std::size_t correspondence_index(std::size_t i) const { return idx_[i]; }  // into tracker()
+
+ private:
+  std::int64_t now() const { return p_.now_ns ? p_.now_ns() : 0; }
+  FrontendStatus finish(FrontendStatus s, FrameMotion& m, MeasurementScan& scan, FrontendDebug* dbg, std::int64_t t0);
+  bool attitude_rotation(const Attitude& a, Eigen::Matrix3d& R_prev_to_cur) const;
+
+  FrontendParams p_{};
+  CameraModel cam_{};
+  bool initialized_ = false;
+  FeatureTracker tracker_;
+  FeatureClusterer clusterer_;
+  ImageDifferencer differ_;
+  bool have_prev_ = false;
+  std::int64_t t_prev_ns_ = 0;
+  Attitude att_prev_{};
+  Eigen::Matrix3d K_ = Eigen::Matrix3d::Identity(), Kinv_ = Eigen::Matrix3d::Identity();
+
+  std::size_t nc_ = 0;
+  std::array<Eigen::Vector2d, kMaxFeatures> prev_n_{}, cur_n_{};
+  std::array<Eigen::Vector2d, kMaxFeatures> sub_prev_{}, sub_cur_{};
+  std::array<std::uint16_t, kMaxFeatures> idx_{};
+  std::array<MotionLabel, kMaxFeatures> labels_{};
+  std::array<ClusterInput, kMaxFeatures> moving_{};
+  std::array<std::uint16_t, kMaxFeatures> moving_idx_{};
+  HomographyResult hres_{};
+  EssentialResult eres_{};
+  FrontendTimings timings_{};
+};
+
+}  // namespace kestrel::algo

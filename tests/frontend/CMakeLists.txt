@@ -1,0 +1,2 @@
+kestrel_add_test(test_frontend SOURCES test_frontend.cpp
+  DEPS kestrel_algo_frontend opencv_imgproc Eigen3::Eigen)
