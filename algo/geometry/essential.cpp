@@ -277,18 +277,35 @@ int essential_from_5(const Vec2* p, const Vec2* c, std::array<Mat3, 10>& Es) {
   A(7, 1) = 1;           // x * y = xy
   A(8, 3) = 1;           // x * z = xz
   A(9, 6) = 1;           // x * 1 = x
-  Eigen::EigenSolver<Eigen::Matrix<double, 10, 10>> es(A, true);
+  // Eigenvalues only (real Schur form), then each real eigenvector by two steps of inverse
+  // iteration: several times cheaper than the complex eigenvector computation.
+  Eigen::EigenSolver<Eigen::Matrix<double, 10, 10>> es(A, false);
   if (es.info() != Eigen::Success) return 0;
   int n = 0;
   const auto& evals = es.eigenvalues();
-  const auto& evecs = es.eigenvectors();
   for (int k = 0; k < 10; ++k) {
-    if (std::fabs(evals(k).imag()) > 1e-8 * (1.0 + std::fabs(evals(k).real()))) continue;
-    const std::complex<double> w = evecs(9, k);
-    if (!(std::abs(w) > 1e-14)) continue;
-    const double x = (evecs(6, k) / w).real();
-    const double y = (evecs(7, k) / w).real();
-    const double z = (evecs(8, k) / w).real();
+    const double lam = evals(k).real();
+    if (std::fabs(evals(k).imag()) > 1e-8 * (1.0 + std::fabs(lam))) continue;
+    // Skip repeated real roots (same solution twice).
+    bool dup = false;
+    for (int j = 0; j < k; ++j)
+      dup |= std::fabs(evals(j).imag()) <= 1e-8 * (1.0 + std::fabs(evals(j).real())) &&
+             std::fabs(evals(j).real() - lam) <= 1e-12 * (1.0 + std::fabs(lam));
+    if (dup) continue;
+    Eigen::Matrix<double, 10, 10> S = A;
+    S.diagonal().array() -= lam + 1e-9 * (1.0 + std::fabs(lam));
+    Eigen::PartialPivLU<Eigen::Matrix<double, 10, 10>> slu(S);
+    Eigen::Matrix<double, 10, 1> v = Eigen::Matrix<double, 10, 1>::Ones();
+    for (int iter = 0; iter < 2; ++iter) {
+      v = slu.solve(v);
+      const double vn = v.norm();
+      if (!(vn > 0) || !std::isfinite(vn)) break;
+      v /= vn;
+    }
+    if (!v.allFinite() || !(std::fabs(v(9)) > 1e-14)) continue;
+    const double x = v(6) / v(9);
+    const double y = v(7) / v(9);
+    const double z = v(8) / v(9);
     Mat3 E;
     for (int r = 0; r < 3; ++r)
       for (int s = 0; s < 3; ++s) E(r, s) = x * e[r][s][0] + y * e[r][s][1] + z * e[r][s][2] + e[r][s][3];
