@@ -39,7 +39,7 @@ FrontendStatus Frontend::init(const FrontendParams& p, const CameraModel& cam) {
                   std::isfinite(p.min_flow_px) && p.min_flow_px >= 0 && p.min_features >= 5 &&
                   std::isfinite(p.min_inlier_fraction) && p.min_inlier_fraction >= 0 && p.min_inlier_fraction <= 1 &&
                   std::isfinite(p.max_moving_fraction) && p.max_moving_fraction > 0 && p.max_moving_fraction <= 1 &&
-                  p.essential_max_points >= 5 && std::isfinite(p.densify_radius_px) && p.densify_radius_px >= 0 && p.q_body_cam.coeffs().allFinite() &&
+                  std::isfinite(p.densify_radius_px) && p.densify_radius_px >= 0 && p.q_body_cam.coeffs().allFinite() &&
                   std::abs(p.q_body_cam.norm() - 1.f) < 1e-3f;
   if (!ok) return FrontendStatus::kInvalidParams;
   p_ = p;
@@ -195,18 +195,11 @@ FrontendStatus Frontend::process(const cv::Mat& grey, std::int64_t t_ns, const F
   if (static_cast<double>(hres_.num_inliers) < p_.min_inlier_fraction * static_cast<double>(nc_))
     return finish(FrontendStatus::kHomographyFailed, motion_out, scan_out, debug, t0);
 
-  // 4. Essential matrix on an evenly spread subset.
+  // 4. Essential matrix on every correspondence (the classifier takes E only for the same
+  //    spans as H).
   const EssentialResult* e = nullptr;
   if (p_.use_essential) {
-    const std::size_t stride = (nc_ + static_cast<std::size_t>(p_.essential_max_points) - 1) / static_cast<std::size_t>(p_.essential_max_points);
-    std::size_t ns = 0;
-    for (std::size_t i = 0; i < nc_; i += stride) {
-      sub_prev_[ns] = prev_n_[i];
-      sub_cur_[ns] = cur_n_[i];
-      ++ns;
-    }
-    const GeometryStatus es = estimate_essential(std::span<const Eigen::Vector2d>(sub_prev_.data(), ns),
-                                                 std::span<const Eigen::Vector2d>(sub_cur_.data(), ns), p_.essential, eres_);
+    const GeometryStatus es = estimate_essential(prev, cur, p_.essential, eres_);
     if (es == GeometryStatus::kOk && eres_.E.allFinite()) {
       e = &eres_;
     } else if (p_.require_essential) {

@@ -63,7 +63,6 @@ struct FrontendParams {
   bool require_essential = true;    // E failing -> kEssentialFailed (no estimate)
   RansacParams essential{};
   double essential_threshold_px = 1.0;
-  int essential_max_points = 300;   // E is estimated on an evenly spread subset (cost), labels on all
   // Classifier (mode: the paper's two tests or plane+parallax). eta1/eta2/noise_sigma are set
   // from the pixel values below.
   MotionSegParams seg{};
@@ -159,7 +158,6 @@ class Frontend {
 
   std::size_t nc_ = 0;
   std::array<Eigen::Vector2d, kMaxFeatures> prev_n_{}, cur_n_{};
-  std::array<Eigen::Vector2d, kMaxFeatures> sub_prev_{}, sub_cur_{};
   std::array<std::uint16_t, kMaxFeatures> idx_{};
   std::array<MotionLabel, kMaxFeatures> labels_{};
   std::array<ClusterInput, kMaxFeatures> moving_{};
