@@ -1,1 +1,2 @@
-kestrel_add_test(test_motion_seg SOURCES test_motion_seg.cpp DEPS kestrel_algo_motion_seg)
+kestrel_add_test(test_motion_seg SOURCES test_motion_seg.cpp test_motion_seg_real.cpp
+  DEPS kestrel_algo_motion_seg opencv_video opencv_imgproc opencv_core)
