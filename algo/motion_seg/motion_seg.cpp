@@ -170,6 +170,47 @@ MotionSegStatus classify_motion(std::span<const Eigen::Vector2d> prev, std::span
   }
 
   const double k_sigma = p.parallax_sigmas;
+  // Plane + parallax measurement of correspondence i; returns true if it is not static.
+  auto measure = [&](std::size_t i, ParallaxMeasurement& pm) -> bool {
+      // Plane + parallax: cur ~ Hs x + gamma t~  ->  r = cur q3 - q12 = gamma u, u = t~12 - cur t~3.
+      const Eigen::Vector3d x(prev[i].x(), prev[i].y(), 1.0);
+      const Eigen::Vector3d q = g.Hs * x;
+      const Eigen::Vector2d r = cur[i] * q.z() - q.head<2>();
+      const Eigen::Vector2d u = g.t.head<2>() - cur[i] * g.t.z();
+      const double uu = u.squaredNorm();
+      const double nx = g.n.dot(x);
+      bool moving = false;
+      if (!(q.z() > 0)) {
+        moving = true;  // ground ray maps behind the current camera: not static
+      } else if (!(std::sqrt(uu) >= p.min_parallax_baseline * q.z())) {
+        // At the epipole: parallax direction undefined; off-line distance is |r| / q3.
+        pm.epipolar_dist = r.norm() / q.z();
+        moving = pm.epipolar_dist > kSqrt2 * p.eta2;
+      } else {
+        pm.gamma = r.dot(u) / uu;
+        const Eigen::Vector2d perp = r - pm.gamma * u;
+        pm.epipolar_dist = perp.norm() / q.z();
+        // Both images carry noise sigma; through Hs the previous point's noise scales by ~1/q3.
+        pm.gamma_sigma = std::sqrt(2.0) * p.noise_sigma * q.z() / std::sqrt(uu);
+        pm.rho = (nx + pm.gamma) != 0 ? pm.gamma / (nx + pm.gamma) : -1e9;
+        pm.valid = true;
+        pm.epipolar_sigmas = pm.epipolar_dist / (kSqrt2 * p.noise_sigma);
+        const double margin = k_sigma * pm.gamma_sigma;
+        if (pm.epipolar_dist > kSqrt2 * p.eta2) {
+          moving = true;  // the paper's epipolar test (perpendicular distance = sqrt 2 x Sampson)
+        } else if (q.z() + pm.gamma * g.t.z() <= 0) {
+          moving = true;  // would be behind the current camera
+        } else if (nx > 1e-6) {
+          const double g_lo = gamma_of_rho(rho_lo, nx), g_hi = gamma_of_rho(rho_hi, nx);
+          moving = pm.gamma < g_lo - margin || pm.gamma > g_hi + margin;
+          pm.excess_sigmas = pm.gamma < g_lo   ? (pm.gamma - g_lo) / pm.gamma_sigma
+                             : pm.gamma > g_hi ? (pm.gamma - g_hi) / pm.gamma_sigma
+                                               : 0.0;
+        }
+        // nx <= 0 (ray at or above the horizon): no height bound; the epipolar test decides.
+      }
+      return moving;
+  };
   for (std::size_t i = 0; i < n; ++i) {
     if (!finite2(prev[i]) || !finite2(cur[i])) {
       labels[i] = MotionLabel::kUnknown;
@@ -178,6 +219,7 @@ MotionSegStatus classify_motion(std::span<const Eigen::Vector2d> prev, std::span
     const double eh = homography_transfer_error(h.H, prev[i], cur[i]);
     if (eh <= p.eta1) {
       labels[i] = MotionLabel::kStatic;
+      if (have_geometry && !parallax.empty()) measure(i, parallax[i]);  // for multi-view evidence
       continue;
     }
     if (p.mode == MotionSegMode::kPaperTwoTest) {
@@ -192,40 +234,8 @@ MotionSegStatus classify_motion(std::span<const Eigen::Vector2d> prev, std::span
       labels[i] = MotionLabel::kMoving;  // no resolvable parallax: the first test alone
       continue;
     }
-    // Plane + parallax: cur ~ Hs x + gamma t~  ->  r = cur q3 - q12 = gamma u, u = t~12 - cur t~3.
-    const Eigen::Vector3d x(prev[i].x(), prev[i].y(), 1.0);
-    const Eigen::Vector3d q = g.Hs * x;
-    const Eigen::Vector2d r = cur[i] * q.z() - q.head<2>();
-    const Eigen::Vector2d u = g.t.head<2>() - cur[i] * g.t.z();
-    const double uu = u.squaredNorm();
-    const double nx = g.n.dot(x);
     ParallaxMeasurement pm;
-    bool moving = false;
-    if (!(q.z() > 0)) {
-      moving = true;  // ground ray maps behind the current camera: not static
-    } else if (!(std::sqrt(uu) >= p.min_parallax_baseline * q.z())) {
-      // At the epipole: parallax direction undefined; off-line distance is |r| / q3.
-      pm.epipolar_dist = r.norm() / q.z();
-      moving = pm.epipolar_dist > kSqrt2 * p.eta2;
-    } else {
-      pm.gamma = r.dot(u) / uu;
-      const Eigen::Vector2d perp = r - pm.gamma * u;
-      pm.epipolar_dist = perp.norm() / q.z();
-      // Both images carry noise sigma; through Hs the previous point's noise scales by ~1/q3.
-      pm.gamma_sigma = std::sqrt(2.0) * p.noise_sigma * q.z() / std::sqrt(uu);
-      pm.rho = (nx + pm.gamma) != 0 ? pm.gamma / (nx + pm.gamma) : -1e9;
-      pm.valid = true;
-      const double margin = k_sigma * pm.gamma_sigma;
-      if (pm.epipolar_dist > kSqrt2 * p.eta2) {
-        moving = true;  // the paper's epipolar test (perpendicular distance = sqrt 2 x Sampson)
-      } else if (q.z() + pm.gamma * g.t.z() <= 0) {
-        moving = true;  // would be behind the current camera
-      } else if (nx > 1e-6) {
-        const double g_lo = gamma_of_rho(rho_lo, nx), g_hi = gamma_of_rho(rho_hi, nx);
-        moving = pm.gamma < g_lo - margin || pm.gamma > g_hi + margin;
-      }
-      // nx <= 0 (ray at or above the horizon): no height bound; the epipolar test decides.
-    }
+    const bool moving = measure(i, pm);
     if (!parallax.empty()) parallax[i] = pm;
     labels[i] = moving ? MotionLabel::kMoving : MotionLabel::kParallax;
   }

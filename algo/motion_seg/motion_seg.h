@@ -101,8 +101,12 @@ struct MotionSegStats {
 // Per-correspondence parallax measurements (plane + parallax), for diagnostics and for
 // multi-frame accumulation by callers: gamma, its 1-sigma, the implied height ratio rho,
 // and the distance to the epipolar line.
+// Filled for every correspondence when a plane geometry is available (also for kStatic ones,
+// so that slow movers can be accumulated over frames by MultiViewParallax).
 struct ParallaxMeasurement {
   double gamma = 0.0, gamma_sigma = 0.0, rho = 0.0, epipolar_dist = 0.0;
+  double excess_sigmas = 0.0;    // signed distance of gamma outside the static interval, in gamma_sigma
+  double epipolar_sigmas = 0.0;  // epipolar_dist in units of its noise (sqrt 2 noise_sigma)
   bool valid = false;
 };
 
