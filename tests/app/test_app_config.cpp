@@ -1,0 +1,143 @@
+#include <catch2/catch.hpp>
+
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "app/core/app_config.h"
+
+using namespace kestrel;
+
+namespace {
+std::string write(const std::string& name, const std::string& body) {
+  const std::string p = "/tmp/kestrel_cfg_" + name + ".yaml";
+  std::ofstream(p) << "%YAML:1.0\n---\n" << body;
+  return p;
+}
+bool has(const std::vector<std::string>& errs, const std::string& what) {
+  for (const auto& e : errs)
+    if (e.find(what) != std::string::npos) return true;
+  return false;
+}
+}  // namespace
+
+TEST_CASE("the shipped example config loads without errors and matches the module defaults") {
+  app::AppConfig cfg;
+  std::vector<std::string> errs;
+  REQUIRE(app::load_app_config("app/kestrel/kestrel.example.yaml", cfg, errs));
+  REQUIRE(errs.empty());
+  const app::AppConfig defaults;
+  REQUIRE(cfg.fcu.baud == 921600);
+  REQUIRE(cfg.control.position.k1 == defaults.control.position.k1);
+  REQUIRE(cfg.tracker.window_scans == defaults.tracker.window_scans);
+  REQUIRE(cfg.frontend.features.target_features == defaults.frontend.features.target_features);
+  REQUIRE(cfg.select.reid_enabled);
+  REQUIRE(cfg.mount.pitch_down_deg == 45.0);
+}
+
+TEST_CASE("config values are read with their types") {
+  app::AppConfig cfg;
+  std::vector<std::string> errs;
+  const auto p = write("values", R"(camera:
+  source: y4m
+  device: clip.y4m
+  width: 1280
+  height: 720
+fcu:
+  dry_run: true
+  baud: 57600
+control:
+  k1: 2.0
+  eps_d: [0.1, -0.8]
+  output: velocity
+  auto_engage: true
+selection:
+  policy: user
+tracker:
+  association: pda
+frontend:
+  classifier: paper
+mount:
+  pitch_down_deg: 30
+)");
+  REQUIRE(app::load_app_config(p, cfg, errs));
+  REQUIRE(cfg.camera.source == app::CameraSource::kY4m);
+  REQUIRE(cfg.camera.width == 1280);
+  REQUIRE(cfg.fcu.dry_run);
+  REQUIRE(cfg.fcu.baud == 57600);
+  REQUIRE(cfg.control.position.k1 == 2.0f);
+  REQUIRE(cfg.control.position.eps_d_v.x() == Approx(0.1f));
+  REQUIRE(cfg.control.output == algo::OutputMode::kVelocity);
+  REQUIRE(cfg.auto_engage);
+  REQUIRE(cfg.select.policy == algo::SelectPolicy::kUserId);
+  REQUIRE(cfg.tracker.association == algo::mtt::Association::kProbabilisticData);
+  REQUIRE(cfg.frontend.seg.mode == algo::MotionSegMode::kPaperTwoTest);
+  // The mount reaches both the controller (body -> camera) and the front end (camera -> body).
+  const Eigen::Matrix3f r = cfg.control.mount_r_cb * cfg.frontend.q_body_cam.toRotationMatrix();
+  REQUIRE((r - Eigen::Matrix3f::Identity()).norm() < 1e-5f);
+  app::AppConfig def;
+  app::apply_mount(def);
+  REQUIRE((def.control.mount_r_cb - cfg.control.mount_r_cb).norm() > 0.1f);  // 30 deg differs from 45
+}
+
+TEST_CASE("every config error names its key, and all are reported at once") {
+  app::AppConfig cfg;
+  std::vector<std::string> errs;
+  const auto p = write("bad", R"(camera:
+  source: usb
+  width: -3
+  hfov_deg: "wide"
+fcu:
+  baud: 12345
+  dry_run: maybe
+control:
+  eps_d: [1]
+  k1: 0
+gimbal:
+  pitch: 3
+tracker:
+  window_scans: 1000
+  colour: red
+)");
+  REQUIRE_FALSE(app::load_app_config(p, cfg, errs));
+  REQUIRE(has(errs, "camera.source: 'usb' is not one of v4l2 | y4m"));
+  REQUIRE(has(errs, "camera.width:"));
+  REQUIRE(has(errs, "camera.hfov_deg: must be a number"));
+  REQUIRE(has(errs, "fcu.baud: 12345 is not a supported baud rate"));
+  REQUIRE(has(errs, "fcu.dry_run: must be true or false"));
+  REQUIRE(has(errs, "control.eps_d: must be a list of two numbers"));
+  REQUIRE(has(errs, "control.k1:"));
+  REQUIRE(has(errs, "gimbal: unknown section"));
+  REQUIRE(has(errs, "tracker.window_scans:"));
+  REQUIRE(has(errs, "tracker.colour: unknown key"));
+  REQUIRE(errs.size() == 10);
+  // Rejected values leave the defaults in place.
+  REQUIRE(cfg.fcu.baud == 921600);
+  REQUIRE(cfg.camera.width == 640);
+}
+
+TEST_CASE("a missing or unparsable config file is an error, not an exception") {
+  app::AppConfig cfg;
+  std::vector<std::string> errs;
+  REQUIRE_FALSE(app::load_app_config("/nonexistent/kestrel.yaml", cfg, errs));
+  REQUIRE(has(errs, "cannot open"));
+  errs.clear();
+  const std::string p = "/tmp/kestrel_cfg_garbage.yaml";
+  std::ofstream(p) << "%YAML:1.0\n---\ncamera: [unclosed\n";
+  REQUIRE_FALSE(app::load_app_config(p, cfg, errs));
+  REQUIRE_FALSE(errs.empty());
+}
+
+TEST_CASE("intrinsics come from the calibration file or from the field of view") {
+  app::AppConfig cfg;
+  algo::CameraIntrinsics k;
+  std::string err;
+  cfg.camera.width = 640;
+  cfg.camera.height = 360;
+  cfg.camera.hfov_deg = 90;
+  REQUIRE(app::resolve_intrinsics(cfg, k, err));
+  REQUIRE(k.fx == Approx(320.0));
+  cfg.camera.calibration = "/nonexistent/cal.yaml";
+  REQUIRE_FALSE(app::resolve_intrinsics(cfg, k, err));
+  REQUIRE(err.find("cal.yaml") != std::string::npos);
+}

@@ -1,0 +1,279 @@
+// The Application end to end on in-memory HAL fakes: a procedural camera and a scripted
+// autopilot speaking real MAVLink bytes. Asserts what a flight controller would see.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <cstring>
+#include <memory>
+#include <random>
+#include <vector>
+
+#include <opencv2/imgproc.hpp>
+
+#include "app/core/application.h"
+#include "hal/mavlink/frame.h"
+#include "hal/mavlink/messages.h"
+#include "hal/mavlink/parser.h"
+#include "tests/support/alloc_guard.h"
+
+using namespace kestrel;
+namespace mav = kestrel::hal::mavlink;
+
+namespace {
+
+// Grey texture drifting across the frame at 30 Hz; no allocation in grab().
+class DriftCamera final : public hal::Camera {
+ public:
+  DriftCamera(const rt::Clock& clock, int w, int h) : clock_(clock), w_(w), h_(h) {
+    tex_.create(h + 64, w + 256, CV_8UC1);
+    cv::randu(tex_, 0, 255);
+    cv::GaussianBlur(tex_, tex_, cv::Size(5, 5), 1.5);
+  }
+  hal::CameraStatus grab(hal::FrameBuffer& out, std::int64_t) override {
+    const std::int64_t now = clock_.now_ns();
+    if (next_ns_ > now) return hal::CameraStatus::kNoFrame;
+    if (!out.layout(w_, h_, hal::ChromaLayout::kNone)) return hal::CameraStatus::kBufferTooSmall;
+    const int dx = static_cast<int>(seq_ % 200);
+    for (int y = 0; y < h_; ++y) std::memcpy(out.y_mut() + y * w_, tex_.ptr<std::uint8_t>(y + 8) + dx, static_cast<std::size_t>(w_));
+    out.stamp(now, seq_++);
+    next_ns_ = now + 33'000'000;  // a hair faster than the 30 Hz vision task: a frame every run
+    return hal::CameraStatus::kOk;
+  }
+  hal::CameraInfo info() const override { return {w_, h_, 30.0f, hal::ChromaLayout::kNone}; }
+  const char* last_error() const override { return "none"; }
+
+ private:
+  const rt::Clock& clock_;
+  int w_, h_;
+  cv::Mat tex_;
+  std::int64_t next_ns_ = 0;
+  std::uint64_t seq_ = 0;
+};
+
+// Both ends of a byte pipe: Kestrel reads what the autopilot wrote and vice versa.
+class MemoryLink final : public hal::FcuLink {
+ public:
+  std::vector<std::uint8_t> to_kestrel, from_kestrel;
+  std::size_t rd = 0;
+  MemoryLink() {
+    to_kestrel.reserve(1 << 20);
+    from_kestrel.reserve(1 << 22);
+  }
+  hal::LinkStatus read(std::uint8_t* buf, std::size_t cap, std::size_t& n) override {
+    n = std::min(cap, to_kestrel.size() - rd);
+    std::memcpy(buf, to_kestrel.data() + rd, n);
+    rd += n;
+    return hal::LinkStatus::kOk;
+  }
+  hal::LinkStatus write(const std::uint8_t* buf, std::size_t len, std::size_t& n) override {
+    if (from_kestrel.size() + len > from_kestrel.capacity()) {  // never reallocate under the guard
+      n = 0;
+      return hal::LinkStatus::kWouldBlock;
+    }
+    from_kestrel.insert(from_kestrel.end(), buf, buf + len);
+    n = len;
+    return hal::LinkStatus::kOk;
+  }
+};
+
+// A PX4-like autopilot: heartbeat 1 Hz, attitude and distance at 50 Hz, local position 30 Hz.
+struct Autopilot {
+  MemoryLink& link;
+  mav::LinkEncoder enc{1, mav::kMavCompIdAutopilot1};
+  std::int64_t next_hb = 0, next_att = 0;
+  bool send_attitude = true;
+  bool nan_attitude = false;
+  std::uint8_t buf[300] = {};
+  template <typename M>
+  void send(const M& m) {
+    const std::size_t n = enc.encode(m, buf, sizeof buf);
+    if (link.to_kestrel.size() + n <= link.to_kestrel.capacity()) link.to_kestrel.insert(link.to_kestrel.end(), buf, buf + n);
+  }
+  void step(std::int64_t now) {
+    const auto ms = static_cast<std::uint32_t>(now / 1'000'000);
+    if (now >= next_hb) {
+      mav::Heartbeat hb;
+      hb.type = 2;
+      hb.autopilot = mav::kMavAutopilotPx4;
+      hb.base_mode = mav::kMavModeFlagCustomModeEnabled | mav::kMavModeFlagSafetyArmed;
+      hb.custom_mode = 6u << 16;  // OFFBOARD
+      hb.system_status = mav::kMavStateActive;
+      send(hb);
+      next_hb = now + 1'000'000'000;
+    }
+    if (now >= next_att) {
+      if (send_attitude) {
+        mav::AttitudeQuaternion q;
+        q.time_boot_ms = ms;
+        if (nan_attitude) q.q1 = std::nanf("");
+        send(q);
+      }
+      mav::DistanceSensor d;
+      d.time_boot_ms = ms;
+      d.min_distance = 10;
+      d.max_distance = 4000;
+      d.current_distance = 1500;
+      d.orientation = mav::kMavSensorRotationPitch270;
+      send(d);
+      mav::LocalPositionNed lp;
+      lp.time_boot_ms = ms;
+      lp.z = -15;
+      send(lp);
+      next_att = now + 20'000'000;
+    }
+  }
+};
+
+struct Outgoing {
+  int heartbeats = 0, setpoints = 0, holds = 0, nonfinite = 0, acks_accepted = 0, tracking_status = 0;
+  std::uint16_t last_mask = 0;
+};
+
+Outgoing decode(const std::vector<std::uint8_t>& bytes) {
+  Outgoing o;
+  mav::Parser p;
+  p.parse(bytes.data(), bytes.size(), [&](const mav::Frame& f) {
+    if (f.compid != mav::kMavCompIdOnboardComputer) return;
+    if (f.msgid == mav::Heartbeat::kId) ++o.heartbeats;
+    if (f.msgid == mav::CommandAck::kId && f.as<mav::CommandAck>().result == mav::kMavResultAccepted) ++o.acks_accepted;
+    if (f.msgid == 275) ++o.tracking_status;
+    if (f.msgid == mav::SetPositionTargetLocalNed::kId) {
+      const auto sp = f.as<mav::SetPositionTargetLocalNed>();
+      ++o.setpoints;
+      o.last_mask = sp.type_mask;
+      const float v[] = {sp.vx, sp.vy, sp.vz, sp.afx, sp.afy, sp.afz, sp.yaw_rate};
+      for (float x : v) o.nonfinite += std::isfinite(x) ? 0 : 1;
+      if (sp.type_mask == mav::kTypeMaskVelocityYawRate && sp.vx == 0 && sp.vy == 0 && sp.vz == 0 && sp.yaw_rate == 0) ++o.holds;
+    }
+  });
+  return o;
+}
+
+struct Rig {
+  rt::VirtualClock clock{1'000'000'000};
+  MemoryLink link;
+  DriftCamera camera{clock, 640, 480};
+  Autopilot ap{link};
+  std::unique_ptr<app::Application> app;
+
+  explicit Rig(bool dry_run) {
+    app::AppConfig cfg;
+    cfg.fcu.dry_run = dry_run;
+    cfg.camera.width = 640;
+    cfg.camera.height = 480;
+    app::AppHal h;
+    h.camera = &camera;
+    h.fcu_link = &link;
+    h.clock = &clock;
+    app = std::make_unique<app::Application>(cfg, h);
+    std::string err;
+    ok = app->init(err);
+    if (!ok) FAIL_CHECK("init: " << err);
+  }
+  bool ok = false;
+  void run_s(double s) {
+    const auto frames = static_cast<std::uint64_t>(s * 120);
+    for (std::uint64_t i = 0; i < frames; ++i) {
+      ap.step(clock.now_ns());
+      (void)app->executive().run_minor_frame();
+    }
+  }
+};
+
+}  // namespace
+
+TEST_CASE("dry run: heartbeats and telemetry go out, never a setpoint, even when engaged") {
+  Rig r(true);
+  REQUIRE(r.ok);
+  r.run_s(1.0);
+  r.app->engage(r.clock.now_ns());
+  r.run_s(3.0);
+  const Outgoing o = decode(r.link.from_kestrel);
+  REQUIRE(o.heartbeats >= 3);
+  REQUIRE(o.tracking_status >= 20);
+  REQUIRE(o.setpoints == 0);
+  REQUIRE(r.app->counters().frames >= 110);
+  REQUIRE(r.app->executive().totals().frames_skipped == 0);
+}
+
+TEST_CASE("engaged without a target: finite hold setpoints (zero velocity, zero yaw rate) at >= 10 Hz") {
+  Rig r(false);
+  REQUIRE(r.ok);
+  r.run_s(1.0);
+  REQUIRE(decode(r.link.from_kestrel).setpoints == 0);  // idle sends nothing
+  r.app->engage(r.clock.now_ns());
+  r.run_s(2.0);
+  const Outgoing o = decode(r.link.from_kestrel);
+  REQUIRE(o.setpoints >= 20);
+  REQUIRE(o.holds == o.setpoints);
+  REQUIRE(o.nonfinite == 0);
+  REQUIRE(o.last_mask == mav::kTypeMaskVelocityYawRate);
+}
+
+TEST_CASE("NaN or stale attitude from the FCU gives holds, never a NaN on the wire") {
+  Rig r(false);
+  REQUIRE(r.ok);
+  r.run_s(0.5);
+  r.app->engage(r.clock.now_ns());
+  r.ap.nan_attitude = true;
+  r.run_s(1.0);
+  r.ap.nan_attitude = false;
+  r.ap.send_attitude = false;  // stale
+  r.run_s(1.0);
+  const Outgoing o = decode(r.link.from_kestrel);
+  REQUIRE(o.setpoints >= 20);
+  REQUIRE(o.nonfinite == 0);
+  REQUIRE(o.holds == o.setpoints);
+}
+
+TEST_CASE("a ground command starts following and is acknowledged") {
+  Rig r(false);
+  REQUIRE(r.ok);
+  r.run_s(1.0);
+  REQUIRE(r.app->follow_status().state == algo::FollowState::kIdle);
+  mav::CommandLong c;
+  c.command = mav::kMavCmdUser1;
+  c.target_system = 1;
+  c.target_component = mav::kMavCompIdOnboardComputer;
+  mav::LinkEncoder gcs(255, 190);
+  std::uint8_t buf[300];
+  const std::size_t n = gcs.encode(c, buf, sizeof buf);
+  r.link.to_kestrel.insert(r.link.to_kestrel.end(), buf, buf + n);
+  r.run_s(0.5);
+  REQUIRE(r.app->follow_status().state != algo::FollowState::kIdle);
+  REQUIRE(decode(r.link.from_kestrel).acks_accepted >= 1);
+  REQUIRE(r.app->counters().commands == 1);
+}
+
+TEST_CASE("the whole loop runs allocation-free after init") {
+  Rig r(false);
+  REQUIRE(r.ok);
+  r.run_s(1.0);  // warm-up: first frames, stream requests
+  r.app->engage(r.clock.now_ns());
+  kestrel::test::AllocGuard guard;
+  r.run_s(3.0);
+  const auto n = guard.count();
+  guard.disarm();
+  REQUIRE(n == 0);
+  REQUIRE(r.app->counters().frames >= 110);
+}
+
+TEST_CASE("the task table is feasible and matches the documented rates") {
+  const auto& t = app::Application::task_table();
+  REQUIRE(rt::feasible(t, app::kMinorUs));
+  REQUIRE(std::string(t[1].name) == "vision");
+  REQUIRE(t[1].period == 4);  // 30 Hz at a 120 Hz minor frame
+}
+
+TEST_CASE("init refuses a camera whose size differs from the configuration") {
+  rt::VirtualClock clock;
+  DriftCamera cam(clock, 320, 240);
+  app::AppConfig cfg;  // 640 x 480
+  app::AppHal h;
+  h.camera = &cam;
+  h.clock = &clock;
+  app::Application a(cfg, h);
+  std::string err;
+  REQUIRE_FALSE(a.init(err));
+  REQUIRE(err.find("320x240") != std::string::npos);
+}
