@@ -56,6 +56,8 @@ Tracker::Tracker(const TrackerParams& params) : p_(params), window_(kMaxWindowSc
   fix(p_.pda_clutter_density, d.pda_clutter_density);
   fix(p_.track_timeout_s, d.track_timeout_s);
   fix(p_.merge_gate, d.merge_gate);
+  if (!(p_.maneuver_nis_alpha >= 0.0 && p_.maneuver_nis_alpha < 1.0)) { p_.maneuver_nis_alpha = d.maneuver_nis_alpha; bad = true; }
+  if (!(std::isfinite(p_.maneuver_max_q_scale) && p_.maneuver_max_q_scale >= 1.0)) { p_.maneuver_max_q_scale = d.maneuver_max_q_scale; bad = true; }
   if (!(std::isfinite(p_.merge_starved_s) && p_.merge_starved_s >= 0.0)) { p_.merge_starved_s = d.merge_starved_s; bad = true; }
   if (!(std::isfinite(p_.meas_var_floor) && p_.meas_var_floor >= 0.0)) { p_.meas_var_floor = d.meas_var_floor; bad = true; }
   if (!(p_.pda_detection_prob > 0.0 && p_.pda_detection_prob <= 1.0)) { p_.pda_detection_prob = d.pda_detection_prob; bad = true; }
@@ -135,7 +137,10 @@ void Tracker::coast_bank() {
   }
 }
 
-void Tracker::assign(Track& t, const ScanMeas& m, std::int64_t t_ns) {
+void Tracker::assign(Track& t, const ScanMeas& m, std::int64_t t_ns, double nis) {
+  t.nis_avg = p_.maneuver_nis_alpha * t.nis_avg + (1.0 - p_.maneuver_nis_alpha) * std::min(nis, 1e3);
+  const double r = t.nis_avg / 2.0;
+  t.q_scale = std::clamp(r * r, 1.0, p_.maneuver_max_q_scale);
   t.t_update_ns = t_ns;
   t.hits |= 1ull;
   t.box = m.box;
@@ -161,7 +166,11 @@ void Tracker::associate_gnn(std::int64_t t_ns) {
     if (j < 0) continue;
     ScanMeas& m = meas_[static_cast<std::size_t>(j)];
     m.used = true;  // associated: no longer free for initialization
-    if (kf_update(bank_[i].x, bank_[i].P, m.z, m.R)) assign(bank_[i], m, t_ns);
+    Vec2 nu;
+    Mat2 S;
+    kf_innovation(bank_[i].x, bank_[i].P, m.z, m.R, nu, S);
+    const double nis = mahalanobis2(nu, S);
+    if (kf_update(bank_[i].x, bank_[i].P, m.z, m.R)) assign(bank_[i], m, t_ns, nis);
   }
 }
 
@@ -198,7 +207,10 @@ void Tracker::associate_pda(std::int64_t t_ns) {
                      (1.0 - pd * pg) / pd;
     const double den = b + sum;
     for (int k = 0; k < n; ++k) betas[k] /= den;
-    if (kf_update_pda(t.x, t.P, nus, betas, n, b / den, R)) assign(t, meas_[best_j], t_ns);
+    Vec2 nu_c = Vec2::Zero();
+    for (int k = 0; k < n; ++k) nu_c += betas[k] * nus[k];
+    const double nis = mahalanobis2(nu_c, S) / std::max(1.0 - b / den, 1e-3);
+    if (kf_update_pda(t.x, t.P, nus, betas, n, b / den, R)) assign(t, meas_[best_j], t_ns, nis);
   }
 }
 
@@ -388,7 +400,7 @@ Status Tracker::step(const MeasurementScan& scan, const FrameMotion& motion, Tra
     }
     const double dt_s = static_cast<double>(t_ns - last_t_ns_) * 1e-9;
     for (Track& t : bank_) {
-      kf_predict(t.x, t.P, dt_s, p_.model, p_.process_noise);
+      kf_predict(t.x, t.P, dt_s, p_.model, p_.process_noise * t.q_scale);
       t.hits <<= 1u;
       t.scans_alive = std::min<std::uint32_t>(t.scans_alive + 1u, 64u);
     }

@@ -42,6 +42,8 @@ struct Track {
   std::uint64_t hits = 0;         // bit k: the scan of age k held an associated measurement
   std::uint32_t scans_alive = 0;  // window scans since birth (capped at 64)
   std::uint32_t id = 0;           // 0 until good
+  double nis_avg = 2.0;           // EWMA of the normalized innovation squared
+  double q_scale = 1.0;           // process-noise scale from nis_avg (maneuver adaptation)
   bool good = false;
   Box box;                        // last associated extent ...
   Vec2 box_ref = Vec2::Zero();    // ... and the track position it was taken at
@@ -78,7 +80,7 @@ class Tracker {
   void coast_bank();
   void associate_gnn(std::int64_t t_ns);
   void associate_pda(std::int64_t t_ns);
-  void assign(Track& t, const ScanMeas& m, std::int64_t t_ns);
+  void assign(Track& t, const ScanMeas& m, std::int64_t t_ns, double nis);
   bool initialize(std::int64_t t_ns, bool& bank_full);
   void manage(std::int64_t t_ns);
   void report(std::int64_t t_ns, TrackList& out) const;

@@ -61,19 +61,23 @@ struct TrackerParams {
   std::size_t max_tracks = 10;       // M: bank size (<= kMaxBank)
   MotionModel model = MotionModel::kConstantVelocity;
   Association association = Association::kGlobalNearestNeighbor;
-  double process_noise = 0.05;        // q: spectral density of the white-noise acceleration (CV,
+  double process_noise = 0.005;        // q: spectral density of the white-noise acceleration (CV,
                                      //   (1/s^2)^2*s) or jerk (CA); normalized units
+  double maneuver_nis_alpha = 0.0;   // adaptive process noise: EWMA weight of the past normalized
+                                     //   innovation squared (NIS, expected 2) of each track ...
+  double maneuver_max_q_scale = 100; // ... and q is scaled by clamp((NIS_avg / 2)^2, 1, this):
+                                     //   low q keeps crossing targets apart, a turn raises it (1: off)
   double meas_var_floor = 1e-6;      // added to every measurement covariance diagonal
 
   // --- RANSAC initialization ---
   std::size_t ransac_iterations = 40;     // hypotheses per initialization attempt
-  std::size_t min_init_score = 5;         // min. distinct window scans with an inlier for a new track
+  std::size_t min_init_score = 7;         // min. distinct window scans with an inlier for a new track
   std::size_t early_stop_score = 12;      // stop RANSAC as soon as a hypothesis reaches this score
   std::size_t max_init_per_scan = 2;      // new tracks per scan (<= kMaxInitPerScan)
   double init_gate = 11.8;                // chi2(2) gate for hypothesis inliers (99.7 %)
   double init_cov_scale = 2.0;            // inlier test uses init_cov_scale * R (hypothesis error)
   double init_max_chi2_per_dof = 2.5;     // WLS residual chi2 / dof of the final inliers (consensus check)
-  double max_speed = 1.0;                 // fastest plausible target, normalized units per second
+  double max_speed = 0.5;                 // fastest plausible target, normalized units per second
   std::uint64_t seed = 0x6b657374726c31ull;  // PRNG seed (PCG32); same seed + inputs -> same tracks
   double init_vel_var = 0.04;             // velocity variance at the first inlier of a new track
   double init_acc_var = 0.25;             // acceleration variance (CA model)
@@ -89,11 +93,11 @@ struct TrackerParams {
   double merge_starved_s = 0.1;           // GNN: merge only if one of the pair got no measurement for
                                           //   this long (a duplicate starves; two crossing targets
                                           //   both keep theirs). 0: distance alone decides (PDA always)
-  double good_inlier_ratio = 0.6;         // window scans with an inlier / window scans alive
+  double good_inlier_ratio = 0.75;        // window scans with an inlier / window scans alive
   double keep_inlier_ratio = 0.35;        // an ID'd track stays reported good above this ratio
   double good_max_coast_s = 0.15;         // a track without a measurement for longer is not reported
                                           //   good (keeps its ID; removed after track_timeout_s)
-  double good_min_age_s = 0.15;           // lifetime (from its first inlier) before a track is good
+  double good_min_age_s = 0.2;            // lifetime (from its first inlier) before a track is good
   double rating_lifetime_weight = 5.0;    // rating = window inliers + weight * min(age_s, 1 s)
   Eigen::Vector2f fov_min{-1.0f, -0.75f}; // field of view in normalized coordinates
   Eigen::Vector2f fov_max{1.0f, 0.75f};
