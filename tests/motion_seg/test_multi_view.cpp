@@ -1,0 +1,195 @@
+// Multi-view accumulation (MultiViewParallax) on a seeded image sequence: a camera flying
+// forward, static ground and structure up to 15 m, and a SLOW target moving in the camera's
+// direction (too little parallax excess to be flagged reliably in a single frame pair).
+// Each point keeps its ID and one noisy observation per frame, as a feature tracker gives.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <random>
+#include <vector>
+
+#include "algo/motion_seg/multi_view.h"
+#include "tests/geometry/scene.h"
+#include "tests/support/alloc_guard.h"
+
+using namespace kestrel::algo;
+using kestrel::test::PointClass;
+
+namespace {
+
+constexpr double kF = 500.0;
+
+struct WorldPoint {
+  Eigen::Vector3d X0;
+  Eigen::Vector3d v = Eigen::Vector3d::Zero();
+  PointClass cls;
+  std::uint32_t id;
+};
+
+struct SeqResult {
+  long movers = 0, single = 0, multi = 0, structure = 0, structure_single = 0, structure_multi = 0;
+  long ground = 0, ground_multi = 0;
+};
+
+void run_sequence(double height_m, double alpha, std::uint32_t seed, int frames, SeqResult& res) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u01(0, 1);
+  std::normal_distribution<double> noise(0, 0.5 / kF);
+  const Eigen::Vector3d vcam(0, 10, 0);
+  const double dt = 0.1;
+  std::vector<kestrel::test::CameraPose> poses;
+  auto pose0 = kestrel::test::make_pose(height_m, 0, M_PI / 4);
+  for (int k = 0; k < frames; ++k) {
+    auto p = pose0;
+    p.C += vcam * dt * k;
+    p.R_wc = pose0.R_wc * kestrel::test::random_rotation(rng, 0.3);
+    poses.push_back(p);
+  }
+  // World points: rays through random pixels of the middle frame (visible most of the time).
+  std::vector<WorldPoint> pts;
+  const auto& mid = poses[frames / 2];
+  auto ground_at = [&](double ex, double ey, Eigen::Vector3d& X) {
+    const Eigen::Vector3d ray = mid.R_wc * Eigen::Vector3d(ex, ey, 1);
+    if (ray.z() > -1e-3) return false;
+    X = mid.C - mid.C.z() / ray.z() * ray;
+    return true;
+  };
+  std::uint32_t next_id = 1;
+  for (int i = 0; i < 600; ++i) {
+    Eigen::Vector3d X;
+    if (!ground_at((2 * u01(rng) - 1) * 0.6, (2 * u01(rng) - 1) * 0.45, X)) continue;
+    WorldPoint w;
+    w.id = next_id++;
+    if (i < 300) {
+      w.cls = PointClass::kGround;
+      w.X0 = X;
+    } else if (i < 480) {
+      w.cls = PointClass::kStructure;
+      w.X0 = X + Eigen::Vector3d(0, 0, 0.5 + 14.5 * u01(rng));
+    } else {
+      w.cls = PointClass::kMover;
+      w.X0 = X - vcam * alpha * dt * (frames / 2) + Eigen::Vector3d(0, 0, 1.5 * u01(rng));
+      w.v = alpha * vcam;
+    }
+    pts.push_back(w);
+  }
+  // Observations: one noisy normalized point per (point, frame), or none if not visible.
+  const std::size_t n = pts.size();
+  std::vector<std::vector<Eigen::Vector2d>> obs(frames, std::vector<Eigen::Vector2d>(n));
+  std::vector<std::vector<bool>> vis(frames, std::vector<bool>(n, false));
+  for (int k = 0; k < frames; ++k)
+    for (std::size_t i = 0; i < n; ++i) {
+      const Eigen::Vector3d Xc = poses[k].to_cam(pts[i].X0 + pts[i].v * dt * k);
+      if (Xc.z() < 0.5) continue;
+      const Eigen::Vector2d e = Xc.head<2>() / Xc.z();
+      if (std::fabs(e.x()) > 0.64 || std::fabs(e.y()) > 0.48) continue;
+      obs[k][i] = e + Eigen::Vector2d(noise(rng), noise(rng));
+      vis[k][i] = true;
+    }
+  MultiViewParallax mv;
+  static HomographyResult h;
+  static EssentialResult e;
+  MotionSegParams mp;
+  mp.eta1 = 2.0 / kF;
+  mp.eta2 = 1.5 / kF;
+  mp.noise_sigma = 0.5 / kF;
+  for (int k = 1; k < frames; ++k) {
+    std::vector<Eigen::Vector2d> a, b;
+    std::vector<std::uint32_t> ids;
+    std::vector<std::size_t> idx;
+    for (std::size_t i = 0; i < n; ++i)
+      if (vis[k - 1][i] && vis[k][i]) {
+        a.push_back(obs[k - 1][i]);
+        b.push_back(obs[k][i]);
+        ids.push_back(pts[i].id);
+        idx.push_back(i);
+      }
+    RansacParams hp;
+    hp.threshold = 2.0 / kF;
+    hp.seed = seed * 100 + k;
+    RansacParams ep = hp;
+    ep.threshold = 1.0 / kF;
+    REQUIRE(estimate_homography(a, b, hp, h) == GeometryStatus::kOk);
+    REQUIRE(estimate_essential(a, b, ep, e) == GeometryStatus::kOk);
+    MotionContext ctx;
+    ctx.height_m = height_m;
+    ctx.height_valid = true;
+    ctx.ground_normal_cam = poses[k - 1].R_wc.transpose() * Eigen::Vector3d(0, 0, -1);
+    ctx.normal_valid = true;
+    std::vector<MotionLabel> l(a.size());
+    std::vector<ParallaxMeasurement> pm(a.size());
+    REQUIRE(classify_motion(a, b, h, &e, mp, ctx, l, nullptr, pm) == MotionSegStatus::kOk);
+    const std::vector<MotionLabel> single = l;
+    MultiViewStats st;
+    REQUIRE_NO_ALLOC(REQUIRE(mv.update(ids, pm, l, &st) == MotionSegStatus::kOk));
+    if (k < frames - 3) continue;  // score the last frames (evidence had time to build)
+    for (std::size_t j = 0; j < a.size(); ++j) {
+      const auto cls = pts[idx[j]].cls;
+      const bool s1 = single[j] == MotionLabel::kMoving, m1 = l[j] == MotionLabel::kMoving;
+      if (cls == PointClass::kMover) {
+        ++res.movers;
+        res.single += s1;
+        res.multi += m1;
+      } else if (cls == PointClass::kStructure) {
+        ++res.structure;
+        res.structure_single += s1;
+        res.structure_multi += m1;
+      } else {
+        ++res.ground;
+        res.ground_multi += m1;
+      }
+    }
+  }
+}
+
+}  // namespace
+
+TEST_CASE("multi-view: accumulated parallax excess finds slow movers along the epipolar lines",
+          "[motion_seg][multi_view]") {
+  SeqResult r;
+  for (std::uint32_t seed = 1; seed <= 4; ++seed) run_sequence(30.0, 0.2, seed, 10, r);
+  const double rec1 = double(r.single) / r.movers, recm = double(r.multi) / r.movers;
+  const double fs1 = double(r.structure_single) / r.structure, fsm = double(r.structure_multi) / r.structure;
+  std::printf("multi-view (h 30 m, target at 0.2x the camera speed, same direction): mover recall single-frame "
+              "%.3f, multi-view %.3f; structure->moving single %.3f, multi %.3f; ground->moving multi %.4f "
+              "[movers %ld structure %ld]\n",
+              rec1, recm, fs1, fsm, double(r.ground_multi) / r.ground, r.movers, r.structure);
+  REQUIRE(recm >= 0.9);
+  REQUIRE(recm > rec1 + 0.1);
+  REQUIRE(fsm <= 0.05);
+  REQUIRE(double(r.ground_multi) / r.ground <= 0.01);
+}
+
+TEST_CASE("multi-view: bad input and capacity", "[motion_seg][multi_view]") {
+  MultiViewParallax mv;
+  std::vector<std::uint32_t> ids(3, 1);
+  std::vector<ParallaxMeasurement> pm(2);
+  std::vector<MotionLabel> l(3, MotionLabel::kParallax);
+  REQUIRE(mv.update(ids, pm, l) == MotionSegStatus::kSizeMismatch);
+  MultiViewParallax bad(MultiViewParams{1.5, 4.0, 3, 30});
+  pm.resize(3);
+  REQUIRE(bad.update(ids, pm, l) == MotionSegStatus::kInvalidParams);
+  // More IDs than slots: the overflow is counted, never UB; an ID with constant excess of
+  // 5 sigma is flagged after min_frames.
+  std::vector<std::uint32_t> many(kMaxMultiViewFeatures + 100);
+  std::vector<ParallaxMeasurement> mp(many.size());
+  std::vector<MotionLabel> ml(many.size(), MotionLabel::kParallax);
+  for (std::size_t i = 0; i < many.size(); ++i) {
+    many[i] = static_cast<std::uint32_t>(i * 7 + 3);
+    mp[i].valid = true;
+    mp[i].excess_sigmas = i == 0 ? -2.5 : 0.0;
+  }
+  MultiViewStats st;
+  for (int k = 0; k < 4; ++k) {
+    std::fill(ml.begin(), ml.end(), MotionLabel::kParallax);
+    REQUIRE_NO_ALLOC(mv.update(many, mp, ml, &st));
+  }
+  REQUIRE(st.dropped >= 100);
+  REQUIRE(st.tracked <= kMaxMultiViewFeatures);
+  REQUIRE(ml[0] == MotionLabel::kMoving);  // 4 frames of -2.5 sigma: |S|/sqrt(W) > 4
+  REQUIRE(ml[1] == MotionLabel::kParallax);
+  REQUIRE(mv.score(many[0]) > 4.0);
+  mv.reset();
+  REQUIRE(mv.score(many[0]) == 0.0);
+}
