@@ -269,7 +269,8 @@ TEST_CASE("the shared UAV123 ground truth parses", "[eval]") {
 }
 
 TEST_CASE("kestrel-eval command line", "[eval]") {
-  const std::string exe = KESTREL_EVAL_EXE;
+  const std::string prefix = KESTREL_EXE_PREFIX;
+  const std::string exe = (prefix.empty() ? "" : prefix + " ") + KESTREL_EVAL_EXE;
   const std::string g = tmp_path("gt.txt"), t = tmp_path("tr.txt"), bad = tmp_path("bad.txt"), out = tmp_path("out.txt");
   write(g, "1,1,0,0,10,10,1,-1,-1,-1\n2,1,0,0,10,10,1,-1,-1,-1\n");
   write(t, "1,3,0,0,10,10,1,-1,-1,-1\n2,4,0,0,10,10,1,-1,-1,-1\n");

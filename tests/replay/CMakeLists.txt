@@ -1,1 +1,17 @@
 kestrel_add_test(test_log_replay SOURCES test_log_replay.cpp DEPS kestrel_hal_flightlog kestrel_rt_clock)
+
+# Video replay: library calls in process, the kestrel-replay command line through the cross
+# emulator (qemu-user for the aarch64 preset), real footage from shared/ beside the checkout.
+if(TARGET kestrel_app_replay)
+  kestrel_add_test(test_video_replay SOURCES test_video_replay.cpp DEPS kestrel_app_replay kestrel_app_eval)
+  add_dependencies(test_video_replay kestrel-replay)
+  string(JOIN " " _kestrel_emu ${CMAKE_CROSSCOMPILING_EMULATOR})
+  target_compile_definitions(test_video_replay PRIVATE
+    KESTREL_REPLAY_EXE="$<TARGET_FILE:kestrel-replay>"
+    KESTREL_EXE_PREFIX="${_kestrel_emu}"
+    KESTREL_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+  # All 120 frames of the UAV123 car14 clip (the default run of test_video_replay covers 60).
+  add_test(NAME test_video_replay_car14_full COMMAND test_video_replay "[.car14_full]")
+  set_tests_properties(test_video_replay_car14_full PROPERTIES WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+                       LABELS "real_footage" TIMEOUT 1200)
+endif()
