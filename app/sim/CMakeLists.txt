@@ -1,4 +1,5 @@
-# kestrel-sim: the application on HAL fakes in virtual time.
-# Foundation stage: the executive with placeholder tasks; the closed-loop simulation issue
-# replaces the placeholders with the real pipeline.
-kestrel_add_firmware(kestrel-sim SOURCES main_sim.cpp DEPS kestrel_rt_executive)
+# kestrel-sim: the Application on the hal/sim fakes in virtual time (closed-loop host simulation).
+# The malloc counter is compiled into kestrel-sim only.
+kestrel_add_firmware(kestrel-sim SOURCES main_sim.cpp sim_report.cpp malloc_counter.cpp
+  DEPS kestrel_app_core kestrel_app_eval kestrel_hal_sim kestrel_hal_fcu opencv_core opencv_imgproc)
+target_compile_definitions(kestrel-sim PRIVATE KESTREL_SIM_SCENARIO_DIR="${CMAKE_CURRENT_SOURCE_DIR}/scenarios")

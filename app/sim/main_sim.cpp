@@ -1,57 +1,297 @@
-// kestrel-sim (foundation stage): runs the static task table in virtual time with placeholder
-// tasks that charge a fixed cost, and prints the per-task table. The closed-loop simulation
-// replaces the placeholders with the real pipeline on HAL fakes.
+// kestrel-sim: the real Application (same task table, modules and MAVLink bytes as on the
+// board) against HAL fakes backed by the simulated world (hal/sim), in virtual time: the
+// executive's sleep_until_ns advances the world, so the run is deterministic per seed and
+// faster than real time. Reproduces the paper's "Results" experiment (a target driving a
+// square, camera pitched 45 deg down) and the other bundled scenarios, and reports how well
+// Kestrel follows: summary.json (deterministic), timing.json (wall-clock figures), errors.csv,
+// SVG plots (the paper's Fig. 9 analogue and a top-down path plot), an annotated Y4M video
+// (MP4 too when ffmpeg is on PATH) and the FCU link .tlog.
+#include <sys/stat.h>
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <memory>
+#include <string>
+#include <vector>
 
-#include "rtos_shim/clock/clock.h"
-#include "rtos_shim/executive/executive.h"
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "algo/control/virtual_frame.h"
+#include "app/core/app_config.h"
+#include "app/core/application.h"
+#include "app/eval/mot_metrics.h"
+#include "app/sim/malloc_counter.h"
+#include "app/sim/sim_report.h"
+#include "hal/mavlink/tlog.h"
+#include "hal/sim/scenario.h"
+#include "hal/sim/simulator.h"
+
+#ifndef KESTREL_SIM_SCENARIO_DIR
+#define KESTREL_SIM_SCENARIO_DIR "app/sim/scenarios"
+#endif
 
 namespace {
-using namespace kestrel::rt;
+using namespace kestrel;
+namespace hs = kestrel::hal::sim;
+namespace rep = kestrel::app::sim;
 
-struct Ctx {
-  VirtualClock clock;
+struct Options {
+  std::string scenario = "square";
+  long long seed = -1;
+  double duration = -1;
+  std::string out;
+  bool video = true;
 };
 
-template <std::int64_t CostUs>
-void placeholder(void* c, const TaskTick&) {
-  static_cast<Ctx*>(c)->clock.advance_ns(CostUs * kNsPerUs);
+void usage() {
+  std::printf(
+      "usage: kestrel-sim [--scenario NAME|FILE] [--seed N] [--duration S] [--out DIR] [--no-video]\n"
+      "  --scenario  bundled scenario name (%s/NAME.yaml) or a YAML file; default square\n"
+      "  --seed      overrides the scenario's seed (same seed -> byte-identical summary.json)\n"
+      "  --duration  overrides the scenario's duration, seconds of virtual time\n"
+      "  --out       output folder; default out/sim/<scenario>\n"
+      "  --no-video  skip the annotated video\n"
+      "  --list      list the bundled scenarios\n",
+      KESTREL_SIM_SCENARIO_DIR);
 }
 
-// Minor frame 1/120 s (8333 us): fcu_rx every frame (120 Hz); the 30 Hz tasks every 4th frame.
-constexpr std::uint32_t kMinorUs = 8333;
-constexpr std::array<TaskSpec, 6> kTasks{{
-    {"fcu_rx", 1, 0, 300, &placeholder<100>},
-    {"vision", 4, 0, 6000, &placeholder<3000>},
-    {"control", 4, 1, 300, &placeholder<50>},
-    {"fcu_tx", 4, 1, 200, &placeholder<30>},
-    {"recorder", 12, 2, 1000, &placeholder<200>},
-    {"health", 120, 3, 100, &placeholder<10>},
-}};
-static_assert(feasible(kTasks, kMinorUs), "task table does not fit its minor frame");
+bool mkdirs(const std::string& p) {
+  std::string cur;
+  for (std::size_t i = 0; i <= p.size(); ++i) {
+    if (i == p.size() || p[i] == '/') {
+      if (!cur.empty()) {
+        struct stat st {};
+        if (::stat(cur.c_str(), &st) != 0 && ::mkdir(cur.c_str(), 0755) != 0) return false;
+      }
+    }
+    if (i < p.size()) cur += p[i];
+  }
+  return true;
+}
+
+double wall_s() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+// Everything the per-frame observer needs (runs inside the sim clock's sleep, outside tasks).
+struct Run {
+  hs::Scenario sc;
+  hs::Simulator* sim = nullptr;
+  app::Application* app = nullptr;
+  rep::Recorder rec;
+  Eigen::Matrix3f r_cb = Eigen::Matrix3f::Identity();
+  Eigen::Matrix3f r_hv = Eigen::Matrix3f::Identity();
+  Eigen::Vector2f eps_d = Eigen::Vector2f(0, -1);
+  std::uint64_t last_vision_seq = 0;
+  hal::mavlink::TlogWriter* tlog = nullptr;
+  int tlog_fd = -1;
+};
+
+void on_frame(void* ctx, const hs::FrameTruth& truth, const hs::Renderer& r) {
+  Run& run = *static_cast<Run*>(ctx);
+  // Ground-truth follow error in the virtual image plane, eq. (13) with the true attitude.
+  rep::FrameSample s;
+  s.t_s = static_cast<double>(truth.t_capture_ns) * 1e-9;
+  s.counter = truth.counter;
+  s.veh_ned = truth.p_ned;
+  s.yaw_rad = hs::yaw_of(truth.q_nb);
+  const int fi = run.sim->world().followed_index();
+  if (fi >= 0) {
+    const hs::TargetTruth& tt = truth.targets[static_cast<std::size_t>(fi)];
+    s.tgt_ne = tt.centre_ned.head<2>();
+    s.tgt_speed = tt.vel_ne.norm();
+    s.tgt_heading = tt.heading_rad;
+    algo::Attitude att;
+    att.q_nb = truth.q_nb.cast<float>();
+    att.rates_body = truth.omega_b.cast<float>();
+    att.valid = true;
+    algo::VirtualGeometry g;
+    if (algo::compute_virtual_geometry(att, run.r_cb, run.r_hv, g) == algo::VirtualFrameStatus::kOk) {
+      Eigen::Matrix3d R_nc;
+      Eigen::Vector3d c_n;
+      r.camera_pose(truth.p_ned, truth.q_nb, R_nc, c_n);
+      const Eigen::Vector3f pv = g.r_nv.transpose() * (tt.centre_ned - c_n).cast<float>();
+      if (pv.z() > 0.1f) {
+        const Eigen::Vector2f ev = pv.head<2>() / pv.z();
+        s.err = (ev - run.eps_d).cast<double>();
+        s.err_valid = true;
+      }
+    }
+    s.in_image = tt.in_image;
+    s.visible = tt.visible;
+  }
+  s.state = static_cast<int>(run.app->follow_status().state);
+  run.rec.on_capture(s, truth, r);
+  // The Application processed a new frame since the last capture: score its tracks.
+  const std::uint64_t seq = run.app->vision_frame_seq();
+  if (seq != run.last_vision_seq) {
+    run.last_vision_seq = seq;
+    run.rec.on_vision(*run.app, *run.sim);
+  }
+  if (run.tlog != nullptr && run.tlog_fd >= 0 && run.tlog->size() > hal::mavlink::TlogWriter::kCapacity / 2) {
+    (void)run.tlog->flush(run.tlog_fd);
+    run.tlog->clear();
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  double seconds = 10.0;
+  Options opt;
   for (int i = 1; i < argc; ++i) {
-    if (std::strcmp(argv[i], "--duration") == 0 && i + 1 < argc) {
-      seconds = std::atof(argv[++i]);
-    } else if (std::strcmp(argv[i], "--help") == 0) {
-      std::printf("usage: kestrel-sim [--duration S]\n");
+    const std::string a = argv[i];
+    auto need = [&](const char* what) -> const char* {
+      if (i + 1 >= argc) {
+        std::fprintf(stderr, "kestrel-sim: %s needs a value\n", what);
+        std::exit(2);
+      }
+      return argv[++i];
+    };
+    if (a == "--scenario") opt.scenario = need("--scenario");
+    else if (a == "--seed") opt.seed = std::atoll(need("--seed"));
+    else if (a == "--duration") opt.duration = std::atof(need("--duration"));
+    else if (a == "--out") opt.out = need("--out");
+    else if (a == "--no-video") opt.video = false;
+    else if (a == "--list") {
+      std::printf("bundled scenarios in %s: square figure8 stop_and_go crossing occlusion fast gusts "
+                  "straight_past_structure fault_camera fault_link fault_sensors\n", KESTREL_SIM_SCENARIO_DIR);
+      return 0;
+    } else if (a == "--help" || a == "-h") {
+      usage();
       return 0;
     } else {
-      std::fprintf(stderr, "kestrel-sim: unknown argument '%s' (try --help)\n", argv[i]);
+      std::fprintf(stderr, "kestrel-sim: unknown argument '%s' (try --help)\n", a.c_str());
       return 2;
     }
   }
-  static Ctx ctx;
-  Executive ex(kTasks, kMinorUs, ctx.clock, &ctx);
-  ex.start(0);
-  const auto frames = static_cast<std::uint64_t>(seconds * 1e6 / kMinorUs);
-  ex.run_frames(frames);
-  std::printf("kestrel-sim: %.1f s of virtual time, placeholder tasks (foundation stage)\n", seconds);
-  ex.print_table(stdout);
-  return 0;
+  cv::setNumThreads(0);  // one core, deterministic
+  static Run run;
+  std::vector<std::string> errors;
+  if (!hs::load_scenario(opt.scenario, KESTREL_SIM_SCENARIO_DIR, run.sc, errors)) {
+    for (const auto& e : errors) std::fprintf(stderr, "kestrel-sim: %s\n", e.c_str());
+    return 2;
+  }
+  hs::Scenario& sc = run.sc;
+  if (opt.seed >= 0) {
+    sc.sim.seed = static_cast<std::uint64_t>(opt.seed);
+    sc.sim.world.seed = sc.sim.seed;
+  }
+  if (opt.duration > 0) sc.duration_s = opt.duration;
+  if (opt.out.empty()) opt.out = "out/sim/" + sc.name;
+  if (!mkdirs(opt.out)) {
+    std::fprintf(stderr, "kestrel-sim: cannot create output folder %s\n", opt.out.c_str());
+    return 2;
+  }
+  sc.sim.colour = opt.video;
+
+  // Kestrel's configuration: the scenario's app YAML or the defaults, made to match the sim camera.
+  app::AppConfig cfg;
+  if (!sc.app_config.empty()) {
+    std::vector<std::string> errs;
+    if (!app::load_app_config(sc.app_config, cfg, errs)) {
+      for (const auto& e : errs) std::fprintf(stderr, "kestrel-sim: app config: %s\n", e.c_str());
+      return 2;
+    }
+  }
+  const auto& ki = sc.sim.camera.intrinsics;
+  cfg.camera.width = ki.width;
+  cfg.camera.height = ki.height;
+  cfg.camera.hfov_deg = 2.0 * std::atan(0.5 * ki.width / ki.fx) * 180.0 / 3.14159265358979323846;
+  cfg.camera.calibration.clear();
+  cfg.camera.fps = sc.sim.camera.fps;
+  cfg.mount.pitch_down_deg = sc.sim.camera.mount.pitch_down_rad * 180.0 / 3.14159265358979323846;
+  app::apply_mount(cfg);
+  if (sc.height_sp_m > 0) cfg.control.height.height_sp_m = static_cast<float>(sc.height_sp_m);
+  cfg.fcu.dry_run = false;
+  for (double d : ki.dist) {
+    if (d != 0.0) {
+      std::fprintf(stderr, "kestrel-sim: note: the sim camera has lens distortion; Kestrel is configured as a "
+                           "pinhole (pass a calibration through app_config to model it)\n");
+      break;
+    }
+  }
+
+  auto sim = std::make_unique<hs::Simulator>();
+  const char* why = nullptr;
+  if (!sim->init(sc.sim, &why)) {
+    std::fprintf(stderr, "kestrel-sim: scenario %s: %s\n", sc.name.c_str(), why ? why : "init failed");
+    return 2;
+  }
+  static hal::mavlink::TlogWriter tlog;
+  static rt::ThreadCpuClock cost_clock;
+  app::AppHal hal;
+  hal.camera = &sim->camera();
+  hal.fcu_link = &sim->companion_link();
+  hal.clock = &sim->clock();
+  hal.cost_clock = &cost_clock;
+  hal.tlog = &tlog;
+  auto application = std::make_unique<app::Application>(cfg, hal);
+  std::string err;
+  if (!application->init(err)) {
+    std::fprintf(stderr, "kestrel-sim: Application init: %s\n", err.c_str());
+    return 2;
+  }
+  run.sim = sim.get();
+  run.app = application.get();
+  run.r_cb = cfg.control.mount_r_cb;
+  (void)algo::virtual_from_mount(run.r_cb, run.r_hv);
+  run.eps_d = cfg.control.position.eps_d_v;
+  run.tlog = &tlog;
+  const std::string tlog_path = opt.out + "/fcu_link.tlog";
+  run.tlog_fd = ::open(tlog_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  if (!run.rec.init(sc, *sim, opt.out, opt.video, err)) {
+    std::fprintf(stderr, "kestrel-sim: %s\n", err.c_str());
+    return 2;
+  }
+  sim->set_frame_observer(&on_frame, &run);
+
+  // Run in virtual time, one second per chunk (progress bar on a terminal).
+  rt::Executive& ex = application->executive();
+  const auto frames_per_s = static_cast<std::uint64_t>(std::llround(1e6 / app::kMinorUs));
+  const auto total = static_cast<std::uint64_t>(sc.duration_s * 1e6 / app::kMinorUs);
+  const bool tty = ::isatty(1) != 0;
+  // Warm-up: the first second runs unarmed (first-use allocations of stdio, OpenCV, ...).
+  std::uint64_t done = 0;
+  const double w0 = wall_s();
+  std::uint64_t heap0 = 0;
+  bool armed = false;
+  while (done < total) {
+    const std::uint64_t n = std::min(frames_per_s, total - done);
+    ex.run_frames(n);
+    done += n;
+    if (!armed) {
+      heap0 = rep::heap_count();
+      rep::heap_counter_arm(true);
+      armed = true;
+    }
+    if (tty) {
+      rep::HeapPause p;
+      const int bar = static_cast<int>(40.0 * done / total);
+      std::printf("\r  [%.*s%*s] %3d%%  t = %6.1f / %.1f s", bar, "########################################",
+                  40 - bar, "", static_cast<int>(100.0 * done / total), done * app::kMinorUs * 1e-6, sc.duration_s);
+      std::fflush(stdout);
+    }
+  }
+  rep::heap_counter_arm(false);
+  const std::uint64_t heap_after_init = rep::heap_count() - heap0;
+  const double wall = wall_s() - w0;
+  if (tty) std::printf("\n");
+  if (run.tlog_fd >= 0) {
+    (void)tlog.flush(run.tlog_fd);
+    ::close(run.tlog_fd);
+  }
+  rep::RunTotals tot;
+  tot.heap_after_init = heap_after_init;
+  tot.heap_counter_live = rep::heap_counter_live();
+  tot.wall_s = wall;
+  tot.sim_s = done * app::kMinorUs * 1e-6;
+  const int rc = run.rec.finish(*application, *sim, tot, opt.out);
+  return rc;
 }

@@ -260,10 +260,18 @@ void Renderer::draw_box(const GroundBox& b, std::uint8_t grey, const std::array<
     } else if (pattern == 1 && f == 4) {
       inset(0.15, 0.45, 0.2, 0.5, 0.8);
     } else if (pattern == 2 && f < 4) {
-      inset(0.12, 0.88, 0.55, 0.85, 0.35);
+      // Side: window band, two wheels, a door line (corners for the feature tracker).
+      inset(0.12, 0.45, 0.55, 0.88, 0.25);
+      inset(0.55, 0.88, 0.55, 0.88, 0.25);
+      inset(0.1, 0.25, 0.0, 0.3, 0.15);
+      inset(0.75, 0.9, 0.0, 0.3, 0.15);
+      inset(0.48, 0.52, 0.2, 0.5, 0.5);
     } else if (pattern == 2 && f == 4) {
-      inset(0.1, 0.3, 0.1, 0.9, 0.45);   // windscreen
-      inset(0.55, 0.9, 0.35, 0.65, 1.6);  // roof marking
+      inset(0.05, 0.25, 0.1, 0.9, 0.3);    // windscreen
+      inset(0.8, 0.95, 0.15, 0.85, 0.35);  // rear window
+      inset(0.35, 0.7, 0.15, 0.35, 0.55);  // roof stripes
+      inset(0.35, 0.7, 0.65, 0.85, 0.55);
+      inset(0.45, 0.6, 0.4, 0.6, 0.3);
     } else if (pattern == 3 && f < 4) {
       inset(0.0, 1.0, 0.0, 0.45, 0.5);  // trousers
     } else if (pattern == 3 && f == 4) {

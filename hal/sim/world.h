@@ -62,8 +62,8 @@ struct TargetConfig {
   std::array<char, kMaxNameLen> name{};
   TargetKind kind = TargetKind::kVehicle;
   double length_m = 4.5, width_m = 1.9, height_m = 1.5;
-  std::uint8_t grey = 60;
-  std::array<std::uint8_t, 3> bgr{40, 40, 200};
+  std::uint8_t grey = 215;
+  std::array<std::uint8_t, 3> bgr{60, 60, 230};
   bool followed = false;  // the one the vehicle is meant to follow (ground truth for metrics)
   RouteConfig route;
 };

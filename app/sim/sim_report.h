@@ -1,0 +1,88 @@
+// kestrel-sim's recorder and reports (host-only code, runs outside Kestrel's tasks): per-frame
+// ground-truth samples (follow error in the normalized virtual image plane, yaw error, paths),
+// CLEAR-MOT rows of the simulator's truth against Kestrel's good tracks (scored with
+// app/eval's CLEAR-MOT), target-lost accounting, the annotated Y4M video, and at the end
+// summary.json (deterministic per seed), timing.json (wall-clock), errors.csv and hand-written
+// SVG plots. All vectors are reserved in init() so recording does not allocate in the loop.
+#pragma once
+#include <cstdint>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+
+#include "app/core/application.h"
+#include "app/eval/mot_metrics.h"
+#include "hal/sim/scenario.h"
+#include "hal/sim/simulator.h"
+
+namespace kestrel::app::sim {
+
+struct FrameSample {
+  double t_s = 0;
+  std::uint64_t counter = 0;
+  Eigen::Vector2d err = Eigen::Vector2d::Zero();  // eps^v - eps_d (truth)
+  bool err_valid = false;
+  double yaw_rad = 0;
+  double yaw_err = 0;
+  bool yaw_valid = false;    // target moving
+  bool yaw_counted = false;  // ... and outside the turn exclusion window
+  Eigen::Vector3d veh_ned = Eigen::Vector3d::Zero();
+  Eigen::Vector2d tgt_ne = Eigen::Vector2d::Zero();
+  double tgt_speed = 0, tgt_heading = 0;
+  bool in_image = false;
+  double visible = 0;
+  int state = 0;        // FollowState
+  bool tracked = false; // followed and the followed track is on the target (last vision frame)
+};
+
+struct RunTotals {
+  std::uint64_t heap_after_init = 0;
+  bool heap_counter_live = false;
+  double wall_s = 0, sim_s = 0;
+};
+
+class Recorder {
+ public:
+  bool init(const hal::sim::Scenario& sc, const hal::sim::Simulator& sim, const std::string& out, bool video,
+            std::string& err);
+  void on_capture(FrameSample s, const hal::sim::FrameTruth& truth, const hal::sim::Renderer& r);
+  void on_vision(const Application& app, const hal::sim::Simulator& sim);
+  // Writes every output and prints the human summary; returns the process exit code
+  // (0 pass, 1 a pass criterion failed).
+  int finish(Application& app, hal::sim::Simulator& sim, const RunTotals& tot, const std::string& out);
+
+ private:
+  static constexpr std::size_t kRing = 8;
+  struct Slot {
+    hal::sim::FrameTruth truth;
+    cv::Mat bgr;
+    bool used = false;
+  };
+  void score_followed(const Application& app, const hal::sim::Simulator& sim, const hal::sim::FrameTruth& tr,
+                      double t, bool& ok);
+  void write_video_frame(const Application& app, const Slot& slot, bool followed_ok);
+
+  const hal::sim::Scenario* sc_ = nullptr;
+  std::vector<FrameSample> samples_;
+  std::vector<eval::MotRow> gt_rows_, hyp_rows_;
+  std::array<Slot, kRing> ring_{};
+  std::size_t ring_next_ = 0;
+  bool video_ = false;
+  std::FILE* y4m_ = nullptr;
+  cv::Mat yuv_, canvas_;
+  std::vector<char> y4m_buf_;
+  double last_heading_ = 0, last_t_ = -1, last_turn_t_ = -1e9;
+  bool was_moving_ = false;
+  // Lost accounting (per processed vision frame).
+  bool acquired_ = false;
+  double acquired_at_s_ = -1;
+  std::uint64_t vision_frames_ = 0, lost_frames_ = 0, lost_frames_hidden_ = 0;
+  std::uint32_t followed_track_ = 0, followed_id_switches_ = 0;
+  bool last_tracked_ = false;
+  double fx_ = 1, fy_ = 1, cx_ = 0, cy_ = 0;
+};
+
+}  // namespace kestrel::app::sim
