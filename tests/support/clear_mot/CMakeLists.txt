@@ -6,4 +6,5 @@
 #   endif()
 add_library(kestrel_test_clearmot STATIC clear_mot.cpp)
 target_include_directories(kestrel_test_clearmot PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(kestrel_test_clearmot PUBLIC kestrel_app_eval)
 target_compile_options(kestrel_test_clearmot PRIVATE ${KESTREL_WARNINGS})

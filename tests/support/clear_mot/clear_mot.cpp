@@ -1,5 +1,7 @@
 #include "tests/support/clear_mot/clear_mot.h"
 
+#include "app/eval/hungarian.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -7,62 +9,20 @@
 namespace kestrel::test {
 
 std::vector<int> hungarian_min_cost(const std::vector<std::vector<double>>& cost) {
+  // One assignment solver for the project: app/eval's (tested against brute force in
+  // tests/eval). A negative cost here means "forbidden"; the eval solver takes kForbidden, which
+  // dominates every real total, so the number of real matches is maximized first.
   const std::size_t rows = cost.size();
   const std::size_t cols = rows ? cost[0].size() : 0;
   std::vector<int> out(rows, -1);
   if (rows == 0 || cols == 0) return out;
-  // Square problem of size n = rows + cols: real pairs, plus "unmatched" dummies at a cost
-  // above any real total so that the number of real matches is maximized first.
-  double maxc = 0.0;
-  for (const auto& r : cost)
-    for (double c : r) maxc = std::max(maxc, c);
-  const double big = (maxc + 1.0) * static_cast<double>(rows + cols + 1);
-  const double forbidden = big * static_cast<double>(rows + cols + 1);
-  const std::size_t n = rows + cols;
-  std::vector<std::vector<double>> a(n, std::vector<double>(n, 0.0));
-  for (std::size_t i = 0; i < n; ++i) {
-    for (std::size_t j = 0; j < n; ++j) {
-      if (i < rows && j < cols) a[i][j] = cost[i][j] < 0 ? forbidden : cost[i][j];
-      else if (i < rows || j < cols) a[i][j] = big;  // row or column left unmatched
-      else a[i][j] = 0.0;                            // dummy-dummy
-    }
-  }
-  const double inf = std::numeric_limits<double>::infinity();
-  std::vector<double> u(n + 1, 0), v(n + 1, 0), minv(n + 1);
-  std::vector<std::size_t> p(n + 1, 0), way(n + 1, 0);
-  std::vector<char> used(n + 1);
-  for (std::size_t i = 1; i <= n; ++i) {
-    p[0] = i;
-    std::size_t j0 = 0;
-    std::fill(minv.begin(), minv.end(), inf);
-    std::fill(used.begin(), used.end(), 0);
-    do {
-      used[j0] = 1;
-      const std::size_t i0 = p[j0];
-      double delta = inf;
-      std::size_t j1 = 0;
-      for (std::size_t j = 1; j <= n; ++j) {
-        if (used[j]) continue;
-        const double cur = a[i0 - 1][j - 1] - u[i0] - v[j];
-        if (cur < minv[j]) { minv[j] = cur; way[j] = j0; }
-        if (minv[j] < delta) { delta = minv[j]; j1 = j; }
-      }
-      for (std::size_t j = 0; j <= n; ++j) {
-        if (used[j]) { u[p[j]] += delta; v[j] -= delta; }
-        else minv[j] -= delta;
-      }
-      j0 = j1;
-    } while (p[j0] != 0);
-    do {
-      const std::size_t j1 = way[j0];
-      p[j0] = p[j1];
-      j0 = j1;
-    } while (j0 != 0);
-  }
-  for (std::size_t j = 1; j <= n; ++j) {
-    const std::size_t i = p[j] - 1;
-    if (i < rows && j - 1 < cols && cost[i][j - 1] >= 0) out[i] = static_cast<int>(j - 1);
-  }
+  std::vector<double> flat(rows * cols);
+  for (std::size_t i = 0; i < rows; ++i)
+    for (std::size_t j = 0; j < cols; ++j)
+      flat[i * cols + j] = cost[i][j] < 0 ? app::eval::kForbidden : cost[i][j];
+  const std::vector<int> a = app::eval::hungarian(flat, rows, cols);
+  for (std::size_t i = 0; i < rows; ++i)
+    if (a[i] >= 0 && cost[i][static_cast<std::size_t>(a[i])] >= 0) out[i] = a[i];
   return out;
 }
 
