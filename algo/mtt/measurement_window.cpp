@@ -22,6 +22,11 @@ bool WindowScan::set(std::size_t j, const Vec2& p, const Mat2& c) {
 MeasurementWindow::MeasurementWindow(std::size_t capacity_scans)
     : capacity_(std::clamp<std::size_t>(capacity_scans, 1, kMaxWindowScans)) {}
 
+void MeasurementWindow::reset(std::size_t capacity_scans) {
+  capacity_ = std::clamp<std::size_t>(capacity_scans, 1, kMaxWindowScans);
+  clear();
+}
+
 bool MeasurementWindow::push_scan(std::int64_t t_ns) {
   const bool evict = size_ == capacity_;
   head_ = (head_ + 1) % capacity_;

@@ -61,6 +61,9 @@ class MeasurementWindow {
   // Coasting without a homography: adds var to every free measurement's position variance.
   void inflate(double var);
   void clear() { size_ = 0; head_ = 0; }
+  // Empties the window and sets its capacity (clamped to [1, kMaxWindowScans]) in place: no
+  // temporary window (a MeasurementWindow is ~65 KB; a temporary would blow the stack budget).
+  void reset(std::size_t capacity_scans);
 
  private:
   std::size_t index(std::size_t age) const { return (head_ + capacity_ - age) % capacity_; }

@@ -76,7 +76,7 @@ Tracker::Tracker(const TrackerParams& params) : p_(params), window_(kMaxWindowSc
     bad = true;
   }
   config_status_ = bad ? Status::kInvalidParams : Status::kOk;
-  window_ = MeasurementWindow(p_.window_scans);
+  window_.reset(p_.window_scans);  // in place: a temporary window would be a 65 KB stack frame
   rng_.reseed(p_.seed);
 }
 
