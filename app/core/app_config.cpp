@@ -144,6 +144,7 @@ void read_fcu(Section s, FcuConfigFile& f) {
 void read_control(Section s, algo::FollowParams& p, bool& auto_engage) {
   s.flag("auto_engage", auto_engage);
   if (int i = s.choice("output", {"acceleration", "velocity"}); i >= 0) p.output = static_cast<algo::OutputMode>(i);
+  if (int i = s.choice("los_rate", {"track", "finite_diff"}); i >= 0) p.position.rate_source = static_cast<algo::LosRateSource>(i);
   s.num("k1", p.position.k1, 0.05, 10);
   s.num("k2", p.position.k2, 0.05, 10);
   s.vec2("eps_d", p.position.eps_d_v, -5, 5);
@@ -195,6 +196,7 @@ void read_frontend(Section s, algo::FrontendParams& f) {
   if (int i = s.choice("classifier", {"paper", "parallax"}); i >= 0) f.seg.mode = static_cast<algo::MotionSegMode>(i);
   s.num("eta1_px", f.eta1_px, 0.1, 50);
   s.num("eta2_px", f.eta2_px, 0.1, 50);
+  s.num("noise_px", f.noise_px, 0.01, 10);
   s.num("homography_threshold_px", f.homography_threshold_px, 0.1, 50);
   s.num("max_structure_height_m", f.seg.max_structure_height_m, 0, 500);
   if (int i = s.choice("measurements", {"clusters", "difference"}); i >= 0) f.source = static_cast<algo::MeasurementSource>(i);
@@ -226,7 +228,8 @@ bool load_app_config(const std::string& path, AppConfig& cfg, std::vector<std::s
     }
     const cv::FileNode root = fs.root();
     static const std::set<std::string> kSections{"camera", "mount", "fcu", "rangefinder", "control",
-                                                 "selection", "tracker", "frontend", "realtime"};
+                                                 "selection", "tracker", "frontend", "realtime",
+                                                 "recorder"};
     for (auto it = root.begin(); it != root.end(); ++it) {
       if (!kSections.count((*it).name())) errors.push_back((*it).name() + ": unknown section");
     }
@@ -265,6 +268,24 @@ bool load_app_config(const std::string& path, AppConfig& cfg, std::vector<std::s
       s.num("cpu", cfg.realtime.cpu, -1, 1023);
       s.finish();
     }
+    {
+      Section s(root["recorder"], "recorder", errors);
+      RecorderConfigFile& r = cfg.recorder;
+      s.flag("enabled", r.enabled);
+      s.text("dir", r.dir);
+      s.text("prefix", r.prefix);
+      if (r.prefix.empty() || r.prefix.find('/') != std::string::npos || r.prefix.size() > 60)
+        s.error("prefix", "must be 1..60 characters without '/'");
+      s.num("max_file_mib", r.max_file_mib, 1, 4096);
+      s.num("max_files", r.max_files, 1, 100000);
+      s.num("ring_mib", r.ring_mib, 1, 1024);
+      if ((r.ring_mib & (r.ring_mib - 1)) != 0) s.error("ring_mib", std::to_string(r.ring_mib) + " is not a power of two");
+      s.num("frame_decimation", r.frame_decimation, 0, 1000);
+      s.flag("frame_colour", r.frame_colour);
+      s.flag("sync", r.sync);
+      s.num("flush_kib", r.flush_kib, 16, 65536);
+      s.finish();
+    }
   } catch (const cv::Exception& e) {
     errors.push_back(path + ": " + e.what());
   }
@@ -273,6 +294,10 @@ bool load_app_config(const std::string& path, AppConfig& cfg, std::vector<std::s
 }
 
 bool resolve_intrinsics(const AppConfig& cfg, algo::CameraIntrinsics& k, std::string& err) {
+  if (cfg.intrinsics_override) {
+    k = cfg.intrinsics;
+    return true;
+  }
   if (cfg.camera.calibration.empty()) {
     k = algo::intrinsics_from_hfov(cfg.camera.width, cfg.camera.height, cfg.camera.hfov_deg);
     return true;

@@ -11,6 +11,8 @@
 //   tracker     R-RANSAC parameters
 //   frontend    feature and classifier parameters
 //   realtime    fifo_priority (0 = off), lock_memory, cpu (-1 = any)
+//   recorder    flight recorder (hal/flightlog): enabled, dir, prefix, file/ring sizes,
+//               frame_decimation, frame_colour, sync, flush_kib
 // Every key is optional (defaults are the module defaults); an unknown key, a value of the wrong
 // type or out of range is an error that names the key ("fcu.baud: 12345 is not a supported
 // baud rate"). Errors are collected, not thrown: load_app_config() returns them all at once.
@@ -65,6 +67,21 @@ struct RealtimeConfig {
   int cpu = -1;
 };
 
+// Flight recorder (Application wraps its HAL in the recording decorators when enabled; the
+// recorder task flushes at most flush_kib per run). Exact replay needs frame_decimation = 1.
+struct RecorderConfigFile {
+  bool enabled = false;
+  std::string dir = "flightlog";
+  std::string prefix = "flight";
+  int max_file_mib = 64;        // rotation: a new file when the current one would exceed this
+  int max_files = 8;            // oldest files beyond this are deleted
+  int ring_mib = 16;            // producer -> recorder task ring (power of two, allocated at init)
+  int frame_decimation = 1;     // store every Nth frame (1 = all, exact replay; 0 = none)
+  bool frame_colour = false;    // store chroma planes too (forced on when selection.reid is on)
+  bool sync = true;             // fdatasync after each flush (crash safety of flushed records)
+  int flush_kib = 1024;         // bytes the recorder task writes per run (10 Hz)
+};
+
 struct AppConfig {
   CameraConfig camera;
   MountConfig mount;
@@ -76,7 +93,12 @@ struct AppConfig {
   algo::mtt::TrackerParams tracker{};
   algo::FrontendParams frontend{};
   RealtimeConfig realtime;
+  RecorderConfigFile recorder;
   std::string source_path;  // the file it was read from
+  // Intrinsics given directly (log replay: the recorded run's resolved camera model); when set,
+  // resolve_intrinsics() returns them instead of reading camera.calibration / hfov_deg.
+  bool intrinsics_override = false;
+  algo::CameraIntrinsics intrinsics{};
 };
 
 // Reads `path` into `cfg` (which holds the defaults on entry). Returns false and one message

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <vector>
 
 #include <opencv2/imgproc.hpp>
 
@@ -53,6 +54,14 @@ constexpr std::array<rt::TaskSpec, Application::kTaskCount> kTable{{
 
 bool finite(const Eigen::Vector3f& v) { return v.allFinite(); }
 
+std::unique_ptr<AppRecorder> make_recorder(const AppConfig& c) {
+  if (!c.recorder.enabled) return nullptr;
+  auto r = std::make_unique<AppRecorder>(c.recorder);
+  // The replay needs the appearance frame the selector saw: keep chroma when re-id is on.
+  r->set_frame_colour(c.recorder.frame_colour || c.select.reid_enabled);
+  return r;
+}
+
 }  // namespace
 
 const std::array<rt::TaskSpec, Application::kTaskCount>& Application::task_table() {
@@ -71,8 +80,9 @@ const std::array<rt::TaskSpec, Application::kTaskCount>& Application::task_table
 
 Application::Application(const AppConfig& cfg, const AppHal& hal)
     : cfg_(cfg),
-      hal_(hal),
-      fcu_(hal.fcu_link ? *hal.fcu_link : g_null_link, hal.clock ? *hal.clock : g_null_clock, fcu_config(cfg), hal.tlog),
+      recorder_(make_recorder(cfg)),
+      hal_(recorder_ ? recorder_->wrap(hal) : hal),
+      fcu_(hal_.fcu_link ? *hal_.fcu_link : g_null_link, hal.clock ? *hal.clock : g_null_clock, fcu_config(cfg), hal.tlog),
       fcu_imu_(fcu_),
       fcu_range_(fcu_),
       vision_(vision_params(cfg)),
@@ -115,9 +125,30 @@ bool Application::init(std::string& err) {
     return false;
   }
   bgr_.create(k.height, k.width, CV_8UC3);
-  exec_.start(hal_.clock->now_ns());
+  const std::int64_t t0 = hal_.clock->now_ns();
+  if (recorder_) {
+    if (!recorder_->is_open() && !recorder_->open(static_cast<std::uint64_t>(t0), err)) return false;
+    // First record: what a replay needs to rebuild this run (config, intrinsics, t0, devices).
+    std::vector<std::uint8_t> c(kMaxConfigRecordBytes);  // init time
+    const std::size_t n = encode_config_record(cfg_, k, t0, recorder_->hal_flags(), c.data(), c.size());
+    if (n == 0) {
+      err = "recorder: configuration record does not fit";
+      return false;
+    }
+    recorder_->log_output(to_u16(AppRecordType::kAppConfig), t0, c.data(), n);
+  }
+  exec_.start(t0);
   initialized_ = true;
   return true;
+}
+
+hal::flightlog::LogStatus Application::stop_recording() {
+  return recorder_ ? recorder_->close() : hal::flightlog::LogStatus::kOk;
+}
+
+void Application::emit(AppRecordType type, std::int64_t t_ns, std::size_t n) {
+  if (recorder_) recorder_->log_output(to_u16(type), t_ns, out_buf_.data(), n);
+  if (hal_.on_output) hal_.on_output(hal_.output_ctx, to_u16(type), t_ns, out_buf_.data(), n);
 }
 
 void Application::engage(std::int64_t t_ns) { follow_.engage(t_ns); }
@@ -134,6 +165,7 @@ void Application::task_fcu_rx(void* self, const rt::TaskTick&) {
 
 void Application::task_recorder(void* self, const rt::TaskTick&) {
   auto& a = *static_cast<Application*>(self);
+  if (a.recorder_) (void)a.recorder_->flush();  // bounded: at most recorder.flush_kib
   if (a.hal_.on_recorder) a.hal_.on_recorder(a.hal_.hook_ctx);
 }
 
@@ -238,6 +270,9 @@ void Application::task_vision(void* self, const rt::TaskTick&) {
       a.vision_.process(grey, f.t_ns, ctx, appearance, cmd, &a.debug_, a.hal_.profile_now_ns);
   ++a.counters_.frames;
   if (out.frontend_status != algo::FrontendStatus::kOk) ++a.counters_.frontend_rejects;
+  if (a.recorder_ || a.hal_.on_output)
+    a.emit(AppRecordType::kAppVision, a.clock().now_ns(),
+           encode_vision_record(out, a.counters_.frames, f.t_ns, a.out_buf_.data()));
   if (a.cfg_.auto_engage && out.selection.has_target && a.follow_.state() == algo::FollowState::kIdle) {
     a.follow_.engage(f.t_ns);
   }
@@ -266,6 +301,8 @@ void Application::task_control(void* self, const rt::TaskTick&) {
   a.was_fcu_alive_ = alive;
   const algo::Setpoint& sp = a.follow_.step(target, a.attitude_now(), a.height_now(), vel.valid ? &vel : nullptr, now);
   a.send_setpoint(sp);
+  if (a.recorder_ || a.hal_.on_output)
+    a.emit(AppRecordType::kAppSetpoint, now, encode_setpoint_record(sp, a.out_buf_.data()));
 }
 
 void Application::send_setpoint(const algo::Setpoint& sp) {

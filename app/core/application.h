@@ -22,10 +22,12 @@
 #pragma once
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <string>
 
 #include "algo/control/follow_controller.h"
 #include "app/core/app_config.h"
+#include "app/core/app_recorder.h"
 #include "app/core/vision_pipeline.h"
 #include "hal/interfaces/camera.h"
 #include "hal/interfaces/fcu_link.h"
@@ -55,6 +57,11 @@ struct AppHal {
   void (*on_fcu_rx)(void* ctx) = nullptr;
   void (*on_recorder)(void* ctx) = nullptr;
   void* hook_ctx = nullptr;
+  // Key outputs as app records (app_recorder.h layouts: kAppVision after every processed frame,
+  // kAppSetpoint after every control step), e.g. for log replay to compare with the recording.
+  // Called from the tasks with a buffer that lives for the call only. Optional.
+  void (*on_output)(void* ctx, std::uint16_t type, std::int64_t t_ns, const std::uint8_t* p, std::size_t n) = nullptr;
+  void* output_ctx = nullptr;
 };
 
 // Counters of what was rejected and why (health task reports changes).
@@ -102,6 +109,11 @@ class Application {
   std::uint64_t vision_frame_seq() const { return counters_.frames; }
   const AppConfig& config() const { return cfg_; }
 
+  // Flight recorder (cfg.recorder.enabled): null when off. stop_recording() flushes every
+  // committed record and closes the file (shutdown; not from a task).
+  const AppRecorder* recorder() const { return recorder_.get(); }
+  hal::flightlog::LogStatus stop_recording();
+
  private:
   static void task_fcu_rx(void* self, const rt::TaskTick& t);
   static void task_vision(void* self, const rt::TaskTick& t);
@@ -115,9 +127,11 @@ class Application {
   algo::HeightSample height_now() const;
   void send_setpoint(const algo::Setpoint& sp);
   void publish_telemetry();
+  void emit(AppRecordType type, std::int64_t t_ns, std::size_t n);
   rt::Clock& clock() { return *hal_.clock; }
 
   AppConfig cfg_;
+  std::unique_ptr<AppRecorder> recorder_;  // before hal_: hal_ binds its decorators
   AppHal hal_{};
   hal::mavlink::FcuProtocol fcu_;
   hal::mavlink::FcuImuSource fcu_imu_;
@@ -135,6 +149,7 @@ class Application {
   bool was_fcu_alive_ = false;
   algo::FollowState last_state_ = algo::FollowState::kIdle;
   bool initialized_ = false;
+  std::array<std::uint8_t, kMaxVisionRecordBytes> out_buf_{};
 };
 
 }  // namespace kestrel::app

@@ -121,3 +121,23 @@ realtime:
   lock_memory: false
   # pin to this CPU; -1: any
   cpu: -1
+recorder:
+  # flight recorder: every HAL input (frames, IMU, rangefinder, FCU bytes) and the key outputs
+  # (tracks, selection, setpoints) into <dir>/<prefix>_NNNNNN.klog; kestrel-replay --log replays it
+  # (also enabled by `kestrel --record DIR`)
+  enabled: false
+  dir: flightlog
+  prefix: flight
+  # rotation: new file beyond max_file_mib, at most max_files kept (oldest deleted)
+  max_file_mib: 64
+  max_files: 8
+  # producer -> recorder-task ring, power of two, allocated at init
+  ring_mib: 16
+  # store every Nth frame (1: all, needed for an exact replay; 0: none)
+  frame_decimation: 1
+  # store chroma too (forced on when selection.reid is on, for an exact replay)
+  frame_colour: false
+  # fdatasync after each flush: flushed records survive power loss
+  sync: true
+  # bytes written per recorder-task run (10 Hz)
+  flush_kib: 1024

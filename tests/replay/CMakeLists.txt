@@ -1,4 +1,8 @@
 kestrel_add_test(test_log_replay SOURCES test_log_replay.cpp DEPS kestrel_hal_flightlog kestrel_rt_clock)
+# The Application recorded and replayed end to end (app/core recorder + app/replay log replay).
+if(TARGET kestrel_app_replay)
+  kestrel_add_test(test_log_replay_app SOURCES test_log_replay_app.cpp DEPS kestrel_app_replay kestrel_app_core kestrel_hal_fcu)
+endif()
 
 # Video replay: library calls in process, the kestrel-replay command line through the cross
 # emulator (qemu-user for the aarch64 preset), real footage from shared/ beside the checkout.

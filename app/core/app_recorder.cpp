@@ -1,0 +1,260 @@
+#include "app/core/app_recorder.h"
+
+#include <cstring>
+#include <type_traits>
+
+#include "app/core/application.h"
+
+namespace kestrel::app {
+namespace {
+
+using hal::flightlog::put;
+using hal::flightlog::get;
+
+void put_v2(std::uint8_t*& p, const Eigen::Vector2f& v) {
+  put<float>(p, v.x());
+  put<float>(p, v.y());
+}
+void put_box(std::uint8_t*& p, const algo::Box& b) {
+  put<float>(p, b.x0);
+  put<float>(p, b.y0);
+  put<float>(p, b.x1);
+  put<float>(p, b.y1);
+}
+
+// Raw bytes of a parameter struct (same build: layouts are checked by the fingerprint).
+template <typename T>
+void put_raw(std::uint8_t*& p, const T& v) {
+  static_assert(!std::is_pointer_v<T>);
+  std::memcpy(p, static_cast<const void*>(&v), sizeof(T));
+  p += sizeof(T);
+}
+template <typename T>
+void get_raw(const std::uint8_t*& p, T& v) {
+  std::memcpy(static_cast<void*>(&v), p, sizeof(T));
+  p += sizeof(T);
+}
+
+constexpr char kConfigMagic[4] = {'K', 'C', 'F', 'G'};
+constexpr std::uint32_t kConfigVersion = 1;
+
+std::uint32_t fnv(std::uint32_t h, std::uint64_t v) {
+  for (int i = 0; i < 8; ++i) {
+    h ^= static_cast<std::uint8_t>(v >> (8 * i));
+    h *= 16777619u;
+  }
+  return h;
+}
+
+std::size_t config_payload_bytes() {
+  return 4 + 4 + 4 + 8 + 4 + sizeof(algo::CameraIntrinsics) + 4 * 4 + 3 * 8 + 3 * 8 + 4 * 4 + 4 + sizeof(algo::FollowParams) +
+         sizeof(algo::SelectParams) + 4 + sizeof(algo::mtt::TrackerParams) + sizeof(algo::FrontendParams);
+}
+
+}  // namespace
+
+std::uint32_t config_layout_fingerprint() {
+  std::uint32_t h = 2166136261u;
+  for (std::uint64_t v : {sizeof(algo::CameraIntrinsics), sizeof(algo::FollowParams), alignof(algo::FollowParams),
+                          sizeof(algo::SelectParams), sizeof(algo::mtt::TrackerParams), sizeof(algo::FrontendParams),
+                          alignof(algo::FrontendParams), static_cast<std::uint64_t>(kConfigVersion)})
+    h = fnv(h, v);
+  return h;
+}
+
+std::size_t encode_vision_record(const VisionOutput& v, std::uint64_t frame_seq, std::int64_t frame_t_ns,
+                                 std::uint8_t* out) {
+  std::uint8_t* p = out;
+  put<std::uint64_t>(p, frame_seq);
+  put<std::int64_t>(p, frame_t_ns);
+  put<std::uint8_t>(p, static_cast<std::uint8_t>(v.frontend_status));
+  put<std::uint8_t>(p, static_cast<std::uint8_t>(v.tracker_status));
+  put<std::uint8_t>(p, v.motion.valid ? 1 : 0);
+  put<std::uint8_t>(p, static_cast<std::uint8_t>(v.tracks.tracks.size()));
+  put<std::uint32_t>(p, static_cast<std::uint32_t>(v.scan.z.size()));
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) put<double>(p, v.motion.H(i, j));
+  put<std::int64_t>(p, v.tracks.t_ns);
+  for (const auto& t : v.tracks.tracks) {
+    put<std::uint32_t>(p, t.id);
+    put<std::uint32_t>(p, t.good ? 1 : 0);
+    put_v2(p, t.pos);
+    put_v2(p, t.vel);
+    for (int i = 0; i < 16; ++i) put<float>(p, t.cov.data()[i]);
+    put_box(p, t.box);
+    put<float>(p, t.inlier_ratio);
+    put<float>(p, t.age_s);
+    put<float>(p, t.since_update_s);
+  }
+  const algo::Selection& s = v.selection;
+  put<std::uint8_t>(p, static_cast<std::uint8_t>(s.state));
+  put<std::uint8_t>(p, static_cast<std::uint8_t>(s.status));
+  put<std::uint8_t>(p, s.has_target ? 1 : 0);
+  put<std::uint8_t>(p, s.score_valid ? 1 : 0);
+  put<std::uint32_t>(p, s.selected_id);
+  put<std::uint32_t>(p, s.has_target ? s.target.id : 0);
+  put<std::uint32_t>(p, s.candidate_id);
+  put<float>(p, s.match_score);
+  put<float>(p, s.lost_s);
+  return static_cast<std::size_t>(p - out);
+}
+
+std::size_t encode_setpoint_record(const algo::Setpoint& sp, std::uint8_t* out) {
+  std::uint8_t* p = out;
+  put<std::uint8_t>(p, static_cast<std::uint8_t>(sp.state));
+  put<std::uint8_t>(p, static_cast<std::uint8_t>(sp.mode));
+  put<std::uint8_t>(p, static_cast<std::uint8_t>(sp.reason));
+  put<std::uint8_t>(p, static_cast<std::uint8_t>((sp.accel_valid ? 1 : 0) | (sp.vel_valid ? 2 : 0) |
+                                                  (sp.yaw_valid ? 4 : 0) | (sp.yaw_rate_valid ? 8 : 0)));
+  put<std::uint32_t>(p, sp.target_id);
+  put<std::int64_t>(p, sp.t_ns);
+  for (int i = 0; i < 3; ++i) put<float>(p, sp.accel_ned[i]);
+  for (int i = 0; i < 3; ++i) put<float>(p, sp.vel_ned[i]);
+  put<float>(p, sp.yaw_rad);
+  put<float>(p, sp.yaw_rate_rps);
+  return static_cast<std::size_t>(p - out);
+}
+static_assert(1 + 1 + 1 + 1 + 4 + 8 + 8 * 4 <= kSetpointRecordBytes);
+static_assert(24 + 72 + 8 + 24 == 128 && 4 + 4 + 8 + 8 + 64 + 16 + 12 == 116);
+
+std::size_t encode_config_record(const AppConfig& cfg, const algo::CameraIntrinsics& k, std::int64_t t0_ns,
+                                 std::uint32_t hal_flags, std::uint8_t* out, std::size_t cap) {
+  if (cap < config_payload_bytes()) return 0;
+  std::uint8_t* p = out;
+  std::memcpy(p, kConfigMagic, 4);
+  p += 4;
+  put<std::uint32_t>(p, kConfigVersion);
+  put<std::uint32_t>(p, config_layout_fingerprint());
+  put<std::int64_t>(p, t0_ns);
+  put<std::uint32_t>(p, hal_flags);
+  put_raw(p, k);
+  put<std::int32_t>(p, static_cast<std::int32_t>(cfg.camera.source));
+  put<std::int32_t>(p, cfg.camera.width);
+  put<std::int32_t>(p, cfg.camera.height);
+  put<std::int32_t>(p, 0);
+  put<double>(p, cfg.camera.fps);
+  put<double>(p, cfg.camera.hfov_deg);
+  put<double>(p, 0.0);
+  put<double>(p, cfg.mount.pitch_down_deg);
+  put<double>(p, cfg.mount.roll_deg);
+  put<double>(p, cfg.mount.yaw_deg);
+  put<std::int32_t>(p, cfg.fcu.system_id);
+  put<std::int32_t>(p, cfg.fcu.dry_run ? 1 : 0);
+  put<std::int32_t>(p, cfg.fcu.allow_mode_switch ? 1 : 0);
+  put<std::int32_t>(p, cfg.fcu.allow_arm ? 1 : 0);
+  put<std::int32_t>(p, static_cast<std::int32_t>(cfg.rangefinder.source));
+  put_raw(p, cfg.control);
+  put_raw(p, cfg.select);
+  put<std::int32_t>(p, cfg.auto_engage ? 1 : 0);
+  put_raw(p, cfg.tracker);
+  algo::FrontendParams f = cfg.frontend;
+  f.now_ns = nullptr;  // a function address means nothing in another process
+  put_raw(p, f);
+  return static_cast<std::size_t>(p - out);
+}
+
+bool decode_config_record(const std::uint8_t* in, std::size_t n, RecordedConfig& out, std::string& err) {
+  if (n < 16 || std::memcmp(in, kConfigMagic, 4) != 0) {
+    err = "not a Kestrel configuration record";
+    return false;
+  }
+  const std::uint8_t* p = in + 4;
+  const std::uint32_t version = get<std::uint32_t>(p);
+  out.layout = get<std::uint32_t>(p);
+  if (version != kConfigVersion || out.layout != config_layout_fingerprint() || n != config_payload_bytes()) {
+    err = "the log's configuration record was written by a build with other parameter layouts (version " +
+          std::to_string(version) + ", " + std::to_string(n) + " bytes, this build expects " +
+          std::to_string(config_payload_bytes()) + "): replay the log with the build that recorded it";
+    return false;
+  }
+  AppConfig& c = out.cfg;
+  out.t0_ns = get<std::int64_t>(p);
+  out.hal_flags = get<std::uint32_t>(p);
+  get_raw(p, c.intrinsics);
+  c.intrinsics_override = true;
+  c.camera.source = static_cast<CameraSource>(get<std::int32_t>(p));
+  c.camera.width = get<std::int32_t>(p);
+  c.camera.height = get<std::int32_t>(p);
+  (void)get<std::int32_t>(p);
+  c.camera.fps = get<double>(p);
+  c.camera.hfov_deg = get<double>(p);
+  (void)get<double>(p);
+  c.mount.pitch_down_deg = get<double>(p);
+  c.mount.roll_deg = get<double>(p);
+  c.mount.yaw_deg = get<double>(p);
+  c.fcu.system_id = get<std::int32_t>(p);
+  c.fcu.dry_run = get<std::int32_t>(p) != 0;
+  c.fcu.allow_mode_switch = get<std::int32_t>(p) != 0;
+  c.fcu.allow_arm = get<std::int32_t>(p) != 0;
+  c.rangefinder.source = static_cast<RangefinderSource>(get<std::int32_t>(p));
+  get_raw(p, c.control);
+  get_raw(p, c.select);
+  c.auto_engage = get<std::int32_t>(p) != 0;
+  get_raw(p, c.tracker);
+  get_raw(p, c.frontend);
+  c.frontend.now_ns = nullptr;
+  c.recorder.enabled = false;
+  return true;
+}
+
+// ------------------------------------------------------------------ AppRecorder ---------
+
+AppRecorder::AppRecorder(const RecorderConfigFile& rc)
+    : rc_(rc),
+      ring_(new std::uint8_t[static_cast<std::size_t>(rc.ring_mib) << 20]),
+      ring_bytes_(static_cast<std::size_t>(rc.ring_mib) << 20),
+      rec_(ring_.get(), ring_bytes_),
+      colour_(rc.frame_colour) {}
+
+AppHal AppRecorder::wrap(const AppHal& hal) {
+  AppHal h = hal;
+  static rt::VirtualClock null_clock;
+  const rt::Clock& clk = hal.clock ? *hal.clock : null_clock;
+  hal_flags_ = 0;
+  if (hal.camera) {
+    cam_ = std::make_unique<hal::flightlog::RecordingCamera>(*hal.camera, rec_, clk);
+    h.camera = cam_.get();
+  }
+  if (hal.fcu_link) {
+    link_ = std::make_unique<hal::flightlog::RecordingFcuLink>(*hal.fcu_link, rec_, clk);
+    h.fcu_link = link_.get();
+    hal_flags_ |= kHalFcuLink;
+  }
+  if (hal.imu) {
+    imu_ = std::make_unique<hal::flightlog::RecordingImu>(*hal.imu, rec_, clk);
+    h.imu = imu_.get();
+    hal_flags_ |= kHalImu;
+  }
+  if (hal.rangefinder) {
+    range_ = std::make_unique<hal::flightlog::RecordingRangefinder>(*hal.rangefinder, rec_, clk);
+    h.rangefinder = range_.get();
+    hal_flags_ |= kHalRangefinder;
+  }
+  return h;
+}
+
+bool AppRecorder::open(std::uint64_t session_id, std::string& err) {
+  hal::flightlog::RecorderConfig c;
+  c.dir = rc_.dir.c_str();
+  c.prefix = rc_.prefix.c_str();
+  c.max_file_bytes = static_cast<std::uint64_t>(rc_.max_file_mib) << 20;
+  c.max_files = static_cast<std::uint32_t>(rc_.max_files);
+  c.frame_decimation = static_cast<std::uint32_t>(rc_.frame_decimation);
+  c.frame_colour = colour_;
+  c.sync_on_flush = rc_.sync;
+  c.session_id = session_id;
+  const hal::flightlog::LogStatus s = rec_.open(c);
+  if (s != hal::flightlog::LogStatus::kOk) {
+    err = "recorder: cannot open flight log in '" + rc_.dir + "' (" + hal::flightlog::to_string(s) +
+          (s == hal::flightlog::LogStatus::kInvalidArgument ? ": ring_mib must be a power of two, prefix without '/'" : "") +
+          ")";
+    return false;
+  }
+  return true;
+}
+
+hal::flightlog::FlushResult AppRecorder::flush() {
+  return rec_.flush(static_cast<std::size_t>(rc_.flush_kib) << 10);
+}
+
+}  // namespace kestrel::app

@@ -1,0 +1,114 @@
+// The Application's flight recorder (issue 8 item 2) and the layouts of its app records.
+//
+// When AppConfig::recorder.enabled is set, the Application constructs one AppRecorder: it
+// allocates the producer ring once (ring_mib), and wrap() puts the recording decorators
+// (hal/flightlog/recording_hal.h) in front of the camera, FCU link, IMU and rangefinder the
+// Application was given, so the log holds exactly the inputs the tasks consumed, stamped with
+// the loop clock. The Application adds its key outputs as app records (below) and the 10 Hz
+// recorder task calls flush(), which moves at most flush_kib of committed records to the file
+// (rotation, CRCs and fdatasync are FlightRecorder's). Producer side: no heap, no file I/O,
+// never blocks; a full ring drops the record and counts it.
+//
+// App record layouts (type >= kAppFirst; little-endian, fixed order, written by encode_*):
+//   kAppConfig   once at init: "KCFG", layout fingerprint, t0 of the executive, which HAL
+//                devices were bound, the resolved camera intrinsics and the POD parts of the
+//                AppConfig (same build: a replay rebuilds the exact configuration from it)
+//   kAppVision   after every processed frame: frame seq, frame t_ns, statuses, H valid + H,
+//                measurement count, every track (id, good, pos, vel, cov, box, ratios, ages),
+//                selection (state, status, target id, has_target)
+//   kAppSetpoint after every control step: state, mode, reason, target id, accel, vel, yaw,
+//                yaw rate, validity flags, t_ns
+#pragma once
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "algo/control/setpoint.h"
+#include "app/core/app_config.h"
+#include "app/core/vision_pipeline.h"
+#include "hal/flightlog/log_writer.h"
+#include "hal/flightlog/recording_hal.h"
+
+namespace kestrel::app {
+
+struct AppHal;
+
+enum class AppRecordType : std::uint16_t {
+  kAppConfig = 0x100,
+  kAppVision = 0x101,
+  kAppSetpoint = 0x102,
+};
+constexpr std::uint16_t to_u16(AppRecordType t) { return static_cast<std::uint16_t>(t); }
+
+// HAL devices bound in the recorded run (the replay binds the same replay fakes).
+enum AppHalFlags : std::uint32_t {
+  kHalFcuLink = 1u << 0,
+  kHalImu = 1u << 1,
+  kHalRangefinder = 1u << 2,
+};
+
+constexpr std::size_t kMaxVisionRecordBytes = 128 + 116 * algo::kMaxTracks;  // fixed part + per track
+constexpr std::size_t kSetpointRecordBytes = 64;
+constexpr std::size_t kMaxConfigRecordBytes = 16384;
+
+std::size_t encode_vision_record(const VisionOutput& v, std::uint64_t frame_seq, std::int64_t frame_t_ns,
+                                 std::uint8_t* out);
+std::size_t encode_setpoint_record(const algo::Setpoint& sp, std::uint8_t* out);
+
+// Configuration record: everything a replay needs to rebuild the run's AppConfig.
+struct RecordedConfig {
+  AppConfig cfg;              // camera size/fps, intrinsics (override set), mount, control, ...
+  std::int64_t t0_ns = 0;     // release of the executive's frame 0
+  std::uint32_t hal_flags = 0;
+  std::uint32_t layout = 0;   // fingerprint of the struct layouts of the build that wrote it
+};
+std::size_t encode_config_record(const AppConfig& cfg, const algo::CameraIntrinsics& k, std::int64_t t0_ns,
+                                 std::uint32_t hal_flags, std::uint8_t* out, std::size_t cap);
+// false + message: too short, not a config record, or written by a build whose layouts differ.
+bool decode_config_record(const std::uint8_t* p, std::size_t n, RecordedConfig& out, std::string& err);
+std::uint32_t config_layout_fingerprint();
+
+class AppRecorder {
+ public:
+  explicit AppRecorder(const RecorderConfigFile& rc);  // allocates the ring (init time)
+  AppRecorder(const AppRecorder&) = delete;
+  AppRecorder& operator=(const AppRecorder&) = delete;
+
+  // Returns a copy of `hal` whose devices are the recording decorators around the given ones
+  // (null devices stay null). Call once, before the Application binds the HAL.
+  AppHal wrap(const AppHal& hal);
+  std::uint32_t hal_flags() const { return hal_flags_; }
+
+  // Creates the directory and numbers the first file (FlightRecorder::open). session_id: any.
+  bool open(std::uint64_t session_id, std::string& err);
+  bool is_open() const { return rec_.is_open(); }
+
+  // Producer side (the tasks).
+  void log_output(std::uint16_t type, std::int64_t t_ns, const std::uint8_t* p, std::size_t n) {
+    (void)rec_.log_record(type, t_ns, p, n);
+  }
+  // Consumer side (recorder task): at most flush_kib.
+  hal::flightlog::FlushResult flush();
+  // Flushes everything and closes the file (shutdown).
+  hal::flightlog::LogStatus close() { return rec_.is_open() ? rec_.close() : hal::flightlog::LogStatus::kOk; }
+
+  hal::flightlog::RecorderStats stats() const { return rec_.stats(); }
+  const char* current_path() const { return rec_.current_path(); }
+  const RecorderConfigFile& config() const { return rc_; }
+  void set_frame_colour(bool on) { colour_ = on; }
+
+ private:
+  RecorderConfigFile rc_;
+  std::unique_ptr<std::uint8_t[]> ring_;
+  std::size_t ring_bytes_;
+  hal::flightlog::FlightRecorder rec_;
+  std::unique_ptr<hal::flightlog::RecordingCamera> cam_;
+  std::unique_ptr<hal::flightlog::RecordingFcuLink> link_;
+  std::unique_ptr<hal::flightlog::RecordingImu> imu_;
+  std::unique_ptr<hal::flightlog::RecordingRangefinder> range_;
+  std::uint32_t hal_flags_ = 0;
+  bool colour_ = false;
+};
+
+}  // namespace kestrel::app

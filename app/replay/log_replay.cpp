@@ -1,0 +1,276 @@
+#include "app/replay/log_replay.h"
+
+#include <sys/stat.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <memory>
+#include <vector>
+
+#include "app/core/app_recorder.h"
+#include "app/core/application.h"
+#include "hal/flightlog/replay_hal.h"
+
+namespace kestrel::app::replay {
+namespace {
+
+namespace fl = kestrel::hal::flightlog;
+
+// The app's clock in a replay: virtual time that, when the executive sleeps until a minor
+// frame's release, applies every log record up to the end of that frame.
+class ReplayClock final : public rt::Clock {
+ public:
+  ReplayClock(std::int64_t t0, fl::ReplayHal& hal) : t_(t0), hal_(hal) {}
+  std::int64_t now_ns() const override { return t_; }
+  void sleep_until_ns(std::int64_t t) override {
+    if (t > t_) t_ = t;
+    hal_.advance_to(t_ + static_cast<std::int64_t>(kMinorUs) * rt::kNsPerUs - 1);
+  }
+
+ private:
+  std::int64_t t_;
+  fl::ReplayHal& hal_;
+};
+
+struct Output {
+  std::uint16_t type;
+  std::int64_t t_ns;
+  std::vector<std::uint8_t> bytes;
+};
+
+struct Sink {
+  Application* app = nullptr;
+  std::vector<Output> outputs;
+  std::FILE* setpoints = nullptr;
+  std::FILE* tracks = nullptr;
+  std::uint64_t setpoint_lines = 0, track_lines = 0;
+};
+
+void on_output(void* ctx, std::uint16_t type, std::int64_t t_ns, const std::uint8_t* p, std::size_t n) {
+  Sink& s = *static_cast<Sink*>(ctx);
+  s.outputs.push_back(Output{type, t_ns, std::vector<std::uint8_t>(p, p + n)});
+  const Application& a = *s.app;
+  if (type == to_u16(AppRecordType::kAppSetpoint)) {
+    const algo::Setpoint& sp = a.setpoint();
+    std::fprintf(s.setpoints, "%lld,%s,%d,%s,%u,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n",
+                 static_cast<long long>(t_ns), algo::to_string(sp.state), static_cast<int>(sp.mode),
+                 algo::to_string(sp.reason), sp.target_id, sp.accel_ned.x(), sp.accel_ned.y(), sp.accel_ned.z(),
+                 sp.vel_ned.x(), sp.vel_ned.y(), sp.vel_ned.z(), sp.yaw_rad, sp.yaw_rate_rps);
+    ++s.setpoint_lines;
+  } else if (type == to_u16(AppRecordType::kAppVision)) {
+    const auto& cam = a.pipeline().camera();
+    for (const auto& t : a.vision().tracks.tracks) {
+      if (!t.good || !cam.valid()) continue;
+      const Eigen::Vector2d tl = cam.project({t.box.x0, t.box.y0});
+      const Eigen::Vector2d br = cam.project({t.box.x1, t.box.y1});
+      std::fprintf(s.tracks, "%llu,%u,%.3f,%.3f,%.3f,%.3f,%.4f,-1,-1,-1\n",
+                   static_cast<unsigned long long>(a.vision_frame_seq()), t.id, tl.x(), tl.y(), br.x() - tl.x(),
+                   br.y() - tl.y(), static_cast<double>(t.inlier_ratio));
+      ++s.track_lines;
+    }
+  }
+}
+
+bool mkdirs(const std::string& p) {
+  std::string cur;
+  for (std::size_t i = 0; i <= p.size(); ++i) {
+    if (i == p.size() || p[i] == '/') {
+      if (!cur.empty()) {
+        struct stat st {};
+        if (::stat(cur.c_str(), &st) != 0 && ::mkdir(cur.c_str(), 0755) != 0 && errno != EEXIST) return false;
+      }
+    }
+    if (i < p.size()) cur += p[i];
+  }
+  return true;
+}
+
+// The first kAppConfig record of the log (pre-scan; the replay HAL reads the log again).
+bool find_config(const std::string& log, RecordedConfig& rc, std::string& err) {
+  fl::LogSequence seq;
+  if (!seq.open(log, err)) return false;
+  fl::RecordView v;
+  for (;;) {
+    const fl::ReadStatus s = seq.next(v);
+    if (s == fl::ReadStatus::kOk) {
+      if (v.type == to_u16(AppRecordType::kAppConfig)) return decode_config_record(v.payload, v.len, rc, err);
+      continue;
+    }
+    if (s == fl::ReadStatus::kCorrupt || s == fl::ReadStatus::kTornTail) continue;
+    if (s == fl::ReadStatus::kEnd) {
+      err = "no readable configuration record in " + log +
+            " (the start of the flight is missing: rotated out, damaged, or not recorded by kestrel's Application)";
+    } else {
+      err = log + ": " + (seq.error().empty() ? std::string(fl::to_string(s)) : seq.error());
+    }
+    return false;
+  }
+}
+
+}  // namespace
+
+int run_log_replay(const LogReplayOptions& o, LogReplayResult& r, std::string& err) {
+  r = LogReplayResult{};
+  RecordedConfig rc;
+  if (!find_config(o.log, rc, err)) return 1;
+  auto hal = std::make_unique<fl::ReplayHal>();
+  if (!hal->open(o.log, err)) return 1;
+  if (!mkdirs(o.out_dir)) {
+    err = "cannot create output folder " + o.out_dir;
+    return 3;
+  }
+  r.setpoints_path = o.out_dir + "/setpoints.csv";
+  r.tracks_path = o.out_dir + "/tracks.txt";
+  r.summary_path = o.out_dir + "/summary.json";
+  Sink sink;
+  sink.setpoints = std::fopen(r.setpoints_path.c_str(), "w");
+  sink.tracks = std::fopen(r.tracks_path.c_str(), "w");
+  if (!sink.setpoints || !sink.tracks) {
+    if (sink.setpoints) std::fclose(sink.setpoints);
+    if (sink.tracks) std::fclose(sink.tracks);
+    err = "cannot write in " + o.out_dir;
+    return 3;
+  }
+  std::fprintf(sink.setpoints, "t_ns,state,mode,reason,target_id,ax,ay,az,vx,vy,vz,yaw_rad,yaw_rate_rps\n");
+
+  ReplayClock clock(rc.t0_ns, *hal);
+  AppHal h;
+  h.camera = &hal->camera();
+  h.fcu_link = (rc.hal_flags & kHalFcuLink) ? &hal->fcu() : nullptr;
+  h.imu = (rc.hal_flags & kHalImu) ? &hal->imu() : nullptr;
+  h.rangefinder = (rc.hal_flags & kHalRangefinder) ? &hal->rangefinder() : nullptr;
+  h.clock = &clock;
+  h.on_output = &on_output;
+  h.output_ctx = &sink;
+  auto app = std::make_unique<Application>(rc.cfg, h);
+  sink.app = app.get();
+  if (!app->init(err)) {
+    std::fclose(sink.setpoints);
+    std::fclose(sink.tracks);
+    err = "replay: the recorded configuration does not initialize: " + err;
+    return 1;
+  }
+  rt::Executive& ex = app->executive();
+  std::int64_t t_next = 0;
+  while (hal->next_time(t_next)) {
+    (void)ex.run_minor_frame();
+    ++r.minor_frames;
+  }
+  std::fclose(sink.setpoints);
+  std::fclose(sink.tracks);
+
+  // ---- compare with what the live run recorded ----
+  const fl::ReaderStats ls = hal->log_stats();
+  r.records_ok = ls.ok;
+  r.records_corrupt = ls.corrupt;
+  r.torn_tails = ls.torn;
+  r.skipped_bytes = ls.skipped_bytes;
+  r.frames_in_log = hal->frames();
+  r.frames_missing = hal->frames_missing();
+  r.frames_processed = app->counters().frames;
+  r.setpoints = sink.setpoint_lines;
+  r.track_lines = sink.track_lines;
+  std::vector<const fl::RecordedOutput*> rec;
+  for (const auto& x : hal->recorded_outputs())
+    if (x.type != to_u16(AppRecordType::kAppConfig)) rec.push_back(&x);
+  r.outputs_recorded = rec.size();
+  r.outputs_replayed = sink.outputs.size();
+  for (std::size_t i = 0; i < rec.size(); ++i) {
+    const bool same = i < sink.outputs.size() && sink.outputs[i].type == rec[i]->type &&
+                      sink.outputs[i].t_ns == rec[i]->t_ns && sink.outputs[i].bytes == rec[i]->payload;
+    if (same) {
+      ++r.outputs_identical;
+    } else if (r.first_mismatch < 0) {
+      r.first_mismatch = static_cast<std::int64_t>(i);
+    }
+  }
+  const bool damaged = r.records_corrupt > 0 || r.torn_tails > 0;
+  // Intact log: the same number of outputs; damaged: every output that survived in the log.
+  r.outputs_match = r.first_mismatch < 0 && (damaged || r.outputs_replayed == r.outputs_recorded);
+  const auto& tx_rec = hal->recorded_fcu_tx();
+  const auto& tx_rep = hal->fcu().written();
+  r.fcu_tx_recorded = tx_rec.size();
+  r.fcu_tx_replayed = tx_rep.size();
+  const std::size_t ncmp = tx_rec.size() < tx_rep.size() ? tx_rec.size() : tx_rep.size();
+  r.fcu_tx_match = std::memcmp(tx_rec.data(), tx_rep.data(), ncmp) == 0 &&
+                   (damaged ? tx_rep.size() >= tx_rec.size() : tx_rep.size() == tx_rec.size());
+
+  if (r.torn_tails > 0)
+    r.warnings += "log has a torn tail (power loss while writing): the incomplete last record was skipped, "
+                  "the intact part was replayed\n";
+  if (r.records_corrupt > 0)
+    r.warnings += std::to_string(r.records_corrupt) + " corrupt record(s) skipped (" +
+                  std::to_string(r.skipped_bytes) + " bytes): outputs after them may differ\n";
+  if (r.frames_missing > 0)
+    r.warnings += std::to_string(r.frames_missing) +
+                  " frame(s) were decimated by the recorder (no pixels): the replay is not exact\n";
+  if (hal->bad_payloads() > 0)
+    r.warnings += std::to_string(hal->bad_payloads()) + " record(s) with an undecodable payload ignored\n";
+  if (!r.outputs_match && r.first_mismatch >= 0)
+    r.warnings += "replayed outputs differ from the recorded ones from output #" + std::to_string(r.first_mismatch) +
+                  " on (a different build, a real-time log, or dropped records)\n";
+
+  std::FILE* f = std::fopen(r.summary_path.c_str(), "w");
+  if (!f) {
+    err = "cannot write " + r.summary_path;
+    return 3;
+  }
+  std::fprintf(f,
+               "{\n  \"log\": {\"files\": %zu, \"records_ok\": %llu, \"records_corrupt\": %llu, \"torn_tails\": %llu, "
+               "\"skipped_bytes\": %llu},\n"
+               "  \"frames\": {\"in_log\": %llu, \"decimated\": %llu, \"processed\": %llu, \"minor_frames\": %llu},\n"
+               "  \"outputs\": {\"recorded\": %llu, \"replayed\": %llu, \"identical\": %llu, \"first_mismatch\": %lld, "
+               "\"match\": %s},\n"
+               "  \"fcu_tx\": {\"recorded_bytes\": %llu, \"replayed_bytes\": %llu, \"match\": %s},\n"
+               "  \"setpoints\": %llu,\n  \"track_lines\": %llu,\n"
+               "  \"counters\": {\"frontend_rejects\": %llu, \"setpoints_sent\": %llu, \"holds\": %llu, "
+               "\"commands\": %llu}\n}\n",
+               hal->sequence().files().size(), static_cast<unsigned long long>(r.records_ok),
+               static_cast<unsigned long long>(r.records_corrupt), static_cast<unsigned long long>(r.torn_tails),
+               static_cast<unsigned long long>(r.skipped_bytes), static_cast<unsigned long long>(r.frames_in_log),
+               static_cast<unsigned long long>(r.frames_missing), static_cast<unsigned long long>(r.frames_processed),
+               static_cast<unsigned long long>(r.minor_frames), static_cast<unsigned long long>(r.outputs_recorded),
+               static_cast<unsigned long long>(r.outputs_replayed), static_cast<unsigned long long>(r.outputs_identical),
+               static_cast<long long>(r.first_mismatch), r.outputs_match ? "true" : "false",
+               static_cast<unsigned long long>(r.fcu_tx_recorded), static_cast<unsigned long long>(r.fcu_tx_replayed),
+               r.fcu_tx_match ? "true" : "false", static_cast<unsigned long long>(r.setpoints),
+               static_cast<unsigned long long>(r.track_lines),
+               static_cast<unsigned long long>(app->counters().frontend_rejects),
+               static_cast<unsigned long long>(app->counters().setpoints),
+               static_cast<unsigned long long>(app->counters().holds),
+               static_cast<unsigned long long>(app->counters().commands));
+  std::fclose(f);
+  return 0;
+}
+
+}  // namespace kestrel::app::replay
+
+int kestrel_replay_log_main(const std::string& log, const std::string& out, std::string& err) {
+  using namespace kestrel::app::replay;
+  LogReplayOptions o;
+  o.log = log;
+  o.out_dir = out;
+  LogReplayResult r;
+  const int rc = run_log_replay(o, r, err);
+  if (rc != 0) return rc;
+  std::size_t b = 0;
+  while (b < r.warnings.size()) {
+    const std::size_t e = r.warnings.find('\n', b);
+    std::fprintf(stderr, "kestrel-replay: warning: %s\n", r.warnings.substr(b, e - b).c_str());
+    b = e == std::string::npos ? r.warnings.size() : e + 1;
+  }
+  std::printf("records: %llu ok, %llu corrupt, %llu torn\nframes: %llu processed (%llu in log, %llu decimated)\n"
+              "outputs: %llu recorded, %llu replayed, %llu identical -> %s\nfcu bytes: %llu recorded, %llu replayed -> %s\n"
+              "setpoints: %s\ntracks: %s\nsummary: %s\n",
+              static_cast<unsigned long long>(r.records_ok), static_cast<unsigned long long>(r.records_corrupt),
+              static_cast<unsigned long long>(r.torn_tails), static_cast<unsigned long long>(r.frames_processed),
+              static_cast<unsigned long long>(r.frames_in_log), static_cast<unsigned long long>(r.frames_missing),
+              static_cast<unsigned long long>(r.outputs_recorded), static_cast<unsigned long long>(r.outputs_replayed),
+              static_cast<unsigned long long>(r.outputs_identical), r.outputs_match ? "MATCH" : "DIFFER",
+              static_cast<unsigned long long>(r.fcu_tx_recorded), static_cast<unsigned long long>(r.fcu_tx_replayed),
+              r.fcu_tx_match ? "MATCH" : "DIFFER", r.setpoints_path.c_str(), r.tracks_path.c_str(),
+              r.summary_path.c_str());
+  return 0;
+}

@@ -1,0 +1,53 @@
+// kestrel-replay --log: re-runs the Application on a flight log (issue 8 item 3).
+//
+// The log's kAppConfig record (app/core/app_recorder.h) rebuilds the recorded run's
+// configuration (camera intrinsics included, no calibration file needed), the executive's t0
+// and which HAL devices were bound; the Application then runs its own task table on the replay
+// HAL fakes (hal/flightlog/replay_hal.h) in virtual time: before each minor frame the replay
+// clock applies every record logged up to the end of that frame, so each task consumes the
+// inputs the live task consumed. Its key outputs (kAppVision / kAppSetpoint records, FCU bytes)
+// are compared byte for byte with the ones the live run recorded.
+// Exactness: bit-identical on the same build when the live run's loop clock was quantized to
+// the minor-frame releases (kestrel-sim, tests: virtual time) and frames were not decimated.
+// On a board (POSIX clock) the inputs are replayed per minor frame, but time read inside a
+// task is the frame's release, not the live instant, so controller outputs may differ in the
+// last bits; the comparison then reports the first differing output.
+// Outputs in out_dir (deterministic: two replays of one log are byte-identical):
+//   setpoints.csv  one line per control step (t_ns, state, mode, reason, target, accel, vel, yaw)
+//   tracks.txt     MOTChallenge lines for good tracks (vision frame, id, box in pixels, conf)
+//   summary.json   records read/skipped, frames, outputs recorded/replayed/identical, FCU bytes
+// A torn or corrupt log replays what is intact (message in `warnings`); it fails (non-zero)
+// only when nothing is readable (no file, not a log, no configuration record).
+#pragma once
+#include <cstdint>
+#include <string>
+
+namespace kestrel::app::replay {
+
+struct LogReplayOptions {
+  std::string log;      // a .klog file or a directory of rotated files
+  std::string out_dir;
+};
+
+struct LogReplayResult {
+  std::uint64_t records_ok = 0, records_corrupt = 0, torn_tails = 0, skipped_bytes = 0;
+  std::uint64_t frames_in_log = 0, frames_missing = 0;  // frames_missing: decimated (not stored)
+  std::uint64_t frames_processed = 0, minor_frames = 0;
+  std::uint64_t outputs_recorded = 0, outputs_replayed = 0, outputs_identical = 0;
+  std::int64_t first_mismatch = -1;  // index of the first recorded output that differs
+  bool outputs_match = false;        // every recorded output identical (and none missing)
+  std::uint64_t fcu_tx_recorded = 0, fcu_tx_replayed = 0;
+  bool fcu_tx_match = false;         // the replayed FCU bytes equal the recorded ones (prefix if torn)
+  std::uint64_t setpoints = 0, track_lines = 0;
+  std::string warnings;              // torn / corrupt / decimated / build notes, one per line
+  std::string setpoints_path, tracks_path, summary_path;
+};
+
+// 0 ok (also for a damaged log that replayed its intact part), 1 input error (nothing
+// readable), 3 output error. err: the message for a non-zero return.
+int run_log_replay(const LogReplayOptions& o, LogReplayResult& r, std::string& err);
+
+}  // namespace kestrel::app::replay
+
+// kestrel-replay's --log entry point (prints the result; main_replay.cpp).
+int kestrel_replay_log_main(const std::string& log, const std::string& out, std::string& err);

@@ -1,0 +1,230 @@
+// The Application's flight recorder and kestrel-replay --log end to end: the Application runs
+// in virtual time on the app rig (drifting texture + a moving textured target, MAVLink
+// autopilot fake, board rangefinder) with the recorder on; the log is replayed twice through
+// the replay HAL; both replays must write byte-identical outputs, and their outputs (tracks,
+// selection, setpoints as app records, and every FCU byte) must equal what the live run
+// recorded. A torn log replays its intact part with a clear message; an unreadable one fails.
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <catch2/catch.hpp>
+
+#include "app/replay/log_replay.h"
+#include "hal/flightlog/log_reader.h"
+#include "tests/app/app_rig.h"
+#include "tests/support/alloc_guard.h"
+
+using namespace kestrel;
+
+namespace {
+
+std::string tmpdir(const std::string& tag) {
+  const std::string d = "/tmp/kestrel_logapp_" + std::to_string(::getpid()) + "_" + tag;
+  (void)std::system(("rm -rf '" + d + "'").c_str());
+  ::mkdir(d.c_str(), 0755);
+  return d;
+}
+
+std::string slurp(const std::string& p) {
+  std::ifstream f(p, std::ios::binary);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+struct Recorded {
+  std::string dir;
+  std::uint64_t frames = 0, setpoints = 0;
+  std::uint64_t dropped = 0, written = 0, logged = 0, frames_stored = 0;
+  std::size_t good_tracks_seen = 0;
+  bool engaged = false;
+};
+
+// Records `seconds` of the Application on the rig into a fresh folder.
+Recorded record(const std::string& tag, double seconds) {
+  Recorded r;
+  r.dir = tmpdir(tag);
+  test::AppRigOptions o;
+  o.record_dir = r.dir + "/log";
+  test::AppRig rig(o);
+  REQUIRE(rig.ok);
+  INFO(rig.err);
+  for (int i = 0; i < static_cast<int>(seconds * 10); ++i) {
+    rig.run_s(0.1);
+    for (const auto& t : rig.app->vision().tracks.tracks) r.good_tracks_seen += t.good ? 1 : 0;
+    r.engaged = r.engaged || rig.app->follow_status().state != algo::FollowState::kIdle;
+  }
+  REQUIRE(rig.app->stop_recording() == hal::flightlog::LogStatus::kOk);
+  const auto st = rig.app->recorder()->stats();
+  r.frames = rig.app->counters().frames;
+  r.setpoints = rig.app->counters().setpoints;
+  r.dropped = st.records_dropped;
+  r.written = st.records_written;
+  r.logged = st.records_logged;
+  r.frames_stored = st.frames_stored;
+  return r;
+}
+
+}  // namespace
+
+TEST_CASE("log replay: a recorded Application run replays bit-identically and matches the recording") {
+  const Recorded rec = record("full", 4.0);
+  REQUIRE(rec.frames >= 110);
+  REQUIRE(rec.dropped == 0);
+  REQUIRE(rec.written == rec.logged);  // everything committed reached the file
+  REQUIRE(rec.frames_stored == rec.frames);
+  // The run is not trivial: the target became a good track and the controller was engaged.
+  CHECK(rec.good_tracks_seen > 0);
+  CHECK(rec.engaged);
+
+  app::replay::LogReplayResult a, b;
+  std::string err;
+  REQUIRE(app::replay::run_log_replay({rec.dir + "/log", rec.dir + "/replay_a"}, a, err) == 0);
+  INFO(err);
+  REQUIRE(app::replay::run_log_replay({rec.dir + "/log", rec.dir + "/replay_b"}, b, err) == 0);
+  INFO(a.warnings);
+
+  // Two replays: byte-identical files.
+  for (const char* f : {"setpoints.csv", "tracks.txt", "summary.json"}) {
+    const std::string fa = slurp(rec.dir + "/replay_a/" + f), fb = slurp(rec.dir + "/replay_b/" + f);
+    INFO(f);
+    REQUIRE(!fa.empty());
+    REQUIRE(fa == fb);
+  }
+  // Replay == recording: every app record (tracks, selection, setpoints) and every FCU byte.
+  REQUIRE(a.records_corrupt == 0);
+  REQUIRE(a.torn_tails == 0);
+  REQUIRE(a.frames_processed == rec.frames);
+  REQUIRE(a.outputs_recorded >= 2 * rec.frames);  // a vision record per frame + a setpoint per control step
+  REQUIRE(a.first_mismatch == -1);
+  REQUIRE(a.outputs_identical == a.outputs_recorded);
+  REQUIRE(a.outputs_replayed == a.outputs_recorded);
+  REQUIRE(a.outputs_match);
+  REQUIRE(a.fcu_tx_recorded > 1000);
+  REQUIRE(a.fcu_tx_match);
+  REQUIRE(a.setpoints > 0);
+  CHECK(a.track_lines > 0);
+  REQUIRE(a.warnings.empty());
+}
+
+TEST_CASE("log replay: a torn log replays its intact part with a message; an unreadable log fails") {
+  const Recorded rec = record("torn", 2.0);
+  std::vector<std::string> files;
+  std::string err;
+  REQUIRE(hal::flightlog::list_log_files(rec.dir + "/log", files, err));
+  REQUIRE(files.size() == 1);
+  const std::string whole = slurp(files[0]);
+  // Power loss in the middle of the last 40 % of the log: the tail is cut inside a record.
+  const std::size_t cut = whole.size() * 6 / 10 + 13;
+  {
+    std::ofstream f(rec.dir + "/torn.klog", std::ios::binary);
+    f.write(whole.data(), static_cast<std::streamsize>(cut));
+  }
+  app::replay::LogReplayResult t;
+  REQUIRE(app::replay::run_log_replay({rec.dir + "/torn.klog", rec.dir + "/replay_torn"}, t, err) == 0);
+  INFO(t.warnings);
+  REQUIRE(t.torn_tails == 1);
+  REQUIRE(t.warnings.find("torn tail") != std::string::npos);
+  REQUIRE(t.outputs_recorded > 20);
+  REQUIRE(t.first_mismatch == -1);  // every output that survived is reproduced
+  REQUIRE(t.outputs_identical == t.outputs_recorded);
+  REQUIRE(t.outputs_match);
+  REQUIRE(t.fcu_tx_match);
+  REQUIRE(t.frames_processed < rec.frames);
+
+  // A corrupt byte in the middle: that record is skipped, the rest read on, a clear warning.
+  {
+    std::string bad = whole;
+    bad[bad.size() / 2] = static_cast<char>(bad[bad.size() / 2] ^ 0x5a);
+    std::ofstream f(rec.dir + "/corrupt.klog", std::ios::binary);
+    f.write(bad.data(), static_cast<std::streamsize>(bad.size()));
+  }
+  app::replay::LogReplayResult c;
+  REQUIRE(app::replay::run_log_replay({rec.dir + "/corrupt.klog", rec.dir + "/replay_corrupt"}, c, err) == 0);
+  REQUIRE(c.records_corrupt >= 1);
+  REQUIRE(c.warnings.find("corrupt") != std::string::npos);
+
+  // Nothing readable: only the file header and a few bytes (no configuration record).
+  {
+    std::ofstream f(rec.dir + "/stub.klog", std::ios::binary);
+    f.write(whole.data(), 40);
+  }
+  app::replay::LogReplayResult s;
+  err.clear();
+  REQUIRE(app::replay::run_log_replay({rec.dir + "/stub.klog", rec.dir + "/replay_stub"}, s, err) == 1);
+  REQUIRE(err.find("no readable configuration record") != std::string::npos);
+  // Not a log at all.
+  {
+    std::ofstream f(rec.dir + "/junk.klog", std::ios::binary);
+    f << "this is not a flight log, just text that is long enough to hold a header";
+  }
+  err.clear();
+  REQUIRE(app::replay::run_log_replay({rec.dir + "/junk.klog", rec.dir + "/replay_junk"}, s, err) == 1);
+  REQUIRE(!err.empty());
+  err.clear();
+  REQUIRE(app::replay::run_log_replay({rec.dir + "/missing.klog", rec.dir + "/replay_missing"}, s, err) == 1);
+  REQUIRE(!err.empty());
+}
+
+TEST_CASE("recording: rotation bounds the log; a log whose start was rotated out or decimated is reported") {
+  const std::string d = tmpdir("rotate");
+  {
+    test::AppRigOptions o;
+    o.record_dir = d + "/log";
+    o.max_file_mib = 2;  // ~300 kB per 640x480 grey frame: a new file every ~6 frames
+    o.max_files = 3;
+    test::AppRig rig(o);
+    REQUIRE(rig.ok);
+    rig.run_s(2.0);
+    REQUIRE(rig.app->stop_recording() == hal::flightlog::LogStatus::kOk);
+    REQUIRE(rig.app->recorder()->stats().files_deleted > 0);
+  }
+  std::vector<std::string> files;
+  std::string err;
+  REQUIRE(hal::flightlog::list_log_files(d + "/log", files, err));
+  REQUIRE(files.size() <= 3);
+  for (const auto& f : files) {
+    struct stat st {};
+    REQUIRE(::stat(f.c_str(), &st) == 0);
+    REQUIRE(st.st_size <= (2 << 20));
+  }
+  app::replay::LogReplayResult r;
+  REQUIRE(app::replay::run_log_replay({d + "/log", d + "/replay"}, r, err) == 1);
+  REQUIRE(err.find("start of the flight is missing") != std::string::npos);
+
+  // Frames decimated: the replay runs and says it is not exact.
+  test::AppRigOptions o;
+  o.record_dir = d + "/dec";
+  o.frame_decimation = 3;
+  {
+    test::AppRig rig(o);
+    REQUIRE(rig.ok);
+    rig.run_s(1.0);
+    REQUIRE(rig.app->stop_recording() == hal::flightlog::LogStatus::kOk);
+  }
+  REQUIRE(app::replay::run_log_replay({d + "/dec", d + "/replay_dec"}, r, err) == 0);
+  REQUIRE(r.frames_missing > 0);
+  REQUIRE(r.warnings.find("decimated") != std::string::npos);
+}
+
+TEST_CASE("recording: the loop with the recorder on runs allocation-free after init") {
+  const std::string d = tmpdir("alloc");
+  test::AppRigOptions o;
+  o.record_dir = d + "/log";
+  test::AppRig rig(o);
+  REQUIRE(rig.ok);
+  rig.run_s(1.0);  // warm-up: first frames, first file opened
+  kestrel::test::AllocGuard guard;
+  rig.run_s(2.0);
+  const auto n = guard.count();
+  guard.disarm();
+  REQUIRE(n == 0);
+  REQUIRE(rig.app->recorder()->stats().records_dropped == 0);
+  REQUIRE(rig.app->recorder()->stats().frames_stored >= 85);
+}
