@@ -40,6 +40,7 @@ FrontendStatus Frontend::init(const FrontendParams& p, const CameraModel& cam) {
                   std::isfinite(p.min_inlier_fraction) && p.min_inlier_fraction >= 0 && p.min_inlier_fraction <= 1 &&
                   std::isfinite(p.max_moving_fraction) && p.max_moving_fraction > 0 && p.max_moving_fraction <= 1 &&
                   std::isfinite(p.densify_radius_px) && p.densify_radius_px >= 0 && p.q_body_cam.coeffs().allFinite() &&
+                  p.mount_normal_tolerance_deg > 0 && p.mount_normal_tolerance_deg < 90 && p.history_normal_max_frames >= 0 &&
                   std::abs(p.q_body_cam.norm() - 1.f) < 1e-3f;
   if (!ok) return FrontendStatus::kInvalidParams;
   p_ = p;
@@ -59,6 +60,7 @@ FrontendStatus Frontend::init(const FrontendParams& p, const CameraModel& cam) {
   Kinv_ = K_.inverse();
   have_prev_ = false;
   att_prev_ = Attitude{};
+  n_hist_age_ = -1;
   initialized_ = true;
   return FrontendStatus::kOk;
 }
@@ -67,6 +69,7 @@ void Frontend::reset() {
   tracker_.reset();
   have_prev_ = false;
   att_prev_ = Attitude{};
+  n_hist_age_ = -1;
 }
 
 bool Frontend::attitude_rotation(const Attitude& a, Eigen::Matrix3d& R) const {
@@ -231,11 +234,26 @@ FrontendStatus Frontend::process(const cv::Mat& grey, std::int64_t t_ns, const F
       mc.velocity_valid = true;
     }
   }
+  // No attitude: a coarse "down" prior (previous frames' plane normal, else the mount's nominal).
+  const Eigen::Vector3d nominal_down = (Rbc.transpose() * Eigen::Vector3d::UnitZ()).normalized();
+  constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
+  if (!mc.normal_valid && p_.normal_prior_from_history) {
+    const bool hist = n_hist_age_ >= 0 && n_hist_age_ <= p_.history_normal_max_frames;
+    mc.ground_normal_cam = hist ? n_hist_ : nominal_down;
+    mc.normal_valid = true;
+    mc.normal_coarse = true;
+  }
   MotionSegStats st;
   const MotionSegStatus ss = classify_motion(prev, cur, hres_, e, p_.seg, mc, std::span<MotionLabel>(labels_.data(), nc_), &st);
   const std::int64_t t5 = now();
   timings_.classify_ns = t5 - t4;
   if (debug) debug->seg_status = ss;
+  if (n_hist_age_ >= 0 && n_hist_age_ < 1000000) ++n_hist_age_;
+  if (ss == MotionSegStatus::kOk && st.source == ParallaxSource::kEssential && st.normal.allFinite() &&
+      st.normal.norm() > 0.5 && st.normal.normalized().dot(nominal_down) >= std::cos(p_.mount_normal_tolerance_deg * kDegToRad)) {
+    n_hist_ = st.normal.normalized();
+    n_hist_age_ = 0;
+  }
   if (ss == MotionSegStatus::kNoHomography) return finish(FrontendStatus::kHomographyFailed, motion_out, scan_out, debug, t0);
   if (ss == MotionSegStatus::kSizeMismatch || ss == MotionSegStatus::kInvalidParams)
     return finish(FrontendStatus::kSegmentationFailed, motion_out, scan_out, debug, t0);

@@ -86,6 +86,15 @@ struct FrontendParams {
   // Attitude prior: camera -> body rotation (default: camera looking forward, x right,
   // y down: camera x = body y, camera y = body z, camera z = body x).
   bool use_attitude_prior = true;
+  // Without an attitude, a coarse "down" prior still resolves the plane's two-fold ambiguity
+  // (E's solution vs its homography twin, algo/motion_seg; on car14 E alone picks the wrong one
+  // in ~15 % of the frames and the followed car then looks static): the plane normal of the
+  // previous frames, else the mount's nominal down for a level vehicle (q_body_cam). A frame's
+  // normal is kept as history only within mount_normal_tolerance_deg of the nominal one (so a
+  // wrong twin cannot lock in) and expires after history_normal_max_frames frames.
+  bool normal_prior_from_history = true;
+  double mount_normal_tolerance_deg = 60.0;
+  int history_normal_max_frames = 10;
   Eigen::Quaternionf q_body_cam = Eigen::Quaternionf(Eigen::Matrix3f((Eigen::Matrix3f() << 0, 0, 1, 1, 0, 0, 0, 1, 0).finished()));
   std::int64_t (*now_ns)() = nullptr;  // optional profiling clock (app-provided)
 };
@@ -154,6 +163,8 @@ class Frontend {
   bool have_prev_ = false;
   std::int64_t t_prev_ns_ = 0;
   Attitude att_prev_{};
+  Eigen::Vector3d n_hist_ = Eigen::Vector3d::UnitZ();  // last plane normal (previous camera frame)
+  int n_hist_age_ = -1;                                 // frames since it was estimated; -1: none
   Eigen::Matrix3d K_ = Eigen::Matrix3d::Identity(), Kinv_ = Eigen::Matrix3d::Identity();
 
   std::size_t nc_ = 0;

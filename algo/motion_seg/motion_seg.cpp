@@ -26,6 +26,7 @@ double gamma_of_rho(double rho, double nx) { return rho * nx / (1.0 - rho); }
 
 struct PlaneGeometry {
   Eigen::Matrix3d Hs;  // Euclidean-scaled homography R + t~ n^T
+  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
   Eigen::Vector3d t;   // t~ = t / d
   Eigen::Vector3d n;   // unit ground normal, previous camera frame
   ParallaxSource source = ParallaxSource::kNone;
@@ -68,6 +69,7 @@ bool geometry_from_essential(const EssentialResult& e, std::span<const Eigen::Ve
   if (!(mn > 1e-12) || !std::isfinite(mn)) return false;
   g.n = m / mn;
   g.t = M * g.n;
+  g.R = e.R;
   g.source = ParallaxSource::kEssential;
   orient(g, prev, h.inlier.data());
   return g.t.allFinite() && g.n.allFinite();
@@ -89,9 +91,44 @@ bool geometry_from_normal(const Eigen::Vector3d& n_prior, std::span<const Eigen:
   if (R.determinant() < 0) return false;
   g.n = n;
   g.t = (g.Hs - R) * n;
+  g.R = R;
   g.source = ParallaxSource::kNormalPrior;
   orient(g, prev, h.inlier.data());
   return g.t.allFinite();
+}
+
+// The other solution of Hs = R + t n^T (a plane-induced homography has two physical ones).
+// With u = R^T t and b = u + |t|^2 n / 2, Hs^T Hs - I = n b^T + b n^T, which the twin
+// factorizes with the roles swapped: n' = b / |b|, u' = |b| n - |t|^2 n' / 2 (|t'| = |t|),
+// R' = Hs (I + u' n'^T)^-1 (projected onto SO(3): Hs is noisy), t' = R' u'. Verified exact
+// on noise-free homographies; the sign of (t', n') is fixed by orient().
+bool twin_geometry(const PlaneGeometry& g, std::span<const Eigen::Vector2d> prev, const HomographyResult& h,
+                   PlaneGeometry& out) {
+  const Eigen::Vector3d u = g.R.transpose() * g.t;
+  const double tt = g.t.squaredNorm();
+  const Eigen::Vector3d b = u + 0.5 * tt * g.n;
+  const double bn = b.norm();
+  if (!(bn > 1e-12) || !(tt > 1e-18)) return false;
+  const Eigen::Vector3d n2 = b / bn;
+  const Eigen::Vector3d u2 = bn * g.n - 0.5 * tt * n2;
+  const Eigen::Matrix3d A = Eigen::Matrix3d::Identity() + u2 * n2.transpose();
+  const double det = A.determinant();
+  if (!(std::fabs(det) > 1e-9)) return false;
+  const Eigen::Matrix3d R2 = g.Hs * A.inverse();
+  Eigen::JacobiSVD<Eigen::Matrix3d> svd(R2, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d R = svd.matrixU() * svd.matrixV().transpose();
+  if (!(R.determinant() > 0)) return false;
+  // Re-fit t' n'^T to Hs - R (rank one), as from E.
+  const Eigen::Matrix3d M = g.Hs - R;
+  const Eigen::Vector3d m = M.transpose() * (R * u2).normalized();
+  const double mn = m.norm();
+  if (!(mn > 1e-12) || !std::isfinite(mn)) return false;
+  out = g;
+  out.R = R;
+  out.n = m / mn;
+  out.t = M * out.n;
+  orient(out, prev, h.inlier.data());
+  return out.t.allFinite() && out.n.allFinite();
 }
 
 bool geometry_from_context(const MotionContext& c, std::span<const Eigen::Vector2d> prev, const HomographyResult& h,
@@ -103,6 +140,7 @@ bool geometry_from_context(const MotionContext& c, std::span<const Eigen::Vector
   // X_cur = R (X_prev - v dt)  ->  t = -R v dt, t~ = t / h.
   g.t = -(R * c.velocity_cam_mps) * (c.dt_s / c.height_m);
   g.n = c.ground_normal_cam.normalized();
+  g.R = R;
   g.source = ParallaxSource::kContext;
   orient(g, prev, h.inlier.data());
   return true;
@@ -142,11 +180,22 @@ MotionSegStatus classify_motion(std::span<const Eigen::Vector2d> prev, std::span
     //    different normal. 2. Full metric context (with gyro rotation). 3. H + attitude
     //    normal. 4. Velocity + height + normal without rotation (R = I).
     if (have_e && geometry_from_essential(*e, prev, h, g)) {
-      have_geometry = !have_normal || g.n.dot(ctx.ground_normal_cam.normalized()) >= std::cos(p.max_normal_disagreement_rad);
+      if (!have_normal) {
+        have_geometry = true;
+      } else {
+        // E's solution or its homography twin, whichever normal is closer to the prior; an
+        // accurate (attitude) normal must also agree within max_normal_disagreement_rad, a
+        // coarse one only chooses.
+        const Eigen::Vector3d np = ctx.ground_normal_cam.normalized();
+        PlaneGeometry tw;
+        if (twin_geometry(g, prev, h, tw) && tw.n.dot(np) > g.n.dot(np)) g = tw;
+        have_geometry = ctx.normal_coarse || g.n.dot(np) >= std::cos(p.max_normal_disagreement_rad);
+      }
     }
+    const bool accurate_normal = have_normal && !ctx.normal_coarse;
     // A full metric context (gyro rotation, velocity, height, normal) beats H + normal.
     if (!have_geometry && ctx.rotation_valid) have_geometry = geometry_from_context(ctx, prev, h, g);
-    if (!have_geometry && have_normal) have_geometry = geometry_from_normal(ctx.ground_normal_cam, prev, h, g);
+    if (!have_geometry && accurate_normal) have_geometry = geometry_from_normal(ctx.ground_normal_cam, prev, h, g);
     if (!have_geometry) have_geometry = geometry_from_context(ctx, prev, h, g);
     if (have_geometry && !(g.t.norm() >= p.min_translation)) {
       have_geometry = false;

@@ -20,8 +20,11 @@
 //    target is indistinguishable from a static point at that height).
 //    R, t~ and n come, in this order of preference, from (1) the essential matrix (R, t
 //    direction) and the homography scaled to its Euclidean form (middle singular value 1):
-//    Hs - R = t~ n^T, accepted if n agrees with the attitude's "down" when that is known (a
-//    nearly planar scene leaves E with the homography's two-fold ambiguity); (2) Hs and the
+//    Hs - R = t~ n^T; a nearly planar scene leaves E with the homography's two-fold ambiguity,
+//    so when a "down" prior is known (attitude, or a coarse prior: previous frames / the
+//    mount) the one of {this solution, its exact homography twin} whose n is closer to the
+//    prior is taken, if within the tolerance (on real footage, car14, E alone picks the wrong
+//    twin in ~15 % of the frames and the followed car then looks like static parallax); (2) Hs and the
 //    context's velocity, dt, height, normal and gyro rotation (t~ = -R v dt / h) when all are
 //    valid; (3) Hs and the attitude's ground normal alone (Hs m = R m for m orthogonal to n,
 //    t~ = (Hs - R) n); (4) the context without rotation (R = I). The height sets the
@@ -71,7 +74,7 @@ struct MotionSegParams {
   double max_height_ratio = 0.95;     // rho bound when the height is unknown or low (z < d)
   double default_ground_ratio = 0.05; // -rho lower bound when the height is unknown
   double min_translation = 2.0e-3;    // |t~| below which parallax is unresolvable
-  double max_normal_disagreement_rad = 0.1;  // E-derived plane normal vs attitude normal
+  double max_normal_disagreement_rad = 0.1;  // E-derived plane normal (or its twin) vs attitude normal
   double min_parallax_baseline = 1.0e-3;  // |u| / q3 below which gamma is unresolved (near the epipole)
 };
 
@@ -86,6 +89,12 @@ struct MotionContext {
   bool rotation_valid = false;
   Eigen::Vector3d ground_normal_cam = Eigen::Vector3d(0, 0, 1);  // unit "down", PREVIOUS camera frame
   bool normal_valid = false;
+  // The normal above is only a coarse prior (not from a measured attitude: the previous frames'
+  // plane normal, or the mount's nominal "down" for a level vehicle). It then only chooses
+  // between E's plane solution and its homography twin (the closer one is taken, whatever the
+  // angle); it is never used on its own to build the geometry (geometry_from_normal needs an
+  // accurate normal).
+  bool normal_coarse = false;
 };
 
 enum class ParallaxSource : std::uint8_t { kNone, kEssential, kNormalPrior, kContext };

@@ -128,6 +128,9 @@ TEST_CASE("Frontend on real footage (UAV123 car14): a measurement inside the GT 
   // Measured 0.992 (118/119); the margin absorbs small tuning changes.
   CHECK(fh.fraction() >= 0.9);
   // The camera follows the car: its features move along the epipolar lines, which the paper's
-  // two-test rule cannot see (issue 9); the plane+parallax classifier recovers most of them.
+  // two-test rule cannot see (issue 9); the plane+parallax classifier keeps them. Issue 9 asks
+  // >= 90 % of the frames; measured 0.992 (0.824 before the homography-twin choice by the
+  // coarse "down" prior: E alone picked the wrong twin in ~15 % of the frames).
   CHECK(fx.fraction() > fp.fraction());
+  CHECK(fx.fraction() >= 0.9);
 }

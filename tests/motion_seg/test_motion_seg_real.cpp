@@ -27,8 +27,8 @@ namespace {
 const char* kDir = "../shared/data/real/uav123_car14/";
 
 struct Result {
-  int frames = 0, found_paper = 0, found_ours = 0;
-  long out_paper = 0, out_ours = 0;
+  int frames = 0, found_paper = 0, found_ours = 0, found_prior = 0;
+  long out_paper = 0, out_ours = 0, out_prior = 0;
 };
 
 bool run_clip(int max_frames, Result& r) {
@@ -81,14 +81,23 @@ bool run_clip(int max_frames, Result& r) {
         std::vector<MotionLabel> l(a.size());
         const cv::Rect2d box(gt[k].x - 3, gt[k].y - 3, gt[k].width + 6, gt[k].height + 6);
         ++r.frames;
-        for (int m = 0; m < 2; ++m) {
+        // m = 0: the paper's rule; 1: plane+parallax on H + E alone; 2: plane+parallax with a
+        // coarse "down" prior (a camera pitched 45 deg down on a level vehicle), which picks
+        // between E's plane solution and its homography twin.
+        for (int m = 0; m < 3; ++m) {
           mp.mode = m == 0 ? MotionSegMode::kPaperTwoTest : MotionSegMode::kPlaneParallax;
-          classify_motion(a, b, H, &E, mp, MotionContext{}, l);
+          MotionContext ctx;
+          if (m == 2) {
+            ctx.ground_normal_cam = Eigen::Vector3d(0, 1, 1).normalized();
+            ctx.normal_valid = true;
+            ctx.normal_coarse = true;
+          }
+          classify_motion(a, b, H, &E, mp, ctx, l);
           int in = 0, out = 0;
           for (std::size_t i = 0; i < l.size(); ++i)
             if (l[i] == MotionLabel::kMoving) (box.contains(cv::Point2d(pix[i].x, pix[i].y)) ? in : out)++;
-          (m == 0 ? r.found_paper : r.found_ours) += in >= 2;
-          (m == 0 ? r.out_paper : r.out_ours) += out;
+          (m == 0 ? r.found_paper : m == 1 ? r.found_ours : r.found_prior) += in >= 2;
+          (m == 0 ? r.out_paper : m == 1 ? r.out_ours : r.out_prior) += out;
         }
       }
     }
@@ -104,11 +113,17 @@ void check(int max_frames) {
     return;
   }
   std::printf("uav123_car14 (%d frame pairs): car found by the paper rule in %.1f %% of frames (%.2f moving "
-              "features/frame outside the box), by plane+parallax in %.1f %% (%.2f outside)\n",
+              "features/frame outside the box), by plane+parallax on H+E alone in %.1f %% (%.2f outside), "
+              "with a coarse down prior in %.1f %% (%.2f outside)\n",
               r.frames, 100.0 * r.found_paper / r.frames, double(r.out_paper) / r.frames,
-              100.0 * r.found_ours / r.frames, double(r.out_ours) / r.frames);
+              100.0 * r.found_ours / r.frames, double(r.out_ours) / r.frames, 100.0 * r.found_prior / r.frames,
+              double(r.out_prior) / r.frames);
   REQUIRE(r.frames >= max_frames - 2);
+  // H + E alone: E picks the wrong homography twin in some frames (measured 83 % over 119 pairs).
   REQUIRE(r.found_ours >= 0.7 * r.frames);
+  // Issue 9: the followed car yields moving features in >= 90 % of the frames (measured 100 %).
+  REQUIRE(r.found_prior >= 0.9 * r.frames);
+  REQUIRE(r.out_prior <= 3 * r.frames);
   REQUIRE(r.found_paper <= 0.2 * r.frames);
   REQUIRE(r.out_ours <= 3 * r.frames);  // few false moving features per frame
 }

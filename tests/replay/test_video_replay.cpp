@@ -82,10 +82,29 @@ void write_synthetic_y4m(const std::string& path, int w, int h, int frames, cons
   }
 }
 
+// Complete frames of a Y4M file: walks the `FRAME\n` + planes records from the header's size and
+// colour space (a search for "\nFRAME\n" would miss every frame after the first: the planes
+// do not end with a newline). -1 if the layout is broken.
 int count_frames(const std::string& y4m) {
   const std::string s = slurp(y4m);
+  const std::size_t eol = s.find('\n');
+  if (eol == std::string::npos) return -1;
+  std::istringstream hs(s.substr(0, eol));
+  std::string tok;
+  int w = 0, h = 0;
+  bool mono = false;
+  while (hs >> tok) {
+    if (tok[0] == 'W') w = std::atoi(tok.c_str() + 1);
+    if (tok[0] == 'H') h = std::atoi(tok.c_str() + 1);
+    if (tok == "Cmono") mono = true;
+  }
+  if (w <= 0 || h <= 0) return -1;
+  const std::size_t frame = static_cast<std::size_t>(w * h) + (mono ? 0 : 2 * static_cast<std::size_t>(((w + 1) / 2) * ((h + 1) / 2)));
   int n = 0;
-  for (std::size_t p = s.find("\nFRAME\n"); p != std::string::npos; p = s.find("\nFRAME\n", p + 1)) ++n;
+  for (std::size_t p = eol + 1; p < s.size(); p += 6 + frame) {
+    if (s.compare(p, 6, "FRAME\n") != 0 || p + 6 + frame > s.size()) return -1;
+    ++n;
+  }
   return n;
 }
 
@@ -156,7 +175,7 @@ TEST_CASE("synthetic clip: outputs are complete and bit-identical across runs", 
   REQUIRE(fs::exists(d + "/a/tracks.txt"));
   REQUIRE(fs::exists(d + "/a/summary.json"));
   REQUIRE(count_frames(d + "/a/annotated.y4m") == 20);
-  REQUIRE(fs::file_size(d + "/a/annotated.y4m") == fs::file_size(clip) - 22);  // header without the X tag
+  REQUIRE(fs::file_size(d + "/a/annotated.y4m") == fs::file_size(clip) - 20);  // header without " XCOLORRANGE=LIMITED"
   for (const auto& e : fs::directory_iterator(d + "/a")) REQUIRE(e.path().extension() != ".partial");
   const std::string js = slurp(d + "/a/summary.json");
   REQUIRE(js.find("\"frames\": 20") != std::string::npos);
@@ -187,7 +206,8 @@ TEST_CASE("mono Y4M and the command line", "[replay]") {
 
 TEST_CASE("errors: clear message, non-zero exit, nothing half-written under a final name", "[replay]") {
   const std::string d = tmp("errors");
-  write_synthetic_y4m(d + "/ok.y4m", 64, 48, 3);
+  // >= 88 px a side: the default front end (4 pyramid levels, 11 px LK window) refuses smaller.
+  write_synthetic_y4m(d + "/ok.y4m", 128, 96, 3);
   // missing file
   Run r = run_cli("--video " + d + "/missing.y4m --out " + d + "/o1");
   REQUIRE(r.rc == 1);
@@ -199,13 +219,13 @@ TEST_CASE("errors: clear message, non-zero exit, nothing half-written under a fi
   REQUIRE(r.rc == 1);
   REQUIRE(r.err.find("junk.y4m") != std::string::npos);
   // unsupported colour space
-  write_synthetic_y4m(d + "/c444.y4m", 64, 48, 2, "C444");
+  write_synthetic_y4m(d + "/c444.y4m", 128, 96, 2, "C444");
   r = run_cli("--video " + d + "/c444.y4m --out " + d + "/o3");
   REQUIRE(r.rc == 1);
   REQUIRE(r.err.find("444") != std::string::npos);
   REQUIRE_FALSE(fs::exists(d + "/o3/tracks.txt"));
   // truncated file: the complete frames are processed, the outputs stay *.partial and it says so
-  write_synthetic_y4m(d + "/cut.y4m", 64, 48, 4, "C420jpeg", 100);
+  write_synthetic_y4m(d + "/cut.y4m", 128, 96, 4, "C420jpeg", 100);
   r = run_cli("--video " + d + "/cut.y4m --out " + d + "/o4");
   REQUIRE(r.rc == 1);
   REQUIRE(r.err.find("frame 4") != std::string::npos);
