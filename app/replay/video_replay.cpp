@@ -372,19 +372,6 @@ int run_video_replay(const VideoReplayOptions& o, VideoReplayResult& r, std::str
       tracks << line;
     }
     n_good.push_back(good);
-    if (std::getenv("KESTREL_REPLAY_DEBUG")) {  // TEMP DEBUG
-      std::fprintf(stderr, "F%d st=%s feat=%d mov=%d |", frame, status_name(out.frontend_status), n_features.back(), n_moving.back());
-      for (const algo::Measurement& m : out.scan.z) {
-        const Eigen::Vector2d c = cam.project({m.pos.x(), m.pos.y()});
-        std::fprintf(stderr, " m(%.0f,%.0f n%u)", c.x(), c.y(), m.support);
-      }
-      std::fprintf(stderr, " |");
-      for (const algo::TrackReport& tr : out.tracks.tracks) {
-        const Eigen::Vector2d c = cam.project({tr.pos.x(), tr.pos.y()});
-        std::fprintf(stderr, " t%u%s(%.0f,%.0f su%.2f r%.2f a%.1f)", tr.id, tr.good ? "G" : "", c.x(), c.y(), tr.since_update_s, tr.inlier_ratio, tr.age_s);
-      }
-      std::fprintf(stderr, "\n");
-    }
     selected.push_back(sel);
     if (good > 0) ++r.frames_with_tracks;
 
