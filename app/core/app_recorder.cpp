@@ -230,6 +230,11 @@ AppHal AppRecorder::wrap(const AppHal& hal) {
     h.rangefinder = range_.get();
     hal_flags_ |= kHalRangefinder;
   }
+  if (hal.clock) {
+    inner_clock_ = hal.clock;
+    clock_ = std::make_unique<RecordingClock>(*hal.clock, rec_);
+    h.clock = clock_.get();
+  }
   return h;
 }
 
@@ -242,7 +247,8 @@ bool AppRecorder::open(std::uint64_t session_id, std::string& err) {
   c.frame_decimation = static_cast<std::uint32_t>(rc_.frame_decimation);
   c.frame_colour = colour_;
   c.sync_on_flush = rc_.sync;
-  c.session_id = session_id;
+  c.session_id = session_id != 0 || inner_clock_ == nullptr ? session_id
+                                                             : static_cast<std::uint64_t>(inner_clock_->now_ns());
   const hal::flightlog::LogStatus s = rec_.open(c);
   if (s != hal::flightlog::LogStatus::kOk) {
     err = "recorder: cannot open flight log in '" + rc_.dir + "' (" + hal::flightlog::to_string(s) +

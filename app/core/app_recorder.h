@@ -18,6 +18,12 @@
 //                selection (state, status, target id, has_target)
 //   kAppSetpoint after every control step: state, mode, reason, target id, accel, vel, yaw,
 //                yaw rate, validity flags, t_ns
+//   kAppClock    every read of the loop clock by the executive and the tasks after the log was
+//                opened (no payload: the record's t_ns is the value read). A replay returns the
+//                same values in the same order, so the executive skips the same frames and the
+//                tasks see the same times as the live run, real-time (POSIX clock) or virtual;
+//                the input records logged between two reads are applied before the app sees
+//                the second value. (The decorators stamp with the unrecorded clock.)
 #pragma once
 #include <cstddef>
 #include <cstdint>
@@ -38,6 +44,7 @@ enum class AppRecordType : std::uint16_t {
   kAppConfig = 0x100,
   kAppVision = 0x101,
   kAppSetpoint = 0x102,
+  kAppClock = 0x103,
 };
 constexpr std::uint16_t to_u16(AppRecordType t) { return static_cast<std::uint16_t>(t); }
 
@@ -69,6 +76,22 @@ std::size_t encode_config_record(const AppConfig& cfg, const algo::CameraIntrins
 bool decode_config_record(const std::uint8_t* p, std::size_t n, RecordedConfig& out, std::string& err);
 std::uint32_t config_layout_fingerprint();
 
+// The loop clock as the Application sees it while recording: every now_ns() is logged.
+class RecordingClock final : public rt::Clock {
+ public:
+  RecordingClock(rt::Clock& inner, hal::flightlog::FlightRecorder& rec) : in_(inner), rec_(rec) {}
+  std::int64_t now_ns() const override {
+    const std::int64_t t = in_.now_ns();
+    (void)rec_.log_record(to_u16(AppRecordType::kAppClock), t, nullptr, 0);
+    return t;
+  }
+  void sleep_until_ns(std::int64_t t_ns) override { in_.sleep_until_ns(t_ns); }
+
+ private:
+  rt::Clock& in_;
+  hal::flightlog::FlightRecorder& rec_;
+};
+
 class AppRecorder {
  public:
   explicit AppRecorder(const RecorderConfigFile& rc);  // allocates the ring (init time)
@@ -76,11 +99,13 @@ class AppRecorder {
   AppRecorder& operator=(const AppRecorder&) = delete;
 
   // Returns a copy of `hal` whose devices are the recording decorators around the given ones
-  // (null devices stay null). Call once, before the Application binds the HAL.
+  // (null devices stay null) and whose clock is a RecordingClock (the cost clock, if one was
+  // given, is not recorded). Call once, before the Application binds the HAL.
   AppHal wrap(const AppHal& hal);
   std::uint32_t hal_flags() const { return hal_flags_; }
 
-  // Creates the directory and numbers the first file (FlightRecorder::open). session_id: any.
+  // Creates the directory and numbers the first file (FlightRecorder::open). session_id: any
+  // (0: the clock's time at open).
   bool open(std::uint64_t session_id, std::string& err);
   bool is_open() const { return rec_.is_open(); }
 
@@ -107,6 +132,8 @@ class AppRecorder {
   std::unique_ptr<hal::flightlog::RecordingFcuLink> link_;
   std::unique_ptr<hal::flightlog::RecordingImu> imu_;
   std::unique_ptr<hal::flightlog::RecordingRangefinder> range_;
+  std::unique_ptr<RecordingClock> clock_;
+  const rt::Clock* inner_clock_ = nullptr;
   std::uint32_t hal_flags_ = 0;
   bool colour_ = false;
 };

@@ -82,11 +82,11 @@ Application::Application(const AppConfig& cfg, const AppHal& hal)
     : cfg_(cfg),
       recorder_(make_recorder(cfg)),
       hal_(recorder_ ? recorder_->wrap(hal) : hal),
-      fcu_(hal_.fcu_link ? *hal_.fcu_link : g_null_link, hal.clock ? *hal.clock : g_null_clock, fcu_config(cfg), hal.tlog),
+      fcu_(hal_.fcu_link ? *hal_.fcu_link : g_null_link, hal_.clock ? *hal_.clock : g_null_clock, fcu_config(cfg), hal.tlog),
       fcu_imu_(fcu_),
       fcu_range_(fcu_),
       vision_(vision_params(cfg)),
-      exec_(task_table(), kMinorUs, hal.clock ? *hal.clock : g_null_clock, this, hal.cost_clock) {}
+      exec_(task_table(), kMinorUs, hal_.clock ? *hal_.clock : g_null_clock, this, hal.cost_clock) {}
 
 bool Application::init(std::string& err) {
   initialized_ = false;
@@ -125,9 +125,9 @@ bool Application::init(std::string& err) {
     return false;
   }
   bgr_.create(k.height, k.width, CV_8UC3);
-  const std::int64_t t0 = hal_.clock->now_ns();
+  if (recorder_ && !recorder_->is_open() && !recorder_->open(0, err)) return false;
+  const std::int64_t t0 = hal_.clock->now_ns();  // (the first clock read a log replays)
   if (recorder_) {
-    if (!recorder_->is_open() && !recorder_->open(static_cast<std::uint64_t>(t0), err)) return false;
     // First record: what a replay needs to rebuild this run (config, intrinsics, t0, devices).
     std::vector<std::uint8_t> c(kMaxConfigRecordBytes);  // init time
     const std::size_t n = encode_config_record(cfg_, k, t0, recorder_->hal_flags(), c.data(), c.size());
@@ -160,7 +160,42 @@ void Application::task_fcu_rx(void* self, const rt::TaskTick&) {
   auto& a = *static_cast<Application*>(self);
   if (a.hal_.on_fcu_rx) a.hal_.on_fcu_rx(a.hal_.hook_ctx);
   a.fcu_.poll_rx();
+  a.record_attitude();
   a.handle_commands(a.clock().now_ns());
+}
+
+void Application::record_attitude() {
+  const algo::Attitude at = attitude_now();
+  if (!at.valid) return;
+  if (att_hist_n_ > 0 && att_hist_[(att_hist_next_ + kAttHistory - 1) % kAttHistory].t_ns >= at.t_ns) return;
+  att_hist_[att_hist_next_] = at;
+  att_hist_next_ = (att_hist_next_ + 1) % kAttHistory;
+  if (att_hist_n_ < kAttHistory) ++att_hist_n_;
+}
+
+// The attitude at t_ns: interpolated between the two samples around it; the newest sample
+// (with its own, possibly stale, time) when t_ns is later than all of them; the oldest when
+// earlier. Falls back to attitude_now() without history.
+algo::Attitude Application::attitude_at(std::int64_t t_ns) const {
+  if (att_hist_n_ == 0) return attitude_now();
+  const std::size_t first = (att_hist_next_ + kAttHistory - att_hist_n_) % kAttHistory;
+  const algo::Attitude& newest = att_hist_[(att_hist_next_ + kAttHistory - 1) % kAttHistory];
+  if (t_ns >= newest.t_ns) return newest;
+  const algo::Attitude* prev = &att_hist_[first];
+  if (t_ns <= prev->t_ns) return *prev;
+  for (std::size_t i = 1; i < att_hist_n_; ++i) {
+    const algo::Attitude& nx = att_hist_[(first + i) % kAttHistory];
+    if (nx.t_ns >= t_ns) {
+      const float u = static_cast<float>(t_ns - prev->t_ns) / static_cast<float>(nx.t_ns - prev->t_ns);
+      algo::Attitude r = nx;
+      r.q_nb = prev->q_nb.slerp(u, nx.q_nb).normalized();
+      r.rates_body = prev->rates_body + u * (nx.rates_body - prev->rates_body);
+      r.t_ns = t_ns;
+      return r;
+    }
+    prev = &nx;
+  }
+  return newest;
 }
 
 void Application::task_recorder(void* self, const rt::TaskTick&) {
@@ -257,7 +292,7 @@ void Application::task_vision(void* self, const rt::TaskTick&) {
     appearance = &a.bgr_;
   }
   algo::FrontendContext ctx;
-  ctx.attitude = a.attitude_now();
+  ctx.attitude = a.attitude_at(f.t_ns);  // the attitude when the frame was captured
   ctx.height = a.height_now();
   const auto& lp = a.fcu_.local_position();
   if (lp.valid) {
@@ -299,7 +334,9 @@ void Application::task_control(void* self, const rt::TaskTick&) {
     a.follow_.disengage(now);
   }
   a.was_fcu_alive_ = alive;
-  const algo::Setpoint& sp = a.follow_.step(target, a.attitude_now(), a.height_now(), vel.valid ? &vel : nullptr, now);
+  // The target's line of sight is rotated with the attitude at the frame's capture time.
+  const algo::Attitude att = target.track != nullptr ? a.attitude_at(target.t_ns) : a.attitude_now();
+  const algo::Setpoint& sp = a.follow_.step(target, att, a.height_now(), vel.valid ? &vel : nullptr, now);
   a.send_setpoint(sp);
   if (a.recorder_ || a.hal_.on_output)
     a.emit(AppRecordType::kAppSetpoint, now, encode_setpoint_record(sp, a.out_buf_.data()));

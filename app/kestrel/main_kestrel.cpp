@@ -1,8 +1,10 @@
 // kestrel: the onboard program. Reads one YAML config (camera, serial port, calibration, mount,
 // gains, limits), opens the Linux HAL, and runs the Application's task table in real time until
 // SIGINT/SIGTERM, then prints the per-task timing table.
-//   kestrel --config kestrel.yaml [--dry-run] [--duration S] [--check-config]
+//   kestrel --config kestrel.yaml [--dry-run] [--duration S] [--record DIR] [--check-config]
 // --dry-run sends telemetry (heartbeat, tracks, target status) but never a setpoint.
+// --record DIR turns the flight recorder on (the config's recorder: section, into DIR); replay
+// the log with `kestrel-replay --log DIR --out OUT`.
 #include <fcntl.h>
 #include <unistd.h>
 
@@ -30,10 +32,11 @@ void on_signal(int) { g_stop = 1; }
 
 void usage() {
   std::printf(
-      "usage: kestrel --config FILE [--dry-run] [--duration S] [--check-config]\n"
+      "usage: kestrel --config FILE [--dry-run] [--duration S] [--record DIR] [--check-config]\n"
       "  --config FILE    YAML configuration (see share/kestrel/kestrel.example.yaml)\n"
       "  --dry-run        send telemetry only, never a setpoint (overrides fcu.dry_run)\n"
       "  --duration S     stop after S seconds (default: until SIGINT/SIGTERM)\n"
+      "  --record DIR     flight recorder on, log files in DIR (overrides recorder.enabled/dir)\n"
       "  --check-config   validate the configuration and the calibration, then exit\n");
 }
 
@@ -58,6 +61,7 @@ int main(int argc, char** argv) {
   using namespace kestrel;
   std::string config_path;
   bool dry_run = false, check_only = false;
+  std::string record_dir;
   double duration_s = 0;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -67,6 +71,8 @@ int main(int argc, char** argv) {
       dry_run = true;
     } else if (a == "--check-config") {
       check_only = true;
+    } else if (a == "--record" && i + 1 < argc) {
+      record_dir = argv[++i];
     } else if (a == "--duration" && i + 1 < argc) {
       duration_s = std::atof(argv[++i]);
     } else if (a == "--help" || a == "-h") {
@@ -90,6 +96,10 @@ int main(int argc, char** argv) {
     return 2;
   }
   if (dry_run) cfg.fcu.dry_run = true;
+  if (!record_dir.empty()) {
+    cfg.recorder.enabled = true;
+    cfg.recorder.dir = record_dir;
+  }
   algo::CameraIntrinsics k;
   std::string err;
   if (!app::resolve_intrinsics(cfg, k, err)) {
@@ -184,10 +194,24 @@ int main(int argc, char** argv) {
   std::signal(SIGTERM, on_signal);
   std::printf("kestrel: running (%s), camera %s, FCU %s @ %d%s\n", config_path.c_str(), cfg.camera.device.c_str(),
               cfg.fcu.port.c_str(), cfg.fcu.baud, cfg.fcu.dry_run ? ", DRY RUN (no setpoints)" : "");
+  if (cfg.recorder.enabled)
+    std::printf("kestrel: recording to %s (every %d. frame%s)\n", cfg.recorder.dir.c_str(), cfg.recorder.frame_decimation,
+                cfg.recorder.sync ? ", fdatasync per flush" : "");
   rt::Executive& ex = application->executive();
   const std::int64_t end = duration_s > 0 ? clock.now_ns() + static_cast<std::int64_t>(duration_s * 1e9) : 0;
   while (!g_stop && (end == 0 || clock.now_ns() < end)) (void)ex.run_minor_frame();
   recorder_hook(&platform);
+  if (const app::AppRecorder* rec = application->recorder()) {
+    const auto st = application->stop_recording();
+    const auto rs = rec->stats();
+    std::printf("flight log %s: %llu records written, %llu dropped (ring full), %llu frames stored of %llu, "
+                "%llu files, %llu i/o errors%s%s\n",
+                cfg.recorder.dir.c_str(), static_cast<unsigned long long>(rs.records_written),
+                static_cast<unsigned long long>(rs.records_dropped), static_cast<unsigned long long>(rs.frames_stored),
+                static_cast<unsigned long long>(rs.frames_seen), static_cast<unsigned long long>(rs.files_opened),
+                static_cast<unsigned long long>(rs.io_errors), st == hal::flightlog::LogStatus::kOk ? "" : ": ",
+                st == hal::flightlog::LogStatus::kOk ? "" : hal::flightlog::to_string(st));
+  }
   ex.print_table(stdout);
   const auto& c = application->counters();
   std::printf("frames %llu, camera errors %llu, front-end rejects %llu, setpoints %llu (holds %llu), FCU losses %llu\n",

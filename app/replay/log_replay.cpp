@@ -4,6 +4,7 @@
 
 #include <cerrno>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <memory>
@@ -18,20 +19,39 @@ namespace {
 
 namespace fl = kestrel::hal::flightlog;
 
-// The app's clock in a replay: virtual time that, when the executive sleeps until a minor
-// frame's release, applies every log record up to the end of that frame.
+// The app's clock in a replay. With the live run's clock reads in the log (kAppClock): returns
+// them in order and, at each read, applies every input record logged before the next read
+// (the live app consumed them between the two). Without them (quantized mode): virtual time
+// that applies every record up to the end of a minor frame when the executive sleeps until its
+// release. Before arm(): t0, applying nothing (constructors read the clock before recording).
 class ReplayClock final : public rt::Clock {
  public:
-  ReplayClock(std::int64_t t0, fl::ReplayHal& hal) : t_(t0), hal_(hal) {}
-  std::int64_t now_ns() const override { return t_; }
+  ReplayClock(std::int64_t t0, fl::ReplayHal& hal, std::vector<std::int64_t> reads)
+      : t_(t0), hal_(hal), reads_(std::move(reads)) {}
+  void arm() { armed_ = true; }
+  bool exact() const { return !reads_.empty(); }
+  std::size_t reads_left() const { return reads_.size() - next_; }
+  std::int64_t now_ns() const override {
+    if (!armed_ || reads_.empty()) return t_;
+    if (next_ < reads_.size()) {
+      t_ = reads_[next_++];
+      if (next_ < reads_.size()) hal_.advance_to(reads_[next_]);
+      else hal_.advance_to(INT64_MAX);
+    }
+    return t_;
+  }
   void sleep_until_ns(std::int64_t t) override {
+    if (!reads_.empty()) return;  // exact mode: the next read says when the live loop woke up
     if (t > t_) t_ = t;
-    hal_.advance_to(t_ + static_cast<std::int64_t>(kMinorUs) * rt::kNsPerUs - 1);
+    if (armed_) hal_.advance_to(t_ + static_cast<std::int64_t>(kMinorUs) * rt::kNsPerUs - 1);
   }
 
  private:
-  std::int64_t t_;
+  mutable std::int64_t t_;
   fl::ReplayHal& hal_;
+  std::vector<std::int64_t> reads_;
+  mutable std::size_t next_ = 0;
+  bool armed_ = false;
 };
 
 struct Output {
@@ -87,18 +107,26 @@ bool mkdirs(const std::string& p) {
   return true;
 }
 
-// The first kAppConfig record of the log (pre-scan; the replay HAL reads the log again).
-bool find_config(const std::string& log, RecordedConfig& rc, std::string& err) {
+// Pre-scan (the replay HAL reads the log again): the first kAppConfig record and the clock
+// reads recorded after it.
+bool scan_log(const std::string& log, RecordedConfig& rc, std::vector<std::int64_t>& reads, std::string& err) {
   fl::LogSequence seq;
   if (!seq.open(log, err)) return false;
   fl::RecordView v;
+  bool have_cfg = false;
   for (;;) {
     const fl::ReadStatus s = seq.next(v);
     if (s == fl::ReadStatus::kOk) {
-      if (v.type == to_u16(AppRecordType::kAppConfig)) return decode_config_record(v.payload, v.len, rc, err);
+      if (!have_cfg && v.type == to_u16(AppRecordType::kAppConfig)) {
+        if (!decode_config_record(v.payload, v.len, rc, err)) return false;
+        have_cfg = true;
+      } else if (v.type == to_u16(AppRecordType::kAppClock)) {
+        reads.push_back(v.t_ns);
+      }
       continue;
     }
     if (s == fl::ReadStatus::kCorrupt || s == fl::ReadStatus::kTornTail) continue;
+    if (s == fl::ReadStatus::kEnd && have_cfg) return true;
     if (s == fl::ReadStatus::kEnd) {
       err = "no readable configuration record in " + log +
             " (the start of the flight is missing: rotated out, damaged, or not recorded by kestrel's Application)";
@@ -114,7 +142,8 @@ bool find_config(const std::string& log, RecordedConfig& rc, std::string& err) {
 int run_log_replay(const LogReplayOptions& o, LogReplayResult& r, std::string& err) {
   r = LogReplayResult{};
   RecordedConfig rc;
-  if (!find_config(o.log, rc, err)) return 1;
+  std::vector<std::int64_t> reads;
+  if (!scan_log(o.log, rc, reads, err)) return 1;
   auto hal = std::make_unique<fl::ReplayHal>();
   if (!hal->open(o.log, err)) return 1;
   if (!mkdirs(o.out_dir)) {
@@ -135,7 +164,7 @@ int run_log_replay(const LogReplayOptions& o, LogReplayResult& r, std::string& e
   }
   std::fprintf(sink.setpoints, "t_ns,state,mode,reason,target_id,ax,ay,az,vx,vy,vz,yaw_rad,yaw_rate_rps\n");
 
-  ReplayClock clock(rc.t0_ns, *hal);
+  ReplayClock clock(rc.t0_ns, *hal, std::move(reads));
   AppHal h;
   h.camera = &hal->camera();
   h.fcu_link = (rc.hal_flags & kHalFcuLink) ? &hal->fcu() : nullptr;
@@ -146,6 +175,7 @@ int run_log_replay(const LogReplayOptions& o, LogReplayResult& r, std::string& e
   h.output_ctx = &sink;
   auto app = std::make_unique<Application>(rc.cfg, h);
   sink.app = app.get();
+  clock.arm();
   if (!app->init(err)) {
     std::fclose(sink.setpoints);
     std::fclose(sink.tracks);
@@ -154,10 +184,12 @@ int run_log_replay(const LogReplayOptions& o, LogReplayResult& r, std::string& e
   }
   rt::Executive& ex = app->executive();
   std::int64_t t_next = 0;
-  while (hal->next_time(t_next)) {
+  r.exact_clock = clock.exact();
+  while (clock.exact() ? clock.reads_left() > 0 : hal->next_time(t_next)) {
     (void)ex.run_minor_frame();
     ++r.minor_frames;
   }
+  r.frames_skipped = ex.totals().frames_skipped;
   std::fclose(sink.setpoints);
   std::fclose(sink.tracks);
 
@@ -174,7 +206,7 @@ int run_log_replay(const LogReplayOptions& o, LogReplayResult& r, std::string& e
   r.track_lines = sink.track_lines;
   std::vector<const fl::RecordedOutput*> rec;
   for (const auto& x : hal->recorded_outputs())
-    if (x.type != to_u16(AppRecordType::kAppConfig)) rec.push_back(&x);
+    if (x.type == to_u16(AppRecordType::kAppVision) || x.type == to_u16(AppRecordType::kAppSetpoint)) rec.push_back(&x);
   r.outputs_recorded = rec.size();
   r.outputs_replayed = sink.outputs.size();
   for (std::size_t i = 0; i < rec.size(); ++i) {
@@ -206,6 +238,9 @@ int run_log_replay(const LogReplayOptions& o, LogReplayResult& r, std::string& e
   if (r.frames_missing > 0)
     r.warnings += std::to_string(r.frames_missing) +
                   " frame(s) were decimated by the recorder (no pixels): the replay is not exact\n";
+  if (!r.exact_clock)
+    r.warnings += "the log has no clock reads: replayed with time quantized to minor frames (exact only for a "
+                  "log recorded in virtual time)\n";
   if (hal->bad_payloads() > 0)
     r.warnings += std::to_string(hal->bad_payloads()) + " record(s) with an undecodable payload ignored\n";
   if (!r.outputs_match && r.first_mismatch >= 0)
@@ -220,7 +255,8 @@ int run_log_replay(const LogReplayOptions& o, LogReplayResult& r, std::string& e
   std::fprintf(f,
                "{\n  \"log\": {\"files\": %zu, \"records_ok\": %llu, \"records_corrupt\": %llu, \"torn_tails\": %llu, "
                "\"skipped_bytes\": %llu},\n"
-               "  \"frames\": {\"in_log\": %llu, \"decimated\": %llu, \"processed\": %llu, \"minor_frames\": %llu},\n"
+               "  \"frames\": {\"in_log\": %llu, \"decimated\": %llu, \"processed\": %llu, \"minor_frames\": %llu, "
+               "\"skipped\": %llu},\n  \"clock\": \"%s\",\n"
                "  \"outputs\": {\"recorded\": %llu, \"replayed\": %llu, \"identical\": %llu, \"first_mismatch\": %lld, "
                "\"match\": %s},\n"
                "  \"fcu_tx\": {\"recorded_bytes\": %llu, \"replayed_bytes\": %llu, \"match\": %s},\n"
@@ -231,7 +267,9 @@ int run_log_replay(const LogReplayOptions& o, LogReplayResult& r, std::string& e
                static_cast<unsigned long long>(r.records_corrupt), static_cast<unsigned long long>(r.torn_tails),
                static_cast<unsigned long long>(r.skipped_bytes), static_cast<unsigned long long>(r.frames_in_log),
                static_cast<unsigned long long>(r.frames_missing), static_cast<unsigned long long>(r.frames_processed),
-               static_cast<unsigned long long>(r.minor_frames), static_cast<unsigned long long>(r.outputs_recorded),
+               static_cast<unsigned long long>(r.minor_frames), static_cast<unsigned long long>(r.frames_skipped),
+               r.exact_clock ? "recorded reads" : "quantized to minor frames",
+               static_cast<unsigned long long>(r.outputs_recorded),
                static_cast<unsigned long long>(r.outputs_replayed), static_cast<unsigned long long>(r.outputs_identical),
                static_cast<long long>(r.first_mismatch), r.outputs_match ? "true" : "false",
                static_cast<unsigned long long>(r.fcu_tx_recorded), static_cast<unsigned long long>(r.fcu_tx_replayed),

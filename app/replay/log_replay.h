@@ -3,15 +3,15 @@
 // The log's kAppConfig record (app/core/app_recorder.h) rebuilds the recorded run's
 // configuration (camera intrinsics included, no calibration file needed), the executive's t0
 // and which HAL devices were bound; the Application then runs its own task table on the replay
-// HAL fakes (hal/flightlog/replay_hal.h) in virtual time: before each minor frame the replay
-// clock applies every record logged up to the end of that frame, so each task consumes the
-// inputs the live task consumed. Its key outputs (kAppVision / kAppSetpoint records, FCU bytes)
+// HAL fakes (hal/flightlog/replay_hal.h) in virtual time, so each task consumes the inputs the
+// live task consumed. Its key outputs (kAppVision / kAppSetpoint records, FCU bytes)
 // are compared byte for byte with the ones the live run recorded.
-// Exactness: bit-identical on the same build when the live run's loop clock was quantized to
-// the minor-frame releases (kestrel-sim, tests: virtual time) and frames were not decimated.
-// On a board (POSIX clock) the inputs are replayed per minor frame, but time read inside a
-// task is the frame's release, not the live instant, so controller outputs may differ in the
-// last bits; the comparison then reports the first differing output.
+// Exactness: the log holds every clock read of the live loop (kAppClock); the replay clock
+// returns them in order, so the executive runs and skips the same frames and the tasks see the
+// same times as on the board or in the sim; with the same build and undecimated frames the
+// outputs are bit-identical. Inputs are applied between the clock reads they were logged
+// between. A log without clock reads falls back to time quantized to minor frames (exact only
+// for virtual-time recordings). Any difference is reported as the first differing output.
 // Outputs in out_dir (deterministic: two replays of one log are byte-identical):
 //   setpoints.csv  one line per control step (t_ns, state, mode, reason, target, accel, vel, yaw)
 //   tracks.txt     MOTChallenge lines for good tracks (vision frame, id, box in pixels, conf)
@@ -32,7 +32,8 @@ struct LogReplayOptions {
 struct LogReplayResult {
   std::uint64_t records_ok = 0, records_corrupt = 0, torn_tails = 0, skipped_bytes = 0;
   std::uint64_t frames_in_log = 0, frames_missing = 0;  // frames_missing: decimated (not stored)
-  std::uint64_t frames_processed = 0, minor_frames = 0;
+  std::uint64_t frames_processed = 0, minor_frames = 0, frames_skipped = 0;
+  bool exact_clock = false;  // the log holds the live clock reads (replayed in order)
   std::uint64_t outputs_recorded = 0, outputs_replayed = 0, outputs_identical = 0;
   std::int64_t first_mismatch = -1;  // index of the first recorded output that differs
   bool outputs_match = false;        // every recorded output identical (and none missing)
