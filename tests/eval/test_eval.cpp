@@ -253,7 +253,7 @@ TEST_CASE("parsers: formats and errors", "[eval]") {
 TEST_CASE("the shared UAV123 ground truth parses", "[eval]") {
   SingleTargetGt gt;
   std::string err;
-  const std::string p = "/work/shared/data/real/uav123_car14/gt_y4m_640x360.csv";
+  const std::string p = KESTREL_SHARED_DIR "/data/real/uav123_car14/gt_y4m_640x360.csv";
   if (!std::ifstream(p)) {
     WARN("shared data not present: " << p);
     return;

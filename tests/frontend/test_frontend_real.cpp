@@ -17,7 +17,7 @@ using namespace kestrel::algo;
 
 namespace {
 
-const char* kDir = "/work/shared/data/real/uav123_car14/";
+const char* kDir = KESTREL_SHARED_DIR "/data/real/uav123_car14/";  // tests/CMakeLists.txt
 
 bool read_y4m_luma(const std::string& path, std::vector<cv::Mat>& frames, int& w, int& h) {
   std::ifstream f(path, std::ios::binary);

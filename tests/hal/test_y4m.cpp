@@ -199,8 +199,7 @@ TEST_CASE("Y4M grab is allocation-free", "[y4m][alloc]") {
 }
 
 TEST_CASE("The real UAV123 car14 clip reads completely", "[y4m][real]") {
-  const char* candidates[] = {"../shared/data/real/uav123_car14/car14_640x360_420_10fps_120f.y4m",
-                              "/work/shared/data/real/uav123_car14/car14_640x360_420_10fps_120f.y4m"};
+  const char* candidates[] = {KESTREL_SHARED_DIR "/data/real/uav123_car14/car14_640x360_420_10fps_120f.y4m"};
   const char* path = nullptr;
   for (const char* c : candidates) {
     if (access(c, R_OK) == 0) {

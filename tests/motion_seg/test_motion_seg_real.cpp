@@ -24,7 +24,7 @@ using namespace kestrel::algo;
 
 namespace {
 
-const char* kDir = "../shared/data/real/uav123_car14/";
+const char* kDir = KESTREL_SHARED_DIR "/data/real/uav123_car14/";  // tests/CMakeLists.txt
 
 struct Result {
   int frames = 0, found_paper = 0, found_ours = 0, found_prior = 0;

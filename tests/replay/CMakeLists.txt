@@ -12,8 +12,7 @@ if(TARGET kestrel_app_replay)
   string(JOIN " " _kestrel_emu ${CMAKE_CROSSCOMPILING_EMULATOR})
   target_compile_definitions(test_video_replay PRIVATE
     KESTREL_REPLAY_EXE="$<TARGET_FILE:kestrel-replay>"
-    KESTREL_EXE_PREFIX="${_kestrel_emu}"
-    KESTREL_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+    KESTREL_EXE_PREFIX="${_kestrel_emu}")
   # All 120 frames of the UAV123 car14 clip (the default run of test_video_replay covers 60).
   add_test(NAME test_video_replay_car14_full COMMAND test_video_replay "[.car14_full]")
   set_tests_properties(test_video_replay_car14_full PROPERTIES WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
