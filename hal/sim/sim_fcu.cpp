@@ -32,6 +32,9 @@ void SimFcu::init(const SimFcuConfig& cfg, FcuLink& link, const VehicleState& s0
   last_sp_ns_ = -1;
   hold_p_ = s0.p;
   hold_yaw_ = yaw_of(s0.q_nb);
+  yaw_sp_ = hold_yaw_;
+  yaw_ff_ = 0;
+  yaw_t_ns_ = -1;
   const double rates[5] = {cfg.heartbeat_hz, cfg.attitude_hz, cfg.imu_hz, cfg.local_position_hz, cfg.distance_hz};
   for (std::size_t i = 0; i < 5; ++i) {
     period_ns_[i] = period_of(rates[i]);
@@ -94,6 +97,7 @@ void SimFcu::handle_setpoint(const mv::SetPositionTargetLocalNed& m, std::int64_
   last_sp_ns_ = now_ns;
   if (mode_ != FcuMode::kOffboard && cfg_.auto_offboard) {
     mode_ = FcuMode::kOffboard;
+    yaw_sp_ = yaw_of(truth.q_nb);
     ++stats_.mode_changes;
   }
 }
@@ -190,6 +194,23 @@ void SimFcu::step(std::int64_t now_ns, const VehicleState& truth, const World& w
     std::size_t w = 0;
     if (n > 0) (void)link_->write(tx_.data(), n, w);
     ++stats_.gcs_commands;
+  }
+  // Yaw setpoint: integrate a yaw-rate setpoint, take an absolute yaw, or hold.
+  {
+    const double dt = yaw_t_ns_ >= 0 ? static_cast<double>(now_ns - yaw_t_ns_) * 1e-9 : 0.0;
+    yaw_t_ns_ = now_ns;
+    yaw_ff_ = 0;
+    if (mode_ == FcuMode::kOffboard && armed_) {
+      const bool use_yaw = !(sp_mask_ & 1024), use_rate = !(sp_mask_ & 2048);
+      if (use_yaw) {
+        yaw_sp_ = sp_yaw_;
+      } else if (use_rate && std::isfinite(sp_yaw_rate_)) {
+        yaw_ff_ = sp_yaw_rate_;
+        yaw_sp_ = wrap_pi(yaw_sp_ + sp_yaw_rate_ * dt);
+      }
+    } else {
+      yaw_sp_ = hold_yaw_;
+    }
   }
   // Offboard loss: hover where we are.
   if (mode_ == FcuMode::kOffboard &&
@@ -304,15 +325,9 @@ AccelCommand SimFcu::command(const VehicleState& truth) const {
   }
   if (use_acc) a += sp_acc_;
   c.accel_ned = clamp_norm(a, cfg_.accel_limit_m_s2);
-  const bool use_yaw = !(sp_mask_ & 1024);
-  const bool use_rate = !(sp_mask_ & 2048);
-  if (use_yaw) {
-    c.use_yaw_rate = false;
-    c.yaw_rad = sp_yaw_;
-  } else {
-    c.use_yaw_rate = true;
-    c.yaw_rate_rad_s = use_rate ? sp_yaw_rate_ : 0.0;
-  }
+  c.use_yaw_rate = false;
+  c.yaw_rad = yaw_sp_;
+  c.yaw_rate_rad_s = yaw_ff_;
   (void)yaw;
   return c;
 }

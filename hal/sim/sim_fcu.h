@@ -123,6 +123,10 @@ class SimFcu {
   // Hold.
   Eigen::Vector3d hold_p_ = Eigen::Vector3d::Zero();
   double hold_yaw_ = 0;
+  // Yaw setpoint in force (PX4: a yaw-rate setpoint is integrated into it; with yaw and yaw
+  // rate both ignored, e.g. an acceleration-only setpoint, the last yaw setpoint is held).
+  double yaw_sp_ = 0, yaw_ff_ = 0;
+  std::int64_t yaw_t_ns_ = -1;
   // Streams: period (ns; 0 = off) and next due time; 0 hb, 1 att, 2 imu, 3 lpos, 4 dist.
   std::array<std::int64_t, 5> period_ns_{};
   std::array<std::int64_t, 5> next_ns_{};

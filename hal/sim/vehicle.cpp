@@ -43,11 +43,13 @@ void VehicleModel::step(const AccelCommand& cmd, double dt) {
     const Eigen::Vector2d h = zb.head<2>().normalized();
     zb = Eigen::Vector3d(h.x() * std::sin(p_.max_tilt_rad), h.y() * std::sin(p_.max_tilt_rad), std::cos(p_.max_tilt_rad));
   }
-  // Desired heading.
+  // Desired heading: an absolute yaw plus a feed-forward rate (the FCU integrates yaw-rate
+  // setpoints into its yaw setpoint, like PX4), or, for callers that drive the model with a
+  // bare rate, the current yaw and that rate.
   const double yaw = yaw_rad();
-  double yaw_d = cmd.use_yaw_rate ? yaw + std::clamp(cmd.yaw_rate_rad_s, -p_.max_yaw_rate_rad_s, p_.max_yaw_rate_rad_s) / p_.att_gain
-                                  : cmd.yaw_rad;
+  double yaw_d = cmd.use_yaw_rate ? yaw : cmd.yaw_rad;
   if (!std::isfinite(yaw_d)) yaw_d = yaw;
+  const double yaw_ff = std::isfinite(cmd.yaw_rate_rad_s) ? cmd.yaw_rate_rad_s : 0.0;
   const Eigen::Vector3d xc(std::cos(yaw_d), std::sin(yaw_d), 0);
   Eigen::Vector3d yb = zb.cross(xc);
   if (yb.norm() < 1e-6) yb = Eigen::Vector3d(-std::sin(yaw_d), std::cos(yaw_d), 0);
@@ -58,10 +60,25 @@ void VehicleModel::step(const AccelCommand& cmd, double dt) {
   Rd.col(1) = yb;
   Rd.col(2) = zb;
   const Eigen::Quaterniond qd(Rd);
-  // Attitude error in body frame -> rate command.
-  Eigen::Quaterniond qe = s_.q_nb.conjugate() * qd;
+  // Tilt-prioritized attitude control (PX4's AttitudeControl): the reduced attitude turns the
+  // body z axis onto the desired one by the shortest rotation (no yaw), the yaw part of the
+  // remaining rotation is applied with weight yaw_weight. Without this split, fast tilt changes
+  // leak into yaw (the full quaternion error couples the axes) and the heading random-walks.
+  const Eigen::Matrix3d Rc = s_.q_nb.toRotationMatrix();
+  const Eigen::Vector3d ez = Rc.col(2);
+  Eigen::Quaterniond qd_red = s_.q_nb;
+  if (ez.dot(zb) > -0.999) qd_red = (Eigen::Quaterniond::FromTwoVectors(ez, zb) * s_.q_nb).normalized();
+  Eigen::Quaterniond q_mix = qd_red.conjugate() * qd;
+  if (q_mix.w() < 0) q_mix.coeffs() = -q_mix.coeffs();
+  const double half_yaw = std::atan2(q_mix.z(), q_mix.w());  // q_mix is (nearly) about body z
+  const double hw = p_.yaw_weight * half_yaw;
+  const Eigen::Quaterniond q_yaw(std::cos(hw), 0, 0, std::sin(hw));
+  const Eigen::Quaterniond q_target = (qd_red * q_yaw).normalized();
+  Eigen::Quaterniond qe = s_.q_nb.conjugate() * q_target;
   if (qe.w() < 0) qe.coeffs() = -qe.coeffs();
   Eigen::Vector3d rate_cmd = 2.0 * p_.att_gain * qe.vec();
+  // Yaw-rate feed-forward (about the world vertical, in body axes).
+  rate_cmd += Rc.transpose() * Eigen::Vector3d(0, 0, yaw_ff);
   for (int i = 0; i < 2; ++i) rate_cmd[i] = std::clamp(rate_cmd[i], -p_.max_rate_rad_s, p_.max_rate_rad_s);
   rate_cmd[2] = std::clamp(rate_cmd[2], -p_.max_yaw_rate_rad_s, p_.max_yaw_rate_rad_s);
   s_.omega_b += (rate_cmd - s_.omega_b) * std::min(1.0, dt / p_.tau_rate_s);

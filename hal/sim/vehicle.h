@@ -2,7 +2,7 @@
 // m a = m g e3 - T R_nb e3 - c_lin (v - w) - c_quad |v - w| (v - w), with wind w = mean + gusts
 // (first-order Gauss-Markov per axis, seeded). Rotational: an ideal attitude loop of the
 // flight controller: the attitude error (quaternion) gives a rate command (P gain, rate
-// limits), the body rates follow it with a first-order time constant, the quaternion is
+// limits; tilt-prioritized, the yaw part weighted as PX4's MC_YAW_WEIGHT), the body rates follow it with a first-order time constant, the quaternion is
 // integrated exactly per step. Thrust follows its command with a first-order time constant and
 // is limited to [min, max] * m g; the commanded tilt is limited. The input is a desired
 // acceleration (NED) and a yaw (or yaw-rate) command; VehicleModel turns it into a thrust
@@ -27,6 +27,7 @@ struct VehicleParams {
   double tau_thrust_s = 0.04;
   double tau_rate_s = 0.03;      // body rate response
   double att_gain = 7.0;         // rad/s per rad of attitude error
+  double yaw_weight = 0.4;       // yaw share of the attitude error (tilt first, as PX4's MC_YAW_WEIGHT)
   double max_rate_rad_s = 3.0;   // roll/pitch rate limit
   double max_yaw_rate_rad_s = 1.5;
   double max_tilt_rad = 0.6;
@@ -52,9 +53,9 @@ struct VehicleState {
 // Attitude command of the FCU: desired acceleration, heading mode.
 struct AccelCommand {
   Eigen::Vector3d accel_ned = Eigen::Vector3d::Zero();
-  bool use_yaw_rate = true;
+  bool use_yaw_rate = true;      // true: hold yaw + rate / gain (bare rate); false: track yaw_rad
   double yaw_rad = 0;
-  double yaw_rate_rad_s = 0;
+  double yaw_rate_rad_s = 0;     // rate (use_yaw_rate) or feed-forward rate with yaw_rad
 };
 
 class VehicleModel {
