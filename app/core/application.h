@@ -148,6 +148,15 @@ class Application {
   std::uint32_t telemetry_div_ = 0;
   bool was_fcu_alive_ = false;
   algo::FollowState last_state_ = algo::FollowState::kIdle;
+  // Recent attitude samples (fcu_rx), so that a frame's line of sight is rotated with the
+  // attitude at the frame's capture time, not the (later) one at processing/control time: at
+  // 1 rad/s of pitch rate, 30 ms of camera + processing latency is a 0.03 rad LOS error that the
+  // controller's derivative term turns into a limit cycle.
+  static constexpr std::size_t kAttHistory = 32;
+  std::array<algo::Attitude, kAttHistory> att_hist_{};
+  std::size_t att_hist_n_ = 0, att_hist_next_ = 0;
+  void record_attitude();
+  algo::Attitude attitude_at(std::int64_t t_ns) const;
   bool initialized_ = false;
   std::array<std::uint8_t, kMaxVisionRecordBytes> out_buf_{};
 };
