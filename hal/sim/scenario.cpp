@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <initializer_list>
+#include <memory>
 #include <sys/stat.h>
 
 #include <opencv2/core.hpp>
@@ -529,7 +530,12 @@ bool load_scenario(const std::string& name_or_file, const std::string& scenario_
       return false;
     }
   }
-  out = Scenario{};
+  // Init-time code: the large temporaries (a fresh Scenario, the probe World and its config,
+  // ~140 KB together) live on the heap, not on the stack (memory audit: no frame > 64 KiB).
+  {
+    const auto fresh = std::make_unique<Scenario>();
+    out = *fresh;
+  }
   out.source_path = path;
   Ctx c{errors};
   try {
@@ -556,11 +562,11 @@ bool load_scenario(const std::string& name_or_file, const std::string& scenario_
   }
   if (errors.empty()) {
     // Build-level check of the world (routes, sizes) so a bad route is reported at load time.
-    World probe;
-    WorldConfig wc = out.sim.world;
-    wc.ground_size_m = 40;  // cheap texture; only the routes are checked here
-    wc.texel_m = 0.5;
-    const WorldStatus st = probe.build(wc);
+    const auto probe = std::make_unique<World>();
+    const auto wc = std::make_unique<WorldConfig>(out.sim.world);
+    wc->ground_size_m = 40;  // cheap texture; only the routes are checked here
+    wc->texel_m = 0.5;
+    const WorldStatus st = probe->build(*wc);
     if (st != WorldStatus::kOk) errors.push_back(path + ": targets: a route is degenerate (repeated waypoint, < 2 points) or too long");
   }
   return errors.empty();
