@@ -42,7 +42,7 @@ frames=$(for f in "${su[@]}"; do
   awk -F'\t' -v layer="$layer" '{print $2 "\t" $3 "\t" layer "\t" $1}' "$f"
 done | sort -t$'\t' -k1,1nr)
 echo "largest frames:"
-echo "$frames" | head -10 | awk -F'\t' '{printf "  %8d  %-16s %-5s %s\n", $1, $2, $3, $4}'
+head -10 <<<"$frames" | awk -F'\t' '{printf "  %8d  %-16s %-5s %s\n", $1, $2, $3, $4}'
 over=$(echo "$frames" | awk -F'\t' -v lim="$limit" '$1 > lim')
 if [ -n "$over" ]; then
   echo "FAIL: stack frames over $limit bytes:"; echo "$over" | sed 's/^/  /'; fail=1
