@@ -170,6 +170,8 @@ struct AppRigOptions {
   bool dry_run = false;
   std::string record_dir;  // non-empty: recorder enabled into this folder
   int max_file_mib = 64, max_files = 8, frame_decimation = 1;
+  int flush_kib = 8192;
+  bool sync = false;  // tmpfs/test speed; crash safety is tested in hal/flightlog
   rt::Clock* cost_clock = nullptr;
 };
 
@@ -195,8 +197,8 @@ struct AppRig {
       cfg.recorder.enabled = true;
       cfg.recorder.dir = o.record_dir;
       cfg.recorder.ring_mib = 32;
-      cfg.recorder.flush_kib = 8192;
-      cfg.recorder.sync = false;  // tmpfs/test speed; crash safety is tested in hal/flightlog
+      cfg.recorder.flush_kib = o.flush_kib;
+      cfg.recorder.sync = o.sync;
       cfg.recorder.max_file_mib = o.max_file_mib;
       cfg.recorder.max_files = o.max_files;
       cfg.recorder.frame_decimation = o.frame_decimation;
