@@ -1,5 +1,5 @@
 // CRC-32 (IEEE 802.3 / zlib: reflected polynomial 0xEDB88320, init and final xor 0xFFFFFFFF),
-// slice-by-4 tables built at compile time. crc32("123456789") == 0xCBF43926. Incremental:
+// slice-by-8 tables built at compile time. crc32("123456789") == 0xCBF43926. Incremental:
 // crc32_update(crc32_update(kCrc32Init, a), b) then crc32_final() equals crc32(a ++ b).
 // No heap, no state; safe from any thread.
 #pragma once
