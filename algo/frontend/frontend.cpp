@@ -42,8 +42,13 @@ FrontendStatus Frontend::init(const FrontendParams& p, const CameraModel& cam) {
                   std::isfinite(p.densify_radius_px) && p.densify_radius_px >= 0 && p.q_body_cam.coeffs().allFinite() &&
                   p.mount_normal_tolerance_deg > 0 && p.mount_normal_tolerance_deg < 90 && p.history_normal_max_frames >= 0 &&
                   std::abs(p.q_body_cam.norm() - 1.f) < 1e-3f;
-  if (!ok) return FrontendStatus::kInvalidParams;
+  const MultiViewParams& mvp = p.multi_view_params;
+  const bool mv_ok = std::isfinite(mvp.decay) && mvp.decay >= 0 && mvp.decay < 1 && std::isfinite(mvp.moving_sigmas) &&
+                     mvp.moving_sigmas > 0 && mvp.min_frames >= 1 && mvp.max_age_frames >= 1;
+  if (!ok || !mv_ok) return FrontendStatus::kInvalidParams;
   p_ = p;
+  multi_view_.configure(p.multi_view_params);
+  mv_stats_ = MultiViewStats{};
   cam_ = cam;
   const double npp = cam.normalized_per_pixel();
   p_.features.width = cam.intrinsics().width;
@@ -70,6 +75,7 @@ void Frontend::reset() {
   have_prev_ = false;
   att_prev_ = Attitude{};
   n_hist_age_ = -1;
+  multi_view_.reset();
 }
 
 bool Frontend::attitude_rotation(const Attitude& a, Eigen::Matrix3d& R) const {
@@ -244,7 +250,17 @@ FrontendStatus Frontend::process(const cv::Mat& grey, std::int64_t t_ns, const F
     mc.normal_coarse = true;
   }
   MotionSegStats st;
-  const MotionSegStatus ss = classify_motion(prev, cur, hres_, e, p_.seg, mc, std::span<MotionLabel>(labels_.data(), nc_), &st);
+  const bool mv = p_.multi_view && p_.seg.mode == MotionSegMode::kPlaneParallax;
+  const MotionSegStatus ss =
+      classify_motion(prev, cur, hres_, e, p_.seg, mc, std::span<MotionLabel>(labels_.data(), nc_), &st,
+                      mv ? std::span<ParallaxMeasurement>(parallax_.data(), nc_) : std::span<ParallaxMeasurement>{});
+  mv_stats_ = MultiViewStats{};
+  if (mv && ss == MotionSegStatus::kOk) {
+    for (std::size_t i = 0; i < nc_; ++i) ids_[i] = tracker_[idx_[i]].id;
+    (void)multi_view_.update(std::span<const std::uint32_t>(ids_.data(), nc_),
+                             std::span<const ParallaxMeasurement>(parallax_.data(), nc_),
+                             std::span<MotionLabel>(labels_.data(), nc_), &mv_stats_);
+  }
   const std::int64_t t5 = now();
   timings_.classify_ns = t5 - t4;
   if (debug) debug->seg_status = ss;

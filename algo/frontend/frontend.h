@@ -29,6 +29,7 @@
 #include "algo/geometry/essential.h"
 #include "algo/geometry/homography.h"
 #include "algo/motion_seg/motion_seg.h"
+#include "algo/motion_seg/multi_view.h"
 #include "algo/types/types.h"
 #include "rtos_shim/containers/static_vector.h"
 
@@ -66,6 +67,10 @@ struct FrontendParams {
   // Classifier (mode: the paper's two tests or plane+parallax). eta1/eta2/noise_sigma are set
   // from the pixel values below.
   MotionSegParams seg{};
+  // Multi-view evidence (plane + parallax only, algo/motion_seg/multi_view.h): the parallax of
+  // each feature ID accumulated over frames upgrades slow movers along the epipolar lines.
+  bool multi_view = true;
+  MultiViewParams multi_view_params{};
   double eta1_px = 2.0;             // homography transfer threshold (paper's eta1), pixels
   double eta2_px = 1.0;             // epipolar (Sampson) threshold (paper's eta2), pixels
   double noise_px = 0.5;            // per-point noise for the parallax test, pixels
@@ -147,6 +152,7 @@ class Frontend {
   // Labels of the last frame's correspondences (same order as correspondence_index()).
   std::size_t correspondences() const { return nc_; }
   MotionLabel label(std::size_t i) const { return labels_[i]; }
+  const MultiViewStats& multi_view_stats() const { return mv_stats_; }
   std::size_t correspondence_index(std::size_t i) const { return idx_[i]; }  // into tracker()
 
  private:
@@ -171,6 +177,10 @@ class Frontend {
   std::array<Eigen::Vector2d, kMaxFeatures> prev_n_{}, cur_n_{};
   std::array<std::uint16_t, kMaxFeatures> idx_{};
   std::array<MotionLabel, kMaxFeatures> labels_{};
+  std::array<ParallaxMeasurement, kMaxFeatures> parallax_{};
+  std::array<std::uint32_t, kMaxFeatures> ids_{};
+  MultiViewParallax multi_view_{};
+  MultiViewStats mv_stats_{};
   std::array<ClusterInput, kMaxFeatures> moving_{};
   std::array<std::uint16_t, kMaxFeatures> moving_idx_{};
   HomographyResult hres_{};

@@ -245,16 +245,23 @@ MotionSegStatus classify_motion(std::span<const Eigen::Vector2d> prev, std::span
         pm.valid = true;
         pm.epipolar_sigmas = pm.epipolar_dist / (kSqrt2 * p.noise_sigma);
         const double margin = k_sigma * pm.gamma_sigma;
+        double g_lo = 0, g_hi = 0;
+        if (nx > 1e-6) {
+          g_lo = gamma_of_rho(rho_lo, nx);
+          g_hi = gamma_of_rho(rho_hi, nx);
+          pm.lo_sigmas = (pm.gamma - g_lo) / pm.gamma_sigma;
+          pm.hi_sigmas = (pm.gamma - g_hi) / pm.gamma_sigma;
+          pm.bounded = std::isfinite(pm.lo_sigmas) && std::isfinite(pm.hi_sigmas);
+          pm.excess_sigmas = pm.gamma < g_lo   ? pm.lo_sigmas
+                             : pm.gamma > g_hi ? pm.hi_sigmas
+                                               : 0.0;
+        }
         if (pm.epipolar_dist > kSqrt2 * p.eta2) {
           moving = true;  // the paper's epipolar test (perpendicular distance = sqrt 2 x Sampson)
         } else if (q.z() + pm.gamma * g.t.z() <= 0) {
           moving = true;  // would be behind the current camera
         } else if (nx > 1e-6) {
-          const double g_lo = gamma_of_rho(rho_lo, nx), g_hi = gamma_of_rho(rho_hi, nx);
           moving = pm.gamma < g_lo - margin || pm.gamma > g_hi + margin;
-          pm.excess_sigmas = pm.gamma < g_lo   ? (pm.gamma - g_lo) / pm.gamma_sigma
-                             : pm.gamma > g_hi ? (pm.gamma - g_hi) / pm.gamma_sigma
-                                               : 0.0;
         }
         // nx <= 0 (ray at or above the horizon): no height bound; the epipolar test decides.
       }

@@ -115,6 +115,10 @@ struct MotionSegStats {
 struct ParallaxMeasurement {
   double gamma = 0.0, gamma_sigma = 0.0, rho = 0.0, epipolar_dist = 0.0;
   double excess_sigmas = 0.0;    // signed distance of gamma outside the static interval, in gamma_sigma
+  // Unclipped signed distances of gamma to the interval's bounds, in gamma_sigma: a static point
+  // has lo_sigmas >= 0 and hi_sigmas <= 0 (up to noise). Only meaningful when `bounded`.
+  double lo_sigmas = 0.0, hi_sigmas = 0.0;
+  bool bounded = false;          // the ray is below the horizon (n^T x > 0): the interval applies
   double epipolar_sigmas = 0.0;  // epipolar_dist in units of its noise (sqrt 2 noise_sigma)
   bool valid = false;
 };

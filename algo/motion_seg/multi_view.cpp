@@ -44,7 +44,7 @@ MultiViewParallax::Entry* MultiViewParallax::find_or_insert(std::uint32_t id) {
 double MultiViewParallax::score(std::uint32_t id) const {
   const Entry* e = find(id);
   if (!e || !(e->weight > 0)) return 0.0;
-  return std::fabs(e->sum) / std::sqrt(e->weight);
+  return std::fmax(-e->sum_lo, e->sum_hi) / std::sqrt(e->weight);
 }
 
 MotionSegStatus MultiViewParallax::update(std::span<const std::uint32_t> ids,
@@ -58,7 +58,9 @@ MotionSegStatus MultiViewParallax::update(std::span<const std::uint32_t> ids,
   const float decay = static_cast<float>(p_.decay);
   for (std::size_t i = 0; i < ids.size(); ++i) {
     const ParallaxMeasurement& m = parallax[i];
-    if (!m.valid || !std::isfinite(m.excess_sigmas) || labels[i] == MotionLabel::kUnknown) continue;
+    if (!m.valid || !m.bounded || !std::isfinite(m.lo_sigmas) || !std::isfinite(m.hi_sigmas) ||
+        labels[i] == MotionLabel::kUnknown)
+      continue;
     Entry* e = find_or_insert(ids[i]);
     if (!e) {
       if (stats) ++stats->dropped;
@@ -69,13 +71,15 @@ MotionSegStatus MultiViewParallax::update(std::span<const std::uint32_t> ids,
     float d = 1.0f;
     for (std::uint32_t k = 0; k < gap && k < 64; ++k) d *= decay;
     // Clamp one frame's contribution so that a single gross mismatch cannot dominate.
-    const float x = static_cast<float>(std::fmax(-10.0, std::fmin(10.0, m.excess_sigmas)));
-    e->sum = d * e->sum + x;
+    const float lo = static_cast<float>(std::fmax(-10.0, std::fmin(10.0, m.lo_sigmas)));
+    const float hi = static_cast<float>(std::fmax(-10.0, std::fmin(10.0, m.hi_sigmas)));
+    e->sum_lo = d * e->sum_lo + lo;
+    e->sum_hi = d * e->sum_hi + hi;
     e->weight = d * d * e->weight + 1.0f;
     e->last_frame = frame_;
     if (e->frames < 65535) ++e->frames;
-    if (labels[i] != MotionLabel::kMoving && e->frames >= p_.min_frames &&
-        std::fabs(e->sum) / std::sqrt(e->weight) > p_.moving_sigmas) {
+    const float lim = static_cast<float>(p_.moving_sigmas) * std::sqrt(e->weight);
+    if (labels[i] != MotionLabel::kMoving && e->frames >= p_.min_frames && (e->sum_lo < -lim || e->sum_hi > lim)) {
       labels[i] = MotionLabel::kMoving;
       if (stats) ++stats->upgraded;
     }

@@ -203,6 +203,8 @@ void read_frontend(Section s, algo::FrontendParams& f) {
   s.num("cluster_radius_px", f.cluster_radius_px, 1, 500);
   s.num("min_cluster_size", f.min_cluster_size, 1, 1000);
   s.flag("use_essential", f.use_essential);
+  s.flag("multi_view", f.multi_view);
+  s.num("multi_view_sigmas", f.multi_view_params.moving_sigmas, 0.5, 20);
   s.finish();
 }
 

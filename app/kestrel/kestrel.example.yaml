@@ -114,6 +114,11 @@ frontend:
   cluster_radius_px: 30.0
   min_cluster_size: 3
   use_essential: true
+  # plane+parallax only: accumulate each feature's parallax over frames (finds slow movers
+  # along the epipolar lines); a feature turns moving when its accumulated distance beyond the
+  # static interval exceeds multi_view_sigmas (one-sided; 3: 0.13 % for a static point at a bound)
+  multi_view: true
+  multi_view_sigmas: 3.0
 realtime:
   # 1..99: SCHED_FIFO (needs root or CAP_SYS_NICE); 0: normal scheduling
   fifo_priority: 0
