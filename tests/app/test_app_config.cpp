@@ -141,3 +141,40 @@ TEST_CASE("intrinsics come from the calibration file or from the field of view")
   REQUIRE_FALSE(app::resolve_intrinsics(cfg, k, err));
   REQUIRE(err.find("cal.yaml") != std::string::npos);
 }
+
+TEST_CASE("the recorder section: values, defaults from the example, errors that name the key") {
+  app::AppConfig ex;
+  std::vector<std::string> errs;
+  REQUIRE(app::load_app_config("app/kestrel/kestrel.example.yaml", ex, errs));
+  const app::AppConfig defaults;
+  REQUIRE_FALSE(ex.recorder.enabled);
+  REQUIRE(ex.recorder.ring_mib == defaults.recorder.ring_mib);
+  REQUIRE(ex.recorder.flush_kib == defaults.recorder.flush_kib);
+  REQUIRE(ex.recorder.frame_decimation == 1);
+
+  app::AppConfig cfg;
+  errs.clear();
+  REQUIRE(app::load_app_config(write("rec_ok", "recorder:\n  enabled: true\n  dir: /tmp/x\n  prefix: f\n"
+                                               "  max_file_mib: 8\n  max_files: 4\n  ring_mib: 4\n"
+                                               "  frame_decimation: 2\n  frame_colour: true\n  sync: false\n"
+                                               "  flush_kib: 256\n"),
+                               cfg, errs));
+  REQUIRE(cfg.recorder.enabled);
+  REQUIRE(cfg.recorder.dir == "/tmp/x");
+  REQUIRE(cfg.recorder.max_file_mib == 8);
+  REQUIRE(cfg.recorder.max_files == 4);
+  REQUIRE(cfg.recorder.ring_mib == 4);
+  REQUIRE(cfg.recorder.frame_decimation == 2);
+  REQUIRE(cfg.recorder.frame_colour);
+  REQUIRE_FALSE(cfg.recorder.sync);
+  REQUIRE(cfg.recorder.flush_kib == 256);
+
+  app::AppConfig bad;
+  errs.clear();
+  REQUIRE_FALSE(app::load_app_config(
+      write("rec_bad", "recorder:\n  ring_mib: 3\n  prefix: a/b\n  flush_kib: 1\n  colour: true\n"), bad, errs));
+  REQUIRE(has(errs, "recorder.ring_mib: 3 is not a power of two"));
+  REQUIRE(has(errs, "recorder.prefix:"));
+  REQUIRE(has(errs, "recorder.flush_kib:"));
+  REQUIRE(has(errs, "recorder.colour: unknown key"));
+}

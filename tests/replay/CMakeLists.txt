@@ -2,6 +2,10 @@ kestrel_add_test(test_log_replay SOURCES test_log_replay.cpp DEPS kestrel_hal_fl
 # The Application recorded and replayed end to end (app/core recorder + app/replay log replay).
 if(TARGET kestrel_app_replay)
   kestrel_add_test(test_log_replay_app SOURCES test_log_replay_app.cpp DEPS kestrel_app_replay kestrel_app_core kestrel_hal_fcu)
+  add_dependencies(test_log_replay_app kestrel-replay)
+  string(JOIN " " _kestrel_emu_log ${CMAKE_CROSSCOMPILING_EMULATOR})
+  target_compile_definitions(test_log_replay_app PRIVATE KESTREL_REPLAY_EXE="$<TARGET_FILE:kestrel-replay>"
+                             KESTREL_EXE_PREFIX="${_kestrel_emu_log}")
 endif()
 
 # Video replay: library calls in process, the kestrel-replay command line through the cross

@@ -7,7 +7,10 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <sys/wait.h>
+
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -111,6 +114,18 @@ TEST_CASE("log replay: a recorded Application run replays bit-identically and ma
   REQUIRE(a.setpoints > 0);
   CHECK(a.track_lines > 0);
   REQUIRE(a.warnings.empty());
+
+  // The command line: the same replay, exit 0, "MATCH", and the same bytes as the library run.
+  const std::string cmd = std::string(KESTREL_EXE_PREFIX) + " " + KESTREL_REPLAY_EXE + " --log " + rec.dir +
+                          "/log --out " + rec.dir + "/replay_cli > " + rec.dir + "/cli.txt 2>&1";
+  REQUIRE(std::system(cmd.c_str()) == 0);
+  const std::string cli = slurp(rec.dir + "/cli.txt");
+  INFO(cli);
+  REQUIRE(cli.find("identical -> MATCH") != std::string::npos);
+  REQUIRE(slurp(rec.dir + "/replay_cli/setpoints.csv") == slurp(rec.dir + "/replay_a/setpoints.csv"));
+  const std::string bad = std::string(KESTREL_EXE_PREFIX) + " " + KESTREL_REPLAY_EXE + " --log " + rec.dir +
+                          "/nothing.klog --out " + rec.dir + "/replay_cli2 > /dev/null 2>&1";
+  REQUIRE(WEXITSTATUS(std::system(bad.c_str())) == 1);
 }
 
 TEST_CASE("log replay: a torn log replays its intact part with a message; an unreadable log fails") {
