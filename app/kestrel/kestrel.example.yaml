@@ -83,15 +83,21 @@ selection:
 tracker:
   window_scans: 15
   max_tracks: 10
-  process_noise: 0.5
+  process_noise: 0.005
+  # NIS-adaptive process noise for turning targets: EWMA weight of the past NIS (0: off) and
+  # the largest q scale
+  maneuver_nis_alpha: 0.0
+  maneuver_max_q_scale: 100
   ransac_iterations: 40
-  min_init_score: 5
+  min_init_score: 7
   early_stop_score: 12
-  max_speed: 1.0
+  max_speed: 0.5
   gate: 11.8
   track_timeout_s: 1.0
-  good_inlier_ratio: 0.6
-  good_min_age_s: 0.15
+  good_inlier_ratio: 0.75
+  keep_inlier_ratio: 0.35
+  good_min_age_s: 0.2
+  good_max_coast_s: 0.15
   # gnn | pda
   association: gnn
   # constant_velocity | constant_acceleration

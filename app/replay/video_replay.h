@@ -13,8 +13,11 @@
 // distortion-free pinhole with `hfov_deg` (65 deg) horizontal field of view centred in the frame
 // (algo::intrinsics_from_hfov). dt comes from the Y4M frame rate: frame n (1-based) is at
 // t = (n - 1) / fps. Attitude (optional CSV `t_s,qw,qx,qy,qz`, body FRD -> NED, t_s from the
-// first frame) is slerped to each frame time. Parameters: module defaults, then an app YAML
-// (app/core/app_config.h: `frontend:` and `tracker:` sections), then command-line overrides.
+// first frame) is slerped to each frame time. Parameters: module defaults (with the default
+// mount, 45 deg down, which gives the front end its nominal "down" when there is no attitude),
+// then an app YAML (app/core/app_config.h: `mount:`, `frontend:` and `tracker:` sections), then
+// command-line overrides. The tracker's module defaults are used unchanged for footage: on the
+// 10 fps car14 clip they reach coverage 0.942 (tests/replay; algo/mtt/tracker_params.h).
 // Outputs are written to `*.partial` names and renamed when complete: after an error nothing
 // half-written carries a final name, and the message says so. tracks.txt and annotated.y4m are
 // deterministic (bit-identical on the same build); summary.json holds timings, which are not.
