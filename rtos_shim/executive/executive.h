@@ -54,11 +54,13 @@ constexpr std::uint64_t major_frame_length(const std::array<TaskSpec, N>& table)
 }
 
 // True if every period >= 1, every phase < period, and in every minor frame of the major frame
-// the budgets of the due tasks sum to at most minor_us.
+// the budgets of the due tasks sum to at most minor_us. A null entry is refused by the
+// Executive's constructor, not here: GCC cannot fold a function pointer's null check in a
+// constant expression under -fsanitize=address,undefined.
 template <std::size_t N>
 constexpr bool feasible(const std::array<TaskSpec, N>& table, std::uint32_t minor_us) {
   for (const auto& t : table) {
-    if (t.period == 0 || t.phase >= t.period || t.entry == nullptr) return false;
+    if (t.period == 0 || t.phase >= t.period) return false;
   }
   const std::uint64_t major = major_frame_length(table);
   for (std::uint64_t f = 0; f < major; ++f) {
