@@ -226,6 +226,76 @@ TEST_CASE("issue 9: following without any context (no height)", "[motion_seg][is
   REQUIRE(ours.precision() >= 0.9);
 }
 
+// A nearly planar scene leaves E with the homography's two-fold ambiguity; on real footage
+// (car14) E's pose is the wrong twin in ~15 % of the frames, and with the wrong plane the
+// followed car looks like static structure. Here E is replaced by the exact wrong twin of the
+// true (R, t / d, n); a coarse "down" prior (20 deg off, e.g. the mount's nominal down on a
+// tilted vehicle) must make the classifier take the other solution.
+TEST_CASE("plane ambiguity: a coarse down prior picks the right homography twin", "[motion_seg][issue9]") {
+  SceneParams sp = issue9_scene(40.0, 0.5);  // half speed, same direction, 40 m
+  sp.n_structure = 0;
+  sp.n_outlier = 0;
+  const auto s = kestrel::test::make_two_view(sp, 4242);
+  const auto prev = s.prev(), cur = s.cur();
+  static HomographyResult h;
+  static EssentialResult e;
+  RansacParams hp;
+  hp.threshold = 2.0 / kF;
+  REQUIRE(estimate_homography(prev, cur, hp, h) == GeometryStatus::kOk);
+  // The twin of H = R + t n^T (t = t_true / d): n' = b / |b|, u' = |b| n - |t|^2 n' / 2,
+  // R' = H (I + u' n'^T)^-1, t' = R' u', with u = R^T t, b = u + |t|^2 n / 2.
+  const Eigen::Vector3d t = s.t / s.d, n = s.n;
+  const Eigen::Vector3d u = s.R.transpose() * t, b = u + 0.5 * t.squaredNorm() * n;
+  const Eigen::Vector3d n2 = b.normalized(), u2 = b.norm() * n - 0.5 * t.squaredNorm() * n2;
+  const Eigen::Matrix3d Hs = s.R + t * n.transpose();
+  const Eigen::Matrix3d R2 = Hs * (Eigen::Matrix3d::Identity() + u2 * n2.transpose()).inverse();
+  const Eigen::Vector3d t2 = R2 * u2;
+  REQUIRE((R2.transpose() * R2 - Eigen::Matrix3d::Identity()).norm() < 1e-9);
+  REQUIRE(std::fabs(n2.dot(n)) < 0.9);  // a genuinely different plane
+  Eigen::Matrix3d tx;
+  tx << 0, -t2.z(), t2.y(), t2.z(), 0, -t2.x(), -t2.y(), t2.x(), 0;
+  e.E = tx * R2;
+  e.E *= std::sqrt(2.0) / e.E.norm();
+  e.R = R2;
+  e.t = t2.normalized();
+  e.pose_valid = true;
+  e.status = GeometryStatus::kOk;
+  e.num_points = prev.size();
+  e.num_inliers = prev.size();
+  for (std::size_t i = 0; i < prev.size(); ++i) e.inlier[i] = 1;
+
+  const MotionSegParams p = seg_params(MotionSegMode::kPlaneParallax);
+  auto recall = [&](const std::vector<MotionLabel>& l) {
+    long mv = 0, hit = 0;
+    for (std::size_t i = 0; i < s.pts.size(); ++i)
+      if (s.pts[i].cls == PointClass::kMover && homography_transfer_error(s.H, s.pts[i].prev_true, s.pts[i].cur_true) * kF >= 2.0) {
+        ++mv;
+        hit += l[i] == MotionLabel::kMoving;
+      }
+    return mv > 0 ? double(hit) / double(mv) : 1.0;
+  };
+  std::vector<MotionLabel> l(prev.size());
+  MotionSegStats st;
+  // No prior: the wrong twin is used.
+  REQUIRE(classify_motion(prev, cur, h, &e, p, MotionContext{}, l, &st) == MotionSegStatus::kOk);
+  const double r_none = recall(l), n_none = std::fabs(st.normal.dot(n));
+  // Coarse prior 20 deg off the true down.
+  MotionContext ctx;
+  ctx.ground_normal_cam = Eigen::AngleAxisd(20.0 * M_PI / 180.0, Eigen::Vector3d::UnitX()) * n;
+  ctx.normal_valid = true;
+  ctx.normal_coarse = true;
+  REQUIRE(classify_motion(prev, cur, h, &e, p, ctx, l, &st) == MotionSegStatus::kOk);
+  const double r_prior = recall(l);
+  std::printf("plane ambiguity (E = wrong twin, target at half speed, 40 m): mover recall without prior %.3f (|n.n_true| %.3f), "
+              "with a 20 deg-off coarse prior %.3f (|n.n_true| %.3f)\n",
+              r_none, n_none, r_prior, std::fabs(st.normal.dot(n)));
+  CHECK(n_none < 0.9);
+  CHECK(std::fabs(st.normal.dot(n)) > 0.995);
+  CHECK((st.t_over_d - t).norm() < 0.1 * t.norm());
+  CHECK(r_prior >= 0.9);
+  CHECK(r_prior > r_none);
+}
+
 TEST_CASE("issue 9: the against-direction ambiguity is reported, not hidden", "[motion_seg][issue9]") {
   // A target moving against the camera at speed ratio a looks exactly like a static point at
   // height ratio a / (1 + a) in any number of views; it is detectable only when that height
