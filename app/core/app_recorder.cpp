@@ -234,7 +234,10 @@ AppHal AppRecorder::wrap(const AppHal& hal) {
     inner_clock_ = hal.clock;
     clock_ = std::make_unique<RecordingClock>(*hal.clock, rec_);
     h.clock = clock_.get();
+    if (hal.cost_clock == hal.clock) h.cost_clock = clock_.get();  // cost reads are loop-clock reads
   }
+  if (h.cost_clock != nullptr && h.cost_clock != h.clock) hal_flags_ |= kHalCostClock;
+  if (hal.tlog != nullptr) hal_flags_ |= kHalTlog;
   return h;
 }
 

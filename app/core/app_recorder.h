@@ -53,6 +53,8 @@ enum AppHalFlags : std::uint32_t {
   kHalFcuLink = 1u << 0,
   kHalImu = 1u << 1,
   kHalRangefinder = 1u << 2,
+  kHalCostClock = 1u << 3,  // task cost measured on a separate (unrecorded) clock
+  kHalTlog = 1u << 4,       // a .tlog was written (FcuProtocol reads the loop clock to stamp it)
 };
 
 constexpr std::size_t kMaxVisionRecordBytes = 128 + 116 * algo::kMaxTracks;  // fixed part + per track
@@ -95,6 +97,7 @@ class RecordingClock final : public rt::Clock {
 class AppRecorder {
  public:
   explicit AppRecorder(const RecorderConfigFile& rc);  // allocates the ring (init time)
+  ~AppRecorder() { (void)close(); }                     // flushes what is left (shutdown)
   AppRecorder(const AppRecorder&) = delete;
   AppRecorder& operator=(const AppRecorder&) = delete;
 

@@ -13,6 +13,7 @@
 #include "app/core/app_recorder.h"
 #include "app/core/application.h"
 #include "hal/flightlog/replay_hal.h"
+#include "hal/mavlink/tlog.h"
 
 namespace kestrel::app::replay {
 namespace {
@@ -171,6 +172,14 @@ int run_log_replay(const LogReplayOptions& o, LogReplayResult& r, std::string& e
   h.imu = (rc.hal_flags & kHalImu) ? &hal->imu() : nullptr;
   h.rangefinder = (rc.hal_flags & kHalRangefinder) ? &hal->rangefinder() : nullptr;
   h.clock = &clock;
+  // The live executive read task costs from its own clock (not in the log): so must this one,
+  // or its cost reads would consume the recorded loop-clock reads.
+  static rt::ThreadCpuClock cost_clock;
+  if (rc.hal_flags & kHalCostClock) h.cost_clock = &cost_clock;
+  // Same for the .tlog: FcuProtocol stamps every logged frame with a loop-clock read. The replay's
+  // tlog is never written out (when full, appends fail; the reads happen all the same).
+  static hal::mavlink::TlogWriter tlog;
+  if (rc.hal_flags & kHalTlog) h.tlog = &tlog;
   h.on_output = &on_output;
   h.output_ctx = &sink;
   auto app = std::make_unique<Application>(rc.cfg, h);
@@ -216,6 +225,19 @@ int run_log_replay(const LogReplayOptions& o, LogReplayResult& r, std::string& e
       ++r.outputs_identical;
     } else if (r.first_mismatch < 0) {
       r.first_mismatch = static_cast<std::int64_t>(i);
+      char b[256];
+      if (i < sink.outputs.size()) {
+        const auto& x = sink.outputs[i];
+        std::size_t k = 0;
+        while (k < x.bytes.size() && k < rec[i]->payload.size() && x.bytes[k] == rec[i]->payload[k]) ++k;
+        std::snprintf(b, sizeof b, "output #%zu: recorded type 0x%x t %lld (%zu bytes), replayed type 0x%x t %lld (%zu bytes), "
+                      "first differing byte %zu", i, rec[i]->type, static_cast<long long>(rec[i]->t_ns),
+                      rec[i]->payload.size(), x.type, static_cast<long long>(x.t_ns), x.bytes.size(), k);
+      } else {
+        std::snprintf(b, sizeof b, "output #%zu: recorded type 0x%x t %lld, not replayed", i, rec[i]->type,
+                      static_cast<long long>(rec[i]->t_ns));
+      }
+      r.mismatch_detail = b;
     }
   }
   const bool damaged = r.records_corrupt > 0 || r.torn_tails > 0;
@@ -245,7 +267,7 @@ int run_log_replay(const LogReplayOptions& o, LogReplayResult& r, std::string& e
     r.warnings += std::to_string(hal->bad_payloads()) + " record(s) with an undecodable payload ignored\n";
   if (!r.outputs_match && r.first_mismatch >= 0)
     r.warnings += "replayed outputs differ from the recorded ones from output #" + std::to_string(r.first_mismatch) +
-                  " on (a different build, a real-time log, or dropped records)\n";
+                  " on (a different build or dropped records): " + r.mismatch_detail + "\n";
 
   std::FILE* f = std::fopen(r.summary_path.c_str(), "w");
   if (!f) {

@@ -36,6 +36,7 @@ struct LogReplayResult {
   bool exact_clock = false;  // the log holds the live clock reads (replayed in order)
   std::uint64_t outputs_recorded = 0, outputs_replayed = 0, outputs_identical = 0;
   std::int64_t first_mismatch = -1;  // index of the first recorded output that differs
+  std::string mismatch_detail;       // what differs there (types, times, first differing byte)
   bool outputs_match = false;        // every recorded output identical (and none missing)
   std::uint64_t fcu_tx_recorded = 0, fcu_tx_replayed = 0;
   bool fcu_tx_match = false;         // the replayed FCU bytes equal the recorded ones (prefix if torn)

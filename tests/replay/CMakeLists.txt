@@ -6,6 +6,12 @@ if(TARGET kestrel_app_replay)
   string(JOIN " " _kestrel_emu_log ${CMAKE_CROSSCOMPILING_EMULATOR})
   target_compile_definitions(test_log_replay_app PRIVATE KESTREL_REPLAY_EXE="$<TARGET_FILE:kestrel-replay>"
                              KESTREL_EXE_PREFIX="${_kestrel_emu_log}")
+  # The simulator's Application recorded and replayed (same build): outputs reproduced exactly.
+  if(TARGET kestrel-sim AND NOT CMAKE_CROSSCOMPILING)
+    add_test(NAME sim_log_replay COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sim_log_replay.sh $<TARGET_FILE:kestrel-sim>
+             $<TARGET_FILE:kestrel-replay> ${PROJECT_SOURCE_DIR}/app/sim/scenarios)
+    set_tests_properties(sim_log_replay PROPERTIES TIMEOUT 300)
+  endif()
 endif()
 
 # Video replay: library calls in process, the kestrel-replay command line through the cross
