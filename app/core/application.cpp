@@ -348,8 +348,11 @@ void Application::send_setpoint(const algo::Setpoint& sp) {
   hal::mavlink::SetpointInput in;
   bool ok = true;
   if (sp.mode == algo::SetpointMode::kAccel) {
-    in.mode = hal::mavlink::SetpointMode::kAcceleration;
+    // With the heading law's yaw rate when it gives one (type_mask 1087), else accel only.
+    const bool rate = sp.yaw_rate_valid && std::isfinite(sp.yaw_rate_rps);
+    in.mode = rate ? hal::mavlink::SetpointMode::kAccelerationYawRate : hal::mavlink::SetpointMode::kAcceleration;
     for (int i = 0; i < 3; ++i) in.accel_ned_m_s2[i] = sp.accel_ned[i];
+    if (rate) in.yaw_rate_rad_s = sp.yaw_rate_rps;
     ok = finite(sp.accel_ned);
   } else {
     // kVelocity, and kHold as zero velocity + zero yaw rate (holds position, type_mask 1479).

@@ -342,12 +342,14 @@ void FcuProtocol::step_tx() {
 
 FcuStatus FcuProtocol::send_setpoint(const SetpointInput& sp) {
   SetPositionTargetLocalNed m;
-  if (sp.mode == SetpointMode::kAcceleration) {
-    if (!finite3(sp.accel_ned_m_s2)) return FcuStatus::kInvalid;
+  if (sp.mode == SetpointMode::kAcceleration || sp.mode == SetpointMode::kAccelerationYawRate) {
+    const bool rate = sp.mode == SetpointMode::kAccelerationYawRate;
+    if (!finite3(sp.accel_ned_m_s2) || (rate && !std::isfinite(sp.yaw_rate_rad_s))) return FcuStatus::kInvalid;
     m.afx = sp.accel_ned_m_s2[0];
     m.afy = sp.accel_ned_m_s2[1];
     m.afz = sp.accel_ned_m_s2[2];
-    m.type_mask = kTypeMaskAccelOnly;
+    if (rate) m.yaw_rate = sp.yaw_rate_rad_s;
+    m.type_mask = rate ? kTypeMaskAccelYawRate : kTypeMaskAccelOnly;
   } else if (sp.mode == SetpointMode::kVelocityYawRate) {
     if (!finite3(sp.vel_ned_m_s) || !std::isfinite(sp.yaw_rate_rad_s)) return FcuStatus::kInvalid;
     m.vx = sp.vel_ned_m_s[0];

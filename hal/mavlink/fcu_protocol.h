@@ -66,14 +66,16 @@ struct FcuConfig {
   std::int64_t tlog_offset_us = 0;  // added to Clock time for .tlog stamps (e.g. Unix epoch)
 };
 
-enum class SetpointMode : std::uint8_t { kNone, kAcceleration, kVelocityYawRate };
+// kAccelerationYawRate: acceleration + yaw rate (type_mask 1087), the follow law's accel output
+// with its heading command (eqs. 16-19); kAcceleration alone drops the heading.
+enum class SetpointMode : std::uint8_t { kNone, kAcceleration, kVelocityYawRate, kAccelerationYawRate };
 
 // Plain setpoint the app fills from the controller's output.
 struct SetpointInput {
   SetpointMode mode = SetpointMode::kNone;
   float accel_ned_m_s2[3] = {0, 0, 0};  // kAcceleration
   float vel_ned_m_s[3] = {0, 0, 0};     // kVelocityYawRate
-  float yaw_rate_rad_s = 0;             // kVelocityYawRate
+  float yaw_rate_rad_s = 0;             // kVelocityYawRate, kAccelerationYawRate
 };
 
 struct FcuHeartbeat {

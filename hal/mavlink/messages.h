@@ -53,6 +53,7 @@ constexpr std::uint8_t kCameraTrackingTargetDataInStatus = 4;
 
 // POSITION_TARGET_TYPEMASK
 constexpr std::uint16_t kTypeMaskAccelOnly = 3135;       // ignore pos, vel, yaw, yaw rate
+constexpr std::uint16_t kTypeMaskAccelYawRate = 1087;    // ignore pos, vel, yaw (accel + yaw rate)
 constexpr std::uint16_t kTypeMaskVelocityYawRate = 1479;  // ignore pos, accel, yaw
 
 // --- messages ------------------------------------------------------------------------------

@@ -78,7 +78,7 @@ void SimFcu::handle_setpoint(const mv::SetPositionTargetLocalNed& m, std::int64_
     ++stats_.setpoints_rejected;
     return;
   }
-  if (mask == mv::kTypeMaskAccelOnly) ++stats_.setpoints_accel;
+  if (mask == mv::kTypeMaskAccelOnly || mask == mv::kTypeMaskAccelYawRate) ++stats_.setpoints_accel;
   else if (mask == mv::kTypeMaskVelocityYawRate) ++stats_.setpoints_vel;
   else ++stats_.setpoints_other;
   Eigen::Vector3d pos(m.x, m.y, m.z), vel(m.vx, m.vy, m.vz), acc(m.afx, m.afy, m.afz);

@@ -237,6 +237,20 @@ TEST_CASE("Setpoints: dry_run sends nothing; accel and velocity type masks", "[f
   REQUIRE(v.vz == 0.5f);
   REQUIRE(v.yaw_rate == 0.3f);
   REQUIRE(v.afx == 0.0f);
+  // Acceleration + yaw rate (the follow law's accel output with its heading command).
+  SetpointInput ayr = acc;
+  ayr.mode = SetpointMode::kAccelerationYawRate;
+  ayr.yaw_rate_rad_s = -0.2f;
+  REQUIRE(fx.fcu->send_setpoint(ayr) == FcuStatus::kOk);
+  ayr.yaw_rate_rad_s = std::nanf("");
+  REQUIRE(fx.fcu->send_setpoint(ayr) == FcuStatus::kInvalid);
+  const auto sp2 = fx.sent_of(SetPositionTargetLocalNed::kId);
+  REQUIRE(sp2.size() == 3);
+  const auto ay = sp2[2].as<SetPositionTargetLocalNed>();
+  REQUIRE(ay.type_mask == 1087);
+  REQUIRE(ay.afx == 0.5f);
+  REQUIRE(ay.yaw_rate == -0.2f);
+  REQUIRE(ay.vx == 0.0f);
 }
 
 TEST_CASE("Telemetry is decoded into plain structs and the HAL adapters", "[fcu]") {
