@@ -58,8 +58,21 @@ if [ "$what" = sim ]; then
   install "${host_pkgs[@]}"
   build host-release kestrel-sim
   log "kestrel-sim --scenario square"
-  ./build/host-release/app/sim/kestrel-sim --scenario square --out out/sim/square "${@:2}"
-  exit 0
+  rc=0
+  ./build/host-release/app/sim/kestrel-sim --scenario square --out out/sim/square "${@:2}" || rc=$?
+  o=out/sim/square
+  echo
+  echo "plots:   $o/errors.svg (x, y and yaw error vs time, cf. the paper's Fig. 9), $o/topdown.svg (paths)"
+  if [ -f "$o/video.mp4" ]; then
+    echo "video:   $o/video.mp4 (annotated camera; also $o/video.y4m)"
+  elif [ -f "$o/video.y4m" ]; then
+    echo "video:   $o/video.y4m (annotated camera, YUV4MPEG2; install ffmpeg for an .mp4)"
+  else
+    echo "video:   none (--no-video)"
+  fi
+  echo "reports: $o/summary.json (deterministic per seed), $o/timing.json, $o/errors.csv, FCU link $o/fcu_link.tlog"
+  [ $rc -eq 0 ] || echo "kestrel-sim: a pass criterion of 'square' failed (rc $rc, see the checks above)"
+  exit $rc
 fi
 
 install "${host_pkgs[@]}" "${test_pkgs[@]}"

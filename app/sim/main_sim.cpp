@@ -92,6 +92,7 @@ struct Run {
   std::uint64_t last_vision_seq = 0;
   hal::mavlink::TlogWriter* tlog = nullptr;
   int tlog_fd = -1;
+  std::FILE* trace = nullptr;  // KESTREL_SIM_TRACE=FILE: one line per vision frame (debugging)
 };
 
 void on_frame(void* ctx, const hs::FrameTruth& truth, const hs::Renderer& r) {
@@ -134,6 +135,51 @@ void on_frame(void* ctx, const hs::FrameTruth& truth, const hs::Renderer& r) {
   if (seq != run.last_vision_seq) {
     run.last_vision_seq = seq;
     run.rec.on_vision(*run.app, *run.sim);
+    if (run.trace != nullptr) {
+      rep::HeapPause p;
+      const auto& v = run.app->vision();
+      const auto& d = run.app->frontend_debug();
+      std::fprintf(run.trace, "%.3f fe=%s feat=%zu inH=%zu inE=%zu mov=%zu z=%zu tracks=%zu sel=%d/%u state=%d tgt=(%.3f,%.3f)",
+                   s.t_s, algo::to_string(v.frontend_status), d.features.size(), d.n_inliers_h, d.n_inliers_e,
+                   d.n_moving, v.scan.z.size(), v.tracks.tracks.size(), v.selection.has_target ? 1 : 0,
+                   v.selection.selected_id, s.state,
+                   fi >= 0 ? truth.targets[static_cast<std::size_t>(fi)].eps_c.x() : 0.0,
+                   fi >= 0 ? truth.targets[static_cast<std::size_t>(fi)].eps_c.y() : 0.0);
+      {
+        const auto& fs = run.app->follow_status();
+        const auto& sp = run.app->setpoint();
+        std::fprintf(run.trace, " ev(%.2f,%.2f) evd(%.2f,%.2f) a(%.2f,%.2f) vsp(%.2f,%.2f) vv(%.2f,%.2f) yaw %.2f yd %.2f sp%d", fs.eps_v.x(), fs.eps_v.y(),
+                     fs.eps_dot_v.x(), fs.eps_dot_v.y(), sp.accel_ned.x(), sp.accel_ned.y(), sp.vel_ned.x(), sp.vel_ned.y(), truth.v_ned.x(), truth.v_ned.y(),
+                     fs.yaw_rad, fs.yaw_desired_rad, static_cast<int>(sp.mode));
+        std::fprintf(run.trace, " w(%.3f,%.3f,%.3f) vt(%.2f,%.2f) cv%d yr %.2f", truth.omega_b.x(), truth.omega_b.y(), truth.omega_b.z(),
+                     fs.v_target_ned.x(), fs.v_target_ned.y(), fs.course_valid ? 1 : 0, sp.yaw_rate_rps);
+      }
+      for (const auto& z : v.scan.z) std::fprintf(run.trace, " z(%.3f,%.3f)", z.pos.x(), z.pos.y());
+      // Homography transfer residuals (px) of the features on the followed target vs the rest.
+      if (fi >= 0 && v.motion.valid) {
+        const auto& tt = truth.targets[static_cast<std::size_t>(fi)];
+        const auto& k = run.sim->renderer().camera().intrinsics();
+        const Eigen::Matrix3d K = (Eigen::Matrix3d() << k.fx, 0, k.cx, 0, k.fy, k.cy, 0, 0, 1).finished();
+        const Eigen::Matrix3d Hp = K * v.motion.H.cast<double>() * K.inverse();
+        double on_sum = 0, off_sq = 0, off_max = 0;
+        int on_n = 0, on_mov = 0, off_n = 0, off_mov = 0;
+        for (const auto& f : d.features) {
+          const Eigen::Vector3d q = Hp * Eigen::Vector3d(f.prev_px.x(), f.prev_px.y(), 1);
+          const double r = (f.cur_px.cast<double>() - q.head<2>() / q.z()).norm();
+          const Eigen::Vector2d en((f.cur_px.x() - k.cx) / k.fx, (f.cur_px.y() - k.cy) / k.fy);
+          const bool on = (en.array() >= tt.box_min.array()).all() && (en.array() <= tt.box_max.array()).all();
+          const bool mv = f.label == algo::MotionLabel::kMoving;
+          if (on) { on_sum += r; ++on_n; on_mov += mv; }
+          else { off_sq += r * r; off_max = std::max(off_max, r); ++off_n; off_mov += mv; }
+        }
+        std::fprintf(run.trace, " | on %d (mov %d) r_mean %.2f | off %d (mov %d) r_rms %.3f r_max %.2f", on_n, on_mov,
+                     on_n ? on_sum / on_n : 0.0, off_n, off_mov, off_n ? std::sqrt(off_sq / off_n) : 0.0, off_max);
+      }
+      for (const auto& tk : v.tracks.tracks)
+        std::fprintf(run.trace, " T%u%s(%.3f,%.3f v%.2f,%.2f ir%.2f)", tk.id, tk.good ? "g" : "", tk.pos.x(), tk.pos.y(),
+                     tk.vel.x(), tk.vel.y(), tk.inlier_ratio);
+      std::fprintf(run.trace, "\n");
+    }
   }
   if (run.tlog != nullptr && run.tlog_fd >= 0 && run.tlog->size() > hal::mavlink::TlogWriter::kCapacity / 2) {
     (void)run.tlog->flush(run.tlog_fd);
@@ -250,6 +296,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "kestrel-sim: %s\n", err.c_str());
     return 2;
   }
+  if (const char* tp = std::getenv("KESTREL_SIM_TRACE"); tp != nullptr && *tp != 0) run.trace = std::fopen(tp, "w");
   sim->set_frame_observer(&on_frame, &run);
 
   // Run in virtual time, one second per chunk (progress bar on a terminal).

@@ -2,9 +2,10 @@
 ---
 # FCU link faults: UART byte loss and corruption, then a 4 s FCU heartbeat loss (Kestrel must
 # report the FCU lost and disengage; the simulated FCU falls back to hover after 1 s without
-# setpoints).
+# setpoints). The operator re-engages at 36 s (restart_follow_s): following must resume.
 name: fault_link
 description: "square with UART byte loss/corruption and an FCU heartbeat loss"
+app_config: app/kestrel_sim.yaml
 duration_s: 50
 seed: 10
 settle_s: 8
@@ -14,7 +15,7 @@ targets:
     followed: 1
     route: { kind: square, size_m: 40, speed_m_s: 3, accel_m_s2: 1.5, fillet_m: 2, start_s: 8 }
 vehicle: { start_n_m: -33, start_e_m: -20, height_m: 15 }
-fcu: { start_follow_s: 3 }
+fcu: { start_follow_s: 3, restart_follow_s: 36 }
 faults:
   - { kind: uart_loss, start_s: 12, duration_s: 8, value: 0.002 }
   - { kind: uart_corrupt, start_s: 12, duration_s: 8, value: 0.002 }

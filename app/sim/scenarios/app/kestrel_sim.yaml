@@ -1,0 +1,28 @@
+%YAML:1.0
+---
+# Kestrel's configuration for the bundled kestrel-sim scenarios (each scenario names it with
+# `app_config: app/kestrel_sim.yaml`). Only what differs from the firmware defaults
+# (app/kestrel/kestrel.example.yaml) is listed; kestrel-sim itself sets the camera size, fps,
+# field of view and mount from the scenario, and the height setpoint from `height_sp_m`.
+# Why each override (measured on `square`, seed 1; see app/sim/scenarios/README.md):
+frontend:
+  # A 3 m/s car 15-20 m ahead moves 0.7-1.4 px per frame at 30 Hz; the default eta1 (2 px)
+  # labels it static while the vehicle hovers (no parallax geometry), so it was never
+  # acquired. The rendered ground's KLT transfer noise is ~0.07-0.1 px RMS (the default
+  # 0.5 px models real footage): eta1 0.5 px and noise 0.2 px keep >= 4 sigma of margin.
+  eta1_px: 0.5
+  noise_px: 0.2
+  # Multi-view parallax evidence (on by default since 189a6c2) made the followed car drop
+  # out every ~1 s in square (lost 57 s of 75 with it, 0 s without, same config otherwise).
+  # Reported to the front-end owner; off here until that is understood.
+  multi_view: false
+control:
+  # LOS rate from the finite-difference target-velocity observer: the tracker's velocity is
+  # homography-compensated (ground-relative), so eq. (14) with it adds the camera rotation
+  # term twice and the loop limit-cycles in pitch (accel flipping +-3 m/s^2 every frame).
+  los_rate: finite_diff
+  # Slower heading alignment: turning the vehicle at 1 rad/s onto a 90-deg corner swings the
+  # target out of the 70-deg field of view before the position law has moved the vehicle
+  # (lost at every corner). 0.3 rad/s with k_yaw 0.8: never lost in square.
+  yaw_rate_max_rps: 0.3
+  k_yaw: 0.8
