@@ -290,6 +290,7 @@ bool load_app_config(const std::string& path, AppConfig& cfg, std::vector<std::s
       s.flag("frame_colour", r.frame_colour);
       s.flag("sync", r.sync);
       s.num("flush_kib", r.flush_kib, 16, 65536);
+      s.num("flush_us", r.flush_us, 0, 100000);
       s.finish();
     }
   } catch (const cv::Exception& e) {

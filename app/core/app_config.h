@@ -79,7 +79,8 @@ struct RecorderConfigFile {
   int frame_decimation = 1;     // store every Nth frame (1 = all, exact replay; 0 = none)
   bool frame_colour = false;    // store chroma planes too (forced on when selection.reid is on)
   bool sync = true;             // fdatasync after each flush (crash safety of flushed records)
-  int flush_kib = 1024;         // bytes the recorder task writes per run (10 Hz)
+  int flush_kib = 1024;         // bytes the recorder task writes per run (10 Hz) ...
+  int flush_us = 800;           // ... and, without sync, time per run (checked every 128 KiB; 0: bytes only)
 };
 
 struct AppConfig {

@@ -263,7 +263,28 @@ bool AppRecorder::open(std::uint64_t session_id, std::string& err) {
 }
 
 hal::flightlog::FlushResult AppRecorder::flush() {
-  return rec_.flush(static_cast<std::size_t>(rc_.flush_kib) << 10);
+  const std::size_t max = static_cast<std::size_t>(rc_.flush_kib) << 10;
+  // With fdatasync per FlightRecorder::flush() call, one call (a sync per chunk would cost more
+  // than the data). Without: chunks until the byte or the time budget is used. The budget is wall
+  // time (CLOCK_MONOTONIC, also in virtual-time runs: the disk is real), never the loop clock
+  // (a replay has no recorder: its reads must not be in the log). Only how much is written per
+  // run depends on it, never what.
+  if (rc_.sync || rc_.flush_us <= 0) return rec_.flush(max);
+  constexpr std::size_t kChunk = 128u << 10;
+  static const rt::PosixClock wall;
+  const std::int64_t t0 = wall.now_ns(), budget = static_cast<std::int64_t>(rc_.flush_us) * 1000;
+  hal::flightlog::FlushResult total;
+  while (total.bytes < max) {
+    const std::size_t want = max - total.bytes < kChunk ? max - total.bytes : kChunk;
+    const hal::flightlog::FlushResult r = rec_.flush(want);
+    total.bytes += r.bytes;
+    total.records += r.records;
+    total.more = r.more;
+    if (r.status != hal::flightlog::LogStatus::kOk) total.status = r.status;
+    if (!r.more || r.bytes == 0 || r.status != hal::flightlog::LogStatus::kOk) break;
+    if (wall.now_ns() - t0 >= budget) break;
+  }
+  return total;
 }
 
 }  // namespace kestrel::app

@@ -150,5 +150,7 @@ recorder:
   frame_colour: false
   # fdatasync after each flush: flushed records survive power loss
   sync: true
-  # bytes written per recorder-task run (10 Hz)
+  # bytes written per recorder-task run (10 Hz) ...
   flush_kib: 1024
+  # ... and, when sync is off, the time per run (checked every 128 KiB; 0: bytes only)
+  flush_us: 800
