@@ -263,6 +263,13 @@ bool AppRecorder::open(std::uint64_t session_id, std::string& err) {
 }
 
 hal::flightlog::FlushResult AppRecorder::flush() {
+  // Dropped records make a replay inexact: say so in the log (the replay reports it). Stamped
+  // with the unrecorded clock: a replay has no recorder task reading the loop clock.
+  const std::uint64_t drops = rec_.stats().records_dropped;
+  if (drops != drops_logged_ && inner_clock_ != nullptr &&
+      rec_.log_record(to_u16(AppRecordType::kAppRecorderDrops), inner_clock_->now_ns(), &drops, sizeof drops) ==
+          hal::flightlog::LogStatus::kOk)
+    drops_logged_ = drops;
   const std::size_t max = static_cast<std::size_t>(rc_.flush_kib) << 10;
   // With fdatasync per FlightRecorder::flush() call, one call (a sync per chunk would cost more
   // than the data). Without: chunks until the byte or the time budget is used. The budget is wall

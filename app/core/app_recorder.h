@@ -45,6 +45,7 @@ enum class AppRecordType : std::uint16_t {
   kAppVision = 0x101,
   kAppSetpoint = 0x102,
   kAppClock = 0x103,
+  kAppRecorderDrops = 0x104,  // u64 records dropped so far (ring full), logged when it grows
 };
 constexpr std::uint16_t to_u16(AppRecordType t) { return static_cast<std::uint16_t>(t); }
 
@@ -139,6 +140,7 @@ class AppRecorder {
   const rt::Clock* inner_clock_ = nullptr;
   std::uint32_t hal_flags_ = 0;
   bool colour_ = false;
+  std::uint64_t drops_logged_ = 0;
 };
 
 }  // namespace kestrel::app

@@ -260,6 +260,14 @@ int run_log_replay(const LogReplayOptions& o, LogReplayResult& r, std::string& e
   if (r.frames_missing > 0)
     r.warnings += std::to_string(r.frames_missing) +
                   " frame(s) were decimated by the recorder (no pixels): the replay is not exact\n";
+  std::uint64_t dropped = 0;
+  for (const auto& x : hal->recorded_outputs())
+    if (x.type == to_u16(AppRecordType::kAppRecorderDrops) && x.payload.size() == sizeof dropped)
+      std::memcpy(&dropped, x.payload.data(), sizeof dropped);
+  r.recorder_dropped = dropped;
+  if (dropped > 0)
+    r.warnings += "the recorder dropped " + std::to_string(dropped) +
+                  " record(s) (ring full) during the flight: the replay diverges after the first drop\n";
   if (!r.exact_clock)
     r.warnings += "the log has no clock reads: replayed with time quantized to minor frames (exact only for a "
                   "log recorded in virtual time)\n";
@@ -276,7 +284,7 @@ int run_log_replay(const LogReplayOptions& o, LogReplayResult& r, std::string& e
   }
   std::fprintf(f,
                "{\n  \"log\": {\"files\": %zu, \"records_ok\": %llu, \"records_corrupt\": %llu, \"torn_tails\": %llu, "
-               "\"skipped_bytes\": %llu},\n"
+               "\"skipped_bytes\": %llu, \"recorder_dropped\": %llu},\n"
                "  \"frames\": {\"in_log\": %llu, \"decimated\": %llu, \"processed\": %llu, \"minor_frames\": %llu, "
                "\"skipped\": %llu},\n  \"clock\": \"%s\",\n"
                "  \"outputs\": {\"recorded\": %llu, \"replayed\": %llu, \"identical\": %llu, \"first_mismatch\": %lld, "
@@ -287,7 +295,8 @@ int run_log_replay(const LogReplayOptions& o, LogReplayResult& r, std::string& e
                "\"commands\": %llu}\n}\n",
                hal->sequence().files().size(), static_cast<unsigned long long>(r.records_ok),
                static_cast<unsigned long long>(r.records_corrupt), static_cast<unsigned long long>(r.torn_tails),
-               static_cast<unsigned long long>(r.skipped_bytes), static_cast<unsigned long long>(r.frames_in_log),
+               static_cast<unsigned long long>(r.skipped_bytes), static_cast<unsigned long long>(r.recorder_dropped),
+               static_cast<unsigned long long>(r.frames_in_log),
                static_cast<unsigned long long>(r.frames_missing), static_cast<unsigned long long>(r.frames_processed),
                static_cast<unsigned long long>(r.minor_frames), static_cast<unsigned long long>(r.frames_skipped),
                r.exact_clock ? "recorded reads" : "quantized to minor frames",

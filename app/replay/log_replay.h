@@ -34,6 +34,7 @@ struct LogReplayResult {
   std::uint64_t frames_in_log = 0, frames_missing = 0;  // frames_missing: decimated (not stored)
   std::uint64_t frames_processed = 0, minor_frames = 0, frames_skipped = 0;
   bool exact_clock = false;  // the log holds the live clock reads (replayed in order)
+  std::uint64_t recorder_dropped = 0;  // records the live recorder dropped (ring full), as logged
   std::uint64_t outputs_recorded = 0, outputs_replayed = 0, outputs_identical = 0;
   std::int64_t first_mismatch = -1;  // index of the first recorded output that differs
   std::string mismatch_detail;       // what differs there (types, times, first differing byte)

@@ -171,6 +171,7 @@ struct AppRigOptions {
   std::string record_dir;  // non-empty: recorder enabled into this folder
   int max_file_mib = 64, max_files = 8, frame_decimation = 1;
   int flush_kib = 8192;
+  int ring_mib = 32;
   bool sync = false;  // tmpfs/test speed; crash safety is tested in hal/flightlog
   rt::Clock* cost_clock = nullptr;
 };
@@ -196,7 +197,7 @@ struct AppRig {
     if (!o.record_dir.empty()) {
       cfg.recorder.enabled = true;
       cfg.recorder.dir = o.record_dir;
-      cfg.recorder.ring_mib = 32;
+      cfg.recorder.ring_mib = o.ring_mib;
       cfg.recorder.flush_kib = o.flush_kib;
       cfg.recorder.sync = o.sync;
       cfg.recorder.max_file_mib = o.max_file_mib;

@@ -226,6 +226,26 @@ TEST_CASE("recording: rotation bounds the log; a log whose start was rotated out
   REQUIRE(app::replay::run_log_replay({d + "/dec", d + "/replay_dec"}, r, err) == 0);
   REQUIRE(r.frames_missing > 0);
   REQUIRE(r.warnings.find("decimated") != std::string::npos);
+
+  // A ring too small for the frame rate (1 MiB, 16 KiB flushed per 100 ms): records are dropped,
+  // counted, logged, and the replay says its result cannot be exact.
+  test::AppRigOptions sm;
+  sm.record_dir = d + "/small";
+  sm.ring_mib = 1;
+  sm.flush_kib = 16;
+  std::uint64_t dropped = 0;
+  {
+    test::AppRig rig(sm);
+    REQUIRE(rig.ok);
+    rig.run_s(2.0);
+    dropped = rig.app->recorder()->stats().records_dropped;
+    REQUIRE(rig.app->stop_recording() == hal::flightlog::LogStatus::kOk);
+  }
+  REQUIRE(dropped > 0);
+  REQUIRE(app::replay::run_log_replay({d + "/small", d + "/replay_small"}, r, err) == 0);
+  REQUIRE(r.recorder_dropped > 0);
+  REQUIRE(r.recorder_dropped <= dropped);
+  REQUIRE(r.warnings.find("dropped") != std::string::npos);
 }
 
 TEST_CASE("recording: the loop with the recorder on runs allocation-free after init") {
