@@ -1,2 +1,5 @@
 kestrel_add_module(kestrel_algo_features LAYER algo SOURCES feature_tracker.cpp
                    DEPS Eigen3::Eigen opencv_core)
+# `#pragma omp simd` reductions in the LK inner loops (no OpenMP runtime: -fopenmp-simd only
+# honours the simd pragmas): SIMD sums instead of one serial float chain.
+target_compile_options(kestrel_algo_features PRIVATE -fopenmp-simd)

@@ -53,6 +53,7 @@ inline void sample_window(const FeatureTracker::Level& L, const Bilinear& b, int
     const std::uint8_t* r0 = L.data + static_cast<std::ptrdiff_t>(b.iy + j) * L.stride + b.ix;
     const std::uint8_t* r1 = r0 + L.stride;
     float* o = out + j * n;
+#pragma omp simd
     for (int i = 0; i < n; ++i) o[i] = b.w00 * r0[i] + b.w01 * r0[i + 1] + b.w10 * r1[i] + b.w11 * r1[i + 1];
   }
 }
@@ -208,6 +209,7 @@ bool FeatureTracker::track_point(int a, int b, const Eigen::Vector2f& p, Eigen::
       const float* t0 = tmpl + j * m;
       const float* t1 = t0 + m;
       const float* t2 = t1 + m;
+#pragma omp simd reduction(+ : a11, a12, a22)
       for (int i = 0; i < n; ++i) {
         const float gx = (3.f * (t0[i + 2] - t0[i]) + 10.f * (t1[i + 2] - t1[i]) + 3.f * (t2[i + 2] - t2[i])) * (1.f / 32.f);
         const float gy = (3.f * (t2[i] - t0[i]) + 10.f * (t2[i + 1] - t0[i + 1]) + 3.f * (t2[i + 2] - t0[i + 2])) * (1.f / 32.f);
@@ -236,7 +238,9 @@ bool FeatureTracker::track_point(int a, int b, const Eigen::Vector2f& p, Eigen::
       if (!window_inside(I1, pad_, bj.ix, bj.iy, n)) return false;
       sample_window(I1, bj, n, J);
       float b1 = 0, b2 = 0, sabs = 0;
-      for (int k = 0; k < n * n; ++k) {
+      const int nn = n * n;
+#pragma omp simd reduction(+ : b1, b2, sabs)
+      for (int k = 0; k < nn; ++k) {
         const float e = J[k] - T[k];
         b1 += Ix[k] * e;
         b2 += Iy[k] * e;
