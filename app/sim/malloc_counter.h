@@ -1,5 +1,5 @@
-// Heap-allocation counter compiled into kestrel-sim only: interposes the malloc family (glibc
-// __libc_* forwarding; sanitizer allocator hooks under ASan) and counts every allocation in
+// Heap-allocation counter of kestrel-sim (rtos_shim/heap underneath: interposes the malloc family (glibc
+// __libc_* forwarding; sanitizer allocator hooks under ASan)) and counts every allocation in
 // the process while armed. kestrel-sim arms it after init; the host-only report code (video
 // annotation, file output) pauses it, so the count is the firmware path plus the simulated
 // world. Not thread-safe beyond relaxed atomics; kestrel-sim is single-threaded.

@@ -6,6 +6,7 @@
 
 #include <Eigen/Core>
 
+#include "rtos_shim/heap/heap_counter.h"
 #include "tests/support/alloc_guard.h"
 
 using kestrel::test::AllocGuard;
@@ -34,4 +35,15 @@ TEST_CASE("allocation guard sees no allocation in fixed-size Eigen arithmetic") 
   for (int i = 0; i < 100; ++i) x = a * x + x;
   REQUIRE(g.count() == 0);
   REQUIRE(x(0) > 1.0f);
+}
+
+TEST_CASE("heap counter: a HeapPause scope is not counted, counting resumes after it") {
+  AllocGuard g(false);
+  {
+    kestrel::rt::HeapPause pause;
+    std::vector<int> v(10);
+    REQUIRE(g.count() == 0);
+  }
+  std::vector<int> w(10);
+  REQUIRE(g.count() == 1);
 }

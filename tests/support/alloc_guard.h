@@ -2,7 +2,7 @@
 // posix_memalign, aligned_alloc, memalign, operator new in all its forms) made while armed,
 // by any code in the process, including shared libraries such as OpenCV.
 //
-// How: in normal builds the test executable interposes the malloc family (forwarding to
+// How: rtos_shim/heap (kestrel_rt_heap) interposes the malloc family (forwarding to
 // glibc's __libc_* entry points) and replaces the global operator new/delete; under
 // ASan/UBSan it uses __sanitizer_install_malloc_and_free_hooks instead. While armed it also
 // sets Eigen::internal::set_is_malloc_allowed(false) (EIGEN_RUNTIME_NO_MALLOC).
