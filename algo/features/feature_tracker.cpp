@@ -255,7 +255,8 @@ bool FeatureTracker::track_point(int a, int b, const Eigen::Vector2f& p, Eigen::
       }
       ql += delta;
       prev_delta = delta;
-      if (delta.squaredNorm() < eps2) break;
+      // Coarse levels only seed the next one (whose basin is ~r px): 0.1 level px is plenty.
+      if (delta.squaredNorm() < (l > 0 ? std::max(eps2, 0.01f) : eps2)) break;
     }
     d = ql - pl;
     if (l == 0 && !(mean_abs <= p_.lk_max_residual)) return false;

@@ -282,7 +282,13 @@ TEST_CASE("Frontend: degenerate input gives a defined status and no estimate", "
     CHECK(r.no_estimate());
   }
   SECTION("homography fails: independent motion everywhere") {
-    Rig r;
+    // A homography can still fit the few strips whose shifts happen to vary linearly with x
+    // (measured: up to ~25 % of the features, which then ends as kAllMoving); requiring half
+    // of the correspondences as inliers makes this scene a homography failure whatever the
+    // draw of shifts.
+    FrontendParams fp;
+    fp.min_inlier_fraction = 0.5;
+    Rig r(fp);
     CHECK(r.run(f0, T) == FrontendStatus::kFirstFrame);
     std::mt19937 rng(3);
     std::uniform_real_distribution<double> u(-7, 7);
