@@ -421,8 +421,22 @@ int Recorder::finish(Application& app, hs::Simulator& sim, const RunTotals& tot,
                      st.max_ns() / 1e3, static_cast<unsigned long long>(st.overruns));
       }
       if (p.max_overruns >= 0) timing_pass = timing_pass && exe.total_overruns() <= p.max_overruns;
+      double load[3] = {0, 0, 0};
+      const int nl = ::getloadavg(load, 3);
+      // How the cost is measured, so that an overrun count can be judged: each task's cost is the
+      // CPU time of the executive's thread during the task (ThreadCpuClock); virtual time makes the
+      // schedule itself exact, so overruns come only from CPU cost, which a loaded shared host
+      // inflates (cache/SMT contention, steal time). The load average is recorded with it.
+      std::fprintf(f, "\n  ],\n  \"cost_clock\": \"thread CPU time (CLOCK_THREAD_CPUTIME_ID)\",\n  \"host_load_avg_1min\": %.2f", nl > 0 ? load[0] : -1.0);
+      std::fprintf(f, ",\n  \"tasks_p99_within_budget\": {");
+      for (std::size_t i = 0; i < exe.task_count(); ++i) {
+        const auto& st = exe.stats(i);
+        std::fprintf(f, "%s\"%s\": %s", i ? ", " : "", exe.task(i).name,
+                     st.percentile_ns(0.99) <= exe.task(i).budget_us * 1000.0 ? "true" : "false");
+      }
+      std::fprintf(f, "}");
       if (p.min_speedup >= 0) timing_pass = timing_pass && speedup >= p.min_speedup;
-      std::fprintf(f, "\n  ],\n  \"timing_pass\": %s\n}\n", timing_pass ? "true" : "false");
+      std::fprintf(f, ",\n  \"timing_pass\": %s\n}\n", timing_pass ? "true" : "false");
       std::fclose(f);
     }
   }
@@ -474,6 +488,13 @@ int Recorder::finish(Application& app, hs::Simulator& sim, const RunTotals& tot,
   for (const auto& c : checks) {
     const bool ok = c.max ? c.value <= c.limit : c.value >= c.limit;
     std::printf("  %-4s %-24s %.4f (%s %.4f)\n", ok ? "ok" : "FAIL", c.name, c.value, c.max ? "<=" : ">=", c.limit);
+  }
+  for (std::size_t i = 0; i < exe.task_count(); ++i) {
+    const auto& st = exe.stats(i);
+    if (st.overruns == 0 && st.percentile_ns(0.99) <= exe.task(i).budget_us * 500.0) continue;
+    std::printf("  timing %-8s mean %.0f us, p99 %.0f us, max %.0f us vs budget %u us: %llu overruns in %llu runs (thread CPU time)\n",
+                exe.task(i).name, st.mean_ns() / 1e3, st.percentile_ns(0.99) / 1e3, st.max_ns() / 1e3, exe.task(i).budget_us,
+                static_cast<unsigned long long>(st.overruns), static_cast<unsigned long long>(st.count()));
   }
   std::printf("  %s; timing %s\n", pass ? "PASS" : "FAIL", timing_pass ? "ok" : "FAIL (see timing.json)");
   std::printf("  outputs in %s: summary.json timing.json errors.csv errors.svg topdown.svg fcu_link.tlog%s\n", out.c_str(),

@@ -452,8 +452,9 @@ void parse(Ctx& c, const cv::FileNode& root, Scenario& s) {
                                  "attitude_hz", "imu_hz", "local_position_hz", "distance_hz", "attitude_sigma_deg",
                                  "attitude_bias_deg", "gyro_sigma_rad_s", "gyro_bias_rad_s", "accel_sigma_m_s2",
                                  "accel_bias_m_s2", "range_sigma_m", "range_min_m", "range_max_m", "range_dropout_prob",
-                                 "range_outlier_prob", "start_follow_s"})) {
+                                 "range_outlier_prob", "start_follow_s", "restart_follow_s"})) {
     get_num(c, fn, "fcu", "start_follow_s", fc.start_follow_s, -1, 1e5);
+    get_num(c, fn, "fcu", "restart_follow_s", fc.restart_follow_s, -1, 1e5);
     get_num(c, fn, "fcu", "setpoint_timeout_s", fc.setpoint_timeout_s, 0.05, 60);
     get_bool(c, fn, "fcu", "auto_offboard", fc.auto_offboard);
     get_num(c, fn, "fcu", "vel_gain", fc.vel_gain, 0.1, 20);

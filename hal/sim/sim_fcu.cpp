@@ -45,6 +45,7 @@ void SimFcu::init(const SimFcuConfig& cfg, FcuLink& link, const VehicleState& s0
   have_att_ = have_imu_ = false;
   gcs_ = mv::LinkEncoder(255, 190);
   follow_sent_ = false;
+  restart_sent_ = false;
 }
 
 template <typename M>
@@ -183,9 +184,12 @@ void SimFcu::step(std::int64_t now_ns, const VehicleState& truth, const World& w
     if (link_->read(buf, sizeof buf, n) != LinkStatus::kOk || n == 0) break;
     parser_.parse(buf, n, [&](const mv::Frame& f) { handle(f, now_ns, truth); });
   }
-  // Ground station command relayed to Kestrel.
-  if (!follow_sent_ && cfg_.start_follow_s >= 0 && now_ns >= static_cast<std::int64_t>(cfg_.start_follow_s * 1e9)) {
-    follow_sent_ = true;
+  // Ground station command relayed to Kestrel (start following; optionally once more later).
+  const bool first = !follow_sent_ && cfg_.start_follow_s >= 0 && now_ns >= static_cast<std::int64_t>(cfg_.start_follow_s * 1e9);
+  const bool again = !restart_sent_ && cfg_.restart_follow_s >= 0 && now_ns >= static_cast<std::int64_t>(cfg_.restart_follow_s * 1e9);
+  if (first || again) {
+    if (first) follow_sent_ = true;
+    if (again) restart_sent_ = true;
     mv::CommandLong c;
     c.command = mv::kMavCmdUser1;
     c.target_system = cfg_.sysid;

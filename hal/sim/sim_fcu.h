@@ -58,6 +58,9 @@ struct SimFcuConfig {
   // Ground station relayed by the FCU: MAV_CMD_USER_1 (start following, param1 = track id 0)
   // to Kestrel (component 191) at this time; < 0: never.
   double start_follow_s = -1;
+  // The same command once more at this time (< 0: never): the operator re-engaging after a
+  // fault that stopped following (e.g. FCU heartbeat loss disengages Kestrel).
+  double restart_follow_s = -1;
 };
 
 struct SimFcuStats {
@@ -109,7 +112,7 @@ class SimFcu {
   mavlink::Parser parser_;
   mavlink::LinkEncoder enc_{1, 1};
   mavlink::LinkEncoder gcs_{255, 190};
-  bool follow_sent_ = false;
+  bool follow_sent_ = false, restart_sent_ = false;
   SimRng rng_;
   FcuMode mode_ = FcuMode::kHold;
   bool armed_ = true;

@@ -1,2 +1,73 @@
 kestrel_add_test(test_sim_world SOURCES test_sim_world.cpp DEPS kestrel_hal_sim)
 kestrel_add_test(test_sim_fcu SOURCES test_sim_fcu.cpp DEPS kestrel_hal_sim kestrel_hal_fcu)
+
+# Closed-loop scenarios (label `sim`): kestrel-sim on each bundled scenario, shortened, then the
+# figures of its summary.json checked by run_sim_check.cmake. `ctest -L sim` runs them.
+#
+# What is asserted is what Kestrel REACHES today on these shortened runs (seeded, so the values
+# are reproducible), with the gap to each scenario's documented target (its YAML `pass:` section,
+# issue 7 for square) stated next to it. Wall-clock figures (speedup, CPU-time overruns) are not
+# asserted here: on a shared 2-core VM they measure the neighbours as much as Kestrel; they are
+# in timing.json and printed by kestrel-sim. Every scenario asserts no heap allocation after
+# init and a clean exit (no crash).
+# Not under qemu (cross builds) or the sanitizers: minutes of closed-loop simulation each.
+if(NOT TARGET kestrel-sim OR CMAKE_CROSSCOMPILING OR KESTREL_SANITIZE)
+  return()
+endif()
+set(_sim_out ${CMAKE_CURRENT_BINARY_DIR}/out)
+function(kestrel_sim_test name scenario duration)
+  set(limits "heap_allocs_after_init<=0" ${ARGN})
+  list(JOIN limits "," limits_arg)
+  add_test(NAME ${name}
+           COMMAND ${CMAKE_COMMAND} -DSIM=$<TARGET_FILE:kestrel-sim> -DSCENARIO=${scenario} -DDURATION=${duration}
+                   -DOUT=${_sim_out}/${name} -DLIMITS=${limits_arg} -P ${CMAKE_CURRENT_SOURCE_DIR}/run_sim_check.cmake)
+  set_tests_properties(${name} PROPERTIES LABELS sim TIMEOUT 300)
+endfunction()
+
+# Determinism: the same seed twice -> byte-identical summary.json.
+add_test(NAME sim_determinism
+         COMMAND ${CMAKE_COMMAND} -DSIM=$<TARGET_FILE:kestrel-sim> -DSCENARIO=square -DDURATION=12 -DIDENTICAL=1
+                 -DOUT=${_sim_out}/sim_determinism -DLIMITS=heap_allocs_after_init<=0
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/run_sim_check.cmake)
+set_tests_properties(sim_determinism PROPERTIES LABELS sim TIMEOUT 300)
+
+# Reached on today's tree (seed of each YAML, shortened duration; each test prints its values),
+# as a range over two builds of the same day (front-end / tracker work landing in between), and
+# the gap to the scenario's target. The closed loop is sensitive: small changes in the front end
+# or tracker move these figures a lot (see the report), so a failure here means "re-measure".
+#
+# square 40 s (two corners): never lost; yaw RMS 0.145-0.154 rad (target 0.15); follow error
+#   RMS 0.254 / max 0.52 (targets 0.05 / 0.25: NOT met; dominated by the 90-deg corners, where
+#   the desired point one height ahead swings with the heading).
+kestrel_sim_test(sim_square square 40 acquired==true time_lost_s<=0 app.final_state==follow
+                 follow_error_rms<=0.3 follow_error_max<=0.6 yaw_error_rms<=0.2 followed_id_switches<=0)
+# straight_past_structure 35 s (issue 9, target: tracked throughout): lost 0.0-0.3 s, 0-1 ID
+#   switches of the followed track, follows at the end.
+kestrel_sim_test(sim_straight_past_structure straight_past_structure 35 acquired==true time_lost_s<=0.5
+                 followed_id_switches<=1 follow_error_rms<=0.25 app.final_state==follow)
+# stop_and_go 40 s: a stopped target is not "moving" (lost at each stop, by design), then
+#   re-acquired: 9-15 re-acquisitions, lost 5.4-5.7 s (target <= 8 s: met), RMS 0.27-0.28
+#   (target 0.12: gap).
+kestrel_sim_test(sim_stop_and_go stop_and_go 40 acquired==true time_lost_s<=8 app.reacquisitions>=1 follow_error_rms<=0.35)
+# gusts 30 s: lost 1.0-17 s (target 0.5): gap; asserts acquisition only.
+kestrel_sim_test(sim_gusts gusts 30 acquired==true)
+# crossing 25 s: the distractor steals the track: lost 3.8-11.6 s, 4-5 ID switches (targets 1 s,
+#   0): gap; asserts acquisition only.
+kestrel_sim_test(sim_crossing crossing 25 acquired==true)
+# figure8 25 s: lost 14-20 s (target 0.5 s): gap; asserts acquisition only.
+kestrel_sim_test(sim_figure8 figure8 25 acquired==true)
+# occlusion 30 s: lost under the trees, re-acquired late or not (lost 9.5 s, target 6 s): gap.
+kestrel_sim_test(sim_occlusion occlusion 30 acquired==true app.losses>=1)
+# fast 25 s (8 m/s): lost at the first corner, not re-acquired (lost 15.7-20.7 s): gap.
+kestrel_sim_test(sim_fast fast 25 acquired==true)
+# Faults: the safe behaviour (hold on the fault, resume after it) and no crash.
+# fault_camera 42 s (drops 15-20 s, stall 25-26.5 s, exposure 35-41 s): holds and re-acquires
+#   (14-18 re-acquisitions; lost 1.0-11.8 s, target 4 s).
+kestrel_sim_test(sim_fault_camera fault_camera 42 acquired==true app.losses>=1 app.reacquisitions>=1)
+# fault_link 45 s (UART loss/corruption 12-20 s, heartbeat loss 30-34 s, re-engage at 36 s): the
+#   FCU loss disengages (reported), the re-engage command is handled; whether the target is
+#   re-acquired by 45 s varies (follow / acquire at the end): gap.
+kestrel_sim_test(sim_fault_link fault_link 45 acquired==true app.fcu_losses>=1 app.commands>=2)
+# fault_sensors 45 s (range outliers/dropout, stale attitude/IMU, 2 s occlusion at 40 s):
+#   holds and re-acquires (4-5 re-acquisitions, lost 3.2-3.5 s, target 5 s: met).
+kestrel_sim_test(sim_fault_sensors fault_sensors 45 acquired==true app.reacquisitions>=1 time_lost_s<=5)
