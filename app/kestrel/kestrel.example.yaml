@@ -48,6 +48,10 @@ control:
   output: acceleration
   # follow as soon as a target is selected (else: ground command MAV_CMD_USER_1)
   auto_engage: false
+  # line-of-sight rate in eq. (14): track (the tracker's velocity, as the paper) | finite_diff
+  # (target-velocity observer on the relative position; kestrel-sim uses it, see
+  # app/sim/scenarios/app/kestrel_sim.yaml)
+  los_rate: track
   # eq. (15) gains, 1/s; tested range 0.8 .. 3.0
   k1: 1.5
   k2: 1.5
@@ -113,6 +117,8 @@ frontend:
   classifier: parallax
   eta1_px: 2.0
   eta2_px: 1.0
+  # per-point image noise of the parallax test, pixels
+  noise_px: 0.5
   homography_threshold_px: 1.5
   max_structure_height_m: 15.0
   # clusters (of moving features) | difference (homography-compensated differencing)
