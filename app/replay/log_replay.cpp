@@ -248,7 +248,7 @@ int run_log_replay(const LogReplayOptions& o, LogReplayResult& r, std::string& e
   r.fcu_tx_recorded = tx_rec.size();
   r.fcu_tx_replayed = tx_rep.size();
   const std::size_t ncmp = tx_rec.size() < tx_rep.size() ? tx_rec.size() : tx_rep.size();
-  r.fcu_tx_match = std::memcmp(tx_rec.data(), tx_rep.data(), ncmp) == 0 &&
+  r.fcu_tx_match = (ncmp == 0 || std::memcmp(tx_rec.data(), tx_rep.data(), ncmp) == 0) &&
                    (damaged ? tx_rep.size() >= tx_rec.size() : tx_rep.size() == tx_rec.size());
 
   if (r.torn_tails > 0)
