@@ -187,12 +187,12 @@ void FeatureTracker::build_pyramid(const cv::Mat& grey, int which) {
   }
 }
 
-bool FeatureTracker::track_point(int a, int b, const Eigen::Vector2f& p, Eigen::Vector2f& q) const {
+bool FeatureTracker::track_point(int a, int b, const Eigen::Vector2f& p, Eigen::Vector2f& q, int levels) const {
   const int n = p_.lk_window, r = n / 2, m = n + 2;
   float tmpl[kMaxTemplate * kMaxTemplate];
   float T[kMaxLkWindow * kMaxLkWindow], Ix[kMaxLkWindow * kMaxLkWindow], Iy[kMaxLkWindow * kMaxLkWindow];
   float J[kMaxLkWindow * kMaxLkWindow];
-  const int L = p_.pyramid_levels;
+  const int L = levels > 0 ? std::min(levels, p_.pyramid_levels) : p_.pyramid_levels;
   float scale = 1.f / static_cast<float>(1 << (L - 1));
   Eigen::Vector2f d = (q - p) * scale;
   const float eps2 = p_.lk_epsilon_px * p_.lk_epsilon_px;
@@ -476,7 +476,7 @@ FeatureStatus FeatureTracker::process(const cv::Mat& grey, const Eigen::Matrix3f
       ok = ok && q.x() >= lo && q.y() >= lo && q.x() <= hx && q.y() <= hy;
       if (ok && p_.forward_backward) {
         Eigen::Vector2f back = p;
-        const bool okb = track_point(cur_, prev, q, back);
+        const bool okb = track_point(cur_, prev, q, back, p_.fb_levels);
         if (!okb || (back - p).squaredNorm() > fb2) {
           ok = false;
           ++stats_.lost_fb;

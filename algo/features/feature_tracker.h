@@ -60,6 +60,9 @@ struct FeatureTrackerParams {
   float lk_max_residual = 24.0f;  // reject when the mean |J - T| over the window exceeds this (grey)
   bool forward_backward = true;   // track back and compare
   float fb_threshold_px = 0.5f;   // forward-backward error limit, pixels
+  int fb_levels = 0;              // pyramid levels of the backward track; <= 0 or >= levels: all. Fewer
+                                  //   is cheaper (2: -24 % LK instructions) but a weaker check: on car14
+                                  //   2 or 3 levels dropped replay coverage 0.942 -> 0.917 with a 2nd ID
   float min_eigen = 6.0f;         // Shi-Tomasi: min eigenvalue of the 3x3 mean structure tensor, (grey/px)^2
   float min_distance_px = 8.0f;   // between a new corner and every existing feature
   int border_px = 8;              // no features closer than this to the image edge
@@ -129,7 +132,8 @@ class FeatureTracker {
   void build_pyramid(const cv::Mat& grey, int which);
   // Coarse-to-fine LK of one point: template from pyramid a at p (level-0 px), searched in
   // pyramid b starting at guess q (level-0 px). Returns false on failure.
-  bool track_point(int a, int b, const Eigen::Vector2f& p, Eigen::Vector2f& q) const;
+  // levels <= 0: all pyramid levels; else only the finest `levels` (the guess q is already close).
+  bool track_point(int a, int b, const Eigen::Vector2f& p, Eigen::Vector2f& q, int levels = 0) const;
   void replenish();
   void link_cells();
   void prune_excess();
