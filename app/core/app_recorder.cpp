@@ -1,5 +1,6 @@
 #include "app/core/app_recorder.h"
 
+#include <cstdio>
 #include <cstring>
 #include <type_traits>
 
@@ -53,13 +54,38 @@ std::size_t config_payload_bytes() {
 
 }  // namespace
 
-std::uint32_t config_layout_fingerprint() {
-  std::uint32_t h = 2166136261u;
-  for (std::uint64_t v : {sizeof(algo::CameraIntrinsics), sizeof(algo::FollowParams), alignof(algo::FollowParams),
-                          sizeof(algo::SelectParams), sizeof(algo::mtt::TrackerParams), sizeof(algo::FrontendParams),
-                          alignof(algo::FrontendParams), static_cast<std::uint64_t>(kConfigVersion)})
-    h = fnv(h, v);
+template <typename T>
+std::uint32_t fnv_bytes(std::uint32_t h, const T& v) {
+  const auto* b = reinterpret_cast<const std::uint8_t*>(&v);
+  for (std::size_t i = 0; i < sizeof(T); ++i) {
+    h ^= b[i];
+    h *= 16777619u;
+  }
   return h;
+}
+
+std::uint32_t config_layout_fingerprint() {
+  // Sizes, and the bytes of the default parameters (static storage: padding is zero): a field
+  // added, removed, moved or retyped by another build changes them, even at the same size.
+  static const std::uint32_t fp = [] {
+    std::uint32_t h = 2166136261u;
+    for (std::uint64_t v : {sizeof(algo::CameraIntrinsics), sizeof(algo::FollowParams), alignof(algo::FollowParams),
+                            sizeof(algo::SelectParams), sizeof(algo::mtt::TrackerParams),
+                            sizeof(algo::FrontendParams), alignof(algo::FrontendParams),
+                            static_cast<std::uint64_t>(kConfigVersion)})
+      h = fnv(h, v);
+    static const algo::FollowParams follow{};
+    static const algo::SelectParams select{};
+    static const algo::mtt::TrackerParams tracker{};
+    static algo::FrontendParams frontend{};
+    frontend.now_ns = nullptr;
+    h = fnv_bytes(h, follow);
+    h = fnv_bytes(h, select);
+    h = fnv_bytes(h, tracker);
+    h = fnv_bytes(h, frontend);
+    return h;
+  }();
+  return fp;
 }
 
 std::size_t encode_vision_record(const VisionOutput& v, std::uint64_t frame_seq, std::int64_t frame_t_ns,
@@ -162,9 +188,11 @@ bool decode_config_record(const std::uint8_t* in, std::size_t n, RecordedConfig&
   const std::uint32_t version = get<std::uint32_t>(p);
   out.layout = get<std::uint32_t>(p);
   if (version != kConfigVersion || out.layout != config_layout_fingerprint() || n != config_payload_bytes()) {
-    err = "the log's configuration record was written by a build with other parameter layouts (version " +
-          std::to_string(version) + ", " + std::to_string(n) + " bytes, this build expects " +
-          std::to_string(config_payload_bytes()) + "): replay the log with the build that recorded it";
+    char fp[64];
+    std::snprintf(fp, sizeof fp, "fingerprint %08x, this build %08x", out.layout, config_layout_fingerprint());
+    err = "the log's configuration record was written by a build with other parameter layouts or defaults (version " +
+          std::to_string(version) + ", " + std::to_string(n) + " bytes, this build " +
+          std::to_string(config_payload_bytes()) + ", " + fp + "): replay the log with the build that recorded it";
     return false;
   }
   AppConfig& c = out.cfg;

@@ -188,7 +188,8 @@ int run_log_replay(const LogReplayOptions& o, LogReplayResult& r, std::string& e
   if (!app->init(err)) {
     std::fclose(sink.setpoints);
     std::fclose(sink.tracks);
-    err = "replay: the recorded configuration does not initialize: " + err;
+    err = "replay: the recorded configuration does not initialize (" + err +
+          "); was the log recorded by another build? Replay it with the build that recorded it";
     return 1;
   }
   rt::Executive& ex = app->executive();
