@@ -64,8 +64,8 @@ if(KESTREL_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
   add_compile_definitions(KESTREL_SANITIZE=1)
   # GCC 12's flow warnings misfire on sanitizer-instrumented code (libstdc++ std::function
-  # "maybe uninitialized", memset bounds in std::fill): the release build keeps them as errors.
-  list(APPEND KESTREL_WARNINGS -Wno-maybe-uninitialized -Wno-stringop-overflow)
+  # "maybe uninitialized", memset bounds in std::fill/vector): the release build keeps them as errors.
+  list(APPEND KESTREL_WARNINGS -Wno-maybe-uninitialized -Wno-stringop-overflow -Wno-array-bounds)
 endif()
 if(KESTREL_STACK_USAGE AND NOT KESTREL_SANITIZE AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   add_compile_options(-fstack-usage)
