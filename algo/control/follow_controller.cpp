@@ -60,7 +60,7 @@ ControlStatus FollowController::init(const FollowParams& p) {
                   pp.height_min_m > 0 && pp.closing_speed_max_mps > 0 && pp.autopilot_vel_tau_s >= 0 && pp.eps_v_max > 0 && p.heading.yaw_rate_max_rps > 0 &&
                   p.heading.k_yaw > 0 && p.heading.vel_tau_s >= 0 && p.height.accel.out_max > 0 &&
                   p.height.vel.out_max > 0 && p.attitude_max_age_s > 0 && p.height_max_age_s > 0 &&
-                  p.target_max_age_s > 0 && p.dt_max_s > 0 && p.lost_timeout_s >= 0 &&
+                  p.target_max_age_s > 0 && p.dt_max_s > 0 && p.lost_timeout_s >= 0 && p.coast_s >= 0 && std::isfinite(p.coast_s) &&
                   p.acquire_timeout_s >= 0;
   Eigen::Matrix3f r_hv;
   if (!ok || virtual_from_mount(p.mount_r_cb, r_hv) != VirtualFrameStatus::kOk) {
@@ -184,6 +184,8 @@ const Setpoint& FollowController::step(const TargetInput& target, const Attitude
 
   // --- target ---
   const TrackReport* tr = target.track;
+  bool coasting = false;
+  st_.coasting = false;
   Eigen::Vector2f eps_v = Eigen::Vector2f::Zero(), eps_dot_v = Eigen::Vector2f::Zero();
   if (fault == SetpointReason::kFollowing) {
     if (tr == nullptr) {
@@ -192,7 +194,16 @@ const Setpoint& FollowController::step(const TargetInput& target, const Attitude
       fault = SetpointReason::kTargetInvalid;
     } else if (target.t_ns > t_ns + fut_ns || age_s(t_ns, target.t_ns) > p_.target_max_age_s) {
       fault = SetpointReason::kTargetStale;
+    } else if (!tr->good &&
+               (st_.state != FollowState::kFollow || !std::isfinite(tr->since_update_s) ||
+                !(tr->since_update_s + std::fmax(0.0f, age_s(t_ns, target.t_ns)) <= p_.coast_s))) {
+      // A coasting target: followed only while following, for at most coast_s.
+      fault = SetpointReason::kTargetLost;
     } else {
+      if (!tr->good) {
+        coasting = true;
+        st_.coast_age_s = tr->since_update_s + std::fmax(0.0f, age_s(t_ns, target.t_ns));
+      }
       const float ta = std::fmax(0.0f, age_s(t_ns, target.t_ns));
       const Eigen::Vector2f eps_c = tr->pos + tr->vel * ta;  // propagate to now
       Eigen::Vector2f rate_c = tr->vel;
@@ -286,6 +297,8 @@ const Setpoint& FollowController::step(const TargetInput& target, const Attitude
     fresh_entry_ = false;
   }
   st_.target_id = tr->id;
+  st_.coasting = coasting;
+  if (coasting) ++st_.coasts;
   const float h = height_.height_m();
   const float lambda = 1.0f / h;
   st_.lambda = lambda;

@@ -59,6 +59,9 @@ struct FollowStatus {
   bool accel_saturated = false;
   bool vel_limited = false;
   HeightSampleStatus height_sample = HeightSampleStatus::kInvalid;
+  bool coasting = false;            // following a coasting (predicted, not good) target
+  float coast_age_s = 0;            // age of its last measurement
+  std::uint32_t coasts = 0;         // follow cycles spent coasting
   std::uint32_t losses = 0;         // follow -> lost transitions
   std::uint32_t reacquisitions = 0; // lost -> follow transitions
 };

@@ -96,6 +96,14 @@ struct FollowParams {
   YawOutput yaw_output = YawOutput::kYawRate;
   float acquire_timeout_s = 10.0f;   // acquire -> hold
   float lost_timeout_s = 3.0f;       // lost -> hold
+  // Ride-through of brief detection gaps: while following, a selected target that is coasting
+  // (TrackReport::good false: the tracker predicts it without measurements, the selector keeps
+  // its ID) is followed with the normal law on its predicted eps and rate for as long as its
+  // last measurement is at most coast_s old (since_update_s + age of the track list); after
+  // that: lost (hold, then lost_timeout_s). Acquisition and re-acquisition need a good track.
+  // 0: a coasting target is lost at once. Every other failsafe (attitude, height, stale track
+  // list, horizon) still holds in the same cycle.
+  float coast_s = 0.7f;
   float attitude_max_age_s = 0.1f;   // older attitude: hold
   float height_max_age_s = 0.3f;     // no accepted rangefinder reading for this long: hold
   float target_max_age_s = 0.25f;    // track list older than this: hold

@@ -13,7 +13,7 @@ bool boxes_overlap(const Box& a, const Box& b) {
 
 SelectStatus TrackSelector::init(const SelectParams& p) {
   init_ = false;
-  if (!(p.confirm_frames >= 1 && p.switch_frames >= 1 && p.reid_confirm_frames >= 1 && p.switch_margin >= 0 &&
+  if (!(p.confirm_frames >= 1 && p.coast_max_s >= 0 && std::isfinite(p.coast_max_s) && p.switch_frames >= 1 && p.reid_confirm_frames >= 1 && p.switch_margin >= 0 &&
         p.reid_min_score >= 0 && p.reid_min_score <= 1 && p.reid_margin >= 0 && p.reid_timeout_s >= 0 &&
         p.profile_alpha >= 0 && p.profile_alpha <= 1 && p.profile_init_frames >= 1 && p.center.allFinite()))
     return SelectStatus::kInvalidArgument;
@@ -40,6 +40,17 @@ int TrackSelector::find(const TrackList& tracks, std::uint32_t id) const {
   if (id == 0) return -1;
   for (std::size_t i = 0; i < tracks.tracks.size(); ++i)
     if (tracks.tracks[i].id == id && candidate(tracks.tracks[i])) return static_cast<int>(i);
+  return -1;
+}
+
+int TrackSelector::find_coasting(const TrackList& tracks, std::uint32_t id) const {
+  if (id == 0) return -1;
+  for (std::size_t i = 0; i < tracks.tracks.size(); ++i) {
+    const TrackReport& t = tracks.tracks[i];
+    if (t.id == id && !t.good && t.pos.allFinite() && t.vel.allFinite() && std::isfinite(t.since_update_s) &&
+        t.since_update_s <= p_.coast_max_s)
+      return static_cast<int>(i);
+  }
   return -1;
 }
 
@@ -128,12 +139,21 @@ const Selection& TrackSelector::step(const TrackList& tracks, const cv::Mat* fra
   sel_.t_ns = t_ns;
   sel_.score_valid = false;
   sel_.match_score = 0.0f;
+  sel_.coasting = false;
   apply(cmd, tracks);
   const cv::Mat* img = (frame != nullptr && !frame->empty()) ? frame : nullptr;
 
   // Locked: follow the same ID; hysteresis against rivals (closest policy).
   if (sel_.state == SelectState::kLocked) {
     const int i = find(tracks, sel_.selected_id);
+    const int ic = i < 0 ? find_coasting(tracks, sel_.selected_id) : -1;
+    if (ic >= 0) {
+      // Brief detection gap: keep the lock and the ID, report the coasted prediction.
+      sel_.target = tracks.tracks[static_cast<std::size_t>(ic)];
+      sel_.has_target = true;
+      sel_.coasting = true;
+      return sel_;
+    }
     if (i < 0) {
       sel_.state = SelectState::kLost;
       sel_.has_target = false;

@@ -61,6 +61,14 @@ struct SelectParams {
   bool reselect_closer = false;
   float switch_margin = 0.1f;    // normalized image units
   int switch_frames = 15;
+  // Coasting: the tracker keeps reporting a track that misses measurements (not good after
+  // tracker.good_max_coast_s, removed after track_timeout_s). While the locked ID is still
+  // reported (finite) and its last measurement is at most coast_max_s old, the selection stays
+  // kLocked on it with `coasting` set and the coasted prediction as target, so a brief
+  // detection gap keeps the same ID (the controller decides how long it follows a coasting
+  // target: FollowParams::coast_s). 0: a track that is not good is lost at once (old
+  // behaviour). The appearance profile is not updated from a coasting box.
+  float coast_max_s = 1.0f;
   bool reid_enabled = true;
   float reid_min_score = 0.7f;   // Bhattacharyya coefficient needed to re-acquire
   float reid_margin = 0.1f;      // best score must beat the runner-up by this
@@ -77,6 +85,7 @@ struct Selection {
   SelectState state = SelectState::kSearching;
   SelectStatus status = SelectStatus::kNotInitialized;
   bool has_target = false;
+  bool coasting = false;          // target is the locked track's coasted prediction (not good)
   std::uint32_t selected_id = 0;  // locked (or last locked while kLost) track ID, 0: none
   TrackReport target;             // copy of the selected track (valid if has_target)
   float match_score = 0.0f;       // appearance score: locked box vs profile, or best candidate while lost
@@ -105,6 +114,7 @@ class TrackSelector {
   void lock(const TrackReport& tr, bool new_target, std::int64_t t_ns);
   void reset_profile();
   int find(const TrackList& tracks, std::uint32_t id) const;
+  int find_coasting(const TrackList& tracks, std::uint32_t id) const;  // locked ID reported, not good
   bool candidate(const TrackReport& tr) const;
   void update_profile(const TrackList& tracks, int idx, const cv::Mat* frame);
 

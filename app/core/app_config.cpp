@@ -160,6 +160,7 @@ void read_control(Section s, algo::FollowParams& p, bool& auto_engage) {
   s.num("heading_speed_off_mps", p.heading.speed_off_mps, 0, 20);
   s.num("acquire_timeout_s", p.acquire_timeout_s, 0.1, 3600);
   s.num("lost_timeout_s", p.lost_timeout_s, 0.1, 3600);
+  s.num("coast_s", p.coast_s, 0, 5);
   s.num("attitude_max_age_s", p.attitude_max_age_s, 0.01, 5);
   s.num("height_max_age_s", p.height_max_age_s, 0.01, 5);
   s.num("target_max_age_s", p.target_max_age_s, 0.01, 5);
@@ -263,6 +264,7 @@ bool load_app_config(const std::string& path, AppConfig& cfg, std::vector<std::s
       s.num("confirm_frames", cfg.select.confirm_frames, 1, 100);
       s.num("reid_min_score", cfg.select.reid_min_score, 0, 1);
       s.num("reid_timeout_s", cfg.select.reid_timeout_s, 0.1, 3600);
+      s.num("coast_max_s", cfg.select.coast_max_s, 0, 10);
       s.finish();
     }
     read_tracker(Section(root["tracker"], "tracker", errors), cfg.tracker);

@@ -71,6 +71,8 @@ control:
   heading_speed_off_mps: 0.5
   acquire_timeout_s: 10.0
   lost_timeout_s: 3.0
+  # keep following a coasting (predicted, no measurement) target this long before "lost"
+  coast_s: 0.7
   # older attitude: hold
   attitude_max_age_s: 0.1
   # older rangefinder reading: hold
@@ -84,6 +86,8 @@ selection:
   confirm_frames: 3
   reid_min_score: 0.7
   reid_timeout_s: 10.0
+  # keep the lock on a coasting track (same ID) while its last measurement is this recent
+  coast_max_s: 1.0
 tracker:
   window_scans: 15
   max_tracks: 10

@@ -242,8 +242,14 @@ void Recorder::score_followed(const Application& app, const hs::Simulator& sim, 
   double best = 1e18;
   bool followed_on_target = false;
   for (const auto& tk : tracks) {
-    if (!tk.good) continue;
     const double d = fx_ * (tk.pos.cast<double>() - ft.eps_c).norm();
+    // A followed track that is coasting (predicted through a brief detection gap, followed by
+    // the controller for at most control.coast_s) counts when its prediction is on the target.
+    if (!tk.good) {
+      if (tk.id != 0 && tk.id == app.follow_status().target_id && app.follow_status().coasting && d <= gate_px)
+        followed_on_target = true;
+      continue;
+    }
     if (d < best) {
       best = d;
       nearest = tk.id;

@@ -4,6 +4,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include "algo/control/follow_controller.h"
@@ -457,4 +458,115 @@ TEST_CASE("allocation guard: 10 000 control steps allocate nothing") {
     CHECK(n == 0u);
     CHECK(follows > 8000);
   }
+}
+
+TEST_CASE("coasting: a coasting target is followed with the law for <= coast_s, then lost (hold)") {
+  FollowParams p;
+  p.coast_s = 0.49f;
+  FollowController c;
+  REQUIRE(c.init(p) == ControlStatus::kOk);
+  FollowSim sim;
+  sim.settle();
+  sim.place_target(p.position.eps_d_v + Eigen::Vector2f(0.1f, 0.1f));
+  sim.vt = Eigen::Vector3f(1, 0, 0);
+  c.engage(sim.t_ns);
+  for (int i = 0; i < 60; ++i) REQUIRE(cycle(c, sim).mode == SetpointMode::kAccel);
+  REQUIRE(c.state() == FollowState::kFollow);
+  // The tracker coasts the track: same ID, not good, its last measurement ageing; the report
+  // is the prediction (here the true position, as a perfect predictor would give).
+  TrackReport tr;
+  int coasted = 0;
+  float coast_t = 0.0f;
+  for (int i = 0; i < 40; ++i) {
+    REQUIRE(sim.track(tr));
+    tr.good = false;
+    tr.since_update_s = coast_t;
+    const VelocitySample vs = sim.velocity();
+    const Setpoint& sp = c.step({&tr, sim.t_ns}, sim.attitude(), sim.height(), &vs, sim.t_ns);
+    if (coast_t <= p.coast_s) {
+      // The normal law on the predicted target (not a hold), flagged as coasting.
+      REQUIRE(sp.mode == SetpointMode::kAccel);
+      REQUIRE(sp.reason == SetpointReason::kFollowing);
+      REQUIRE(c.state() == FollowState::kFollow);
+      REQUIRE(c.status().coasting);
+      ++coasted;
+    } else {
+      // Beyond the grace: lost, hold in that same cycle.
+      REQUIRE(sp.mode == SetpointMode::kHold);
+      REQUIRE(sp.reason == SetpointReason::kTargetLost);
+      REQUIRE(c.state() == FollowState::kLost);
+      REQUIRE(sp.accel_ned.isZero());
+      REQUIRE(sp.yaw_rate_rps == 0.0f);
+    }
+    sim.advance(sp, kDt);
+    coast_t = static_cast<float>(i + 1) * kDt;
+  }
+  CHECK(coasted == static_cast<int>(std::floor(p.coast_s / kDt)) + 1);
+  CHECK(c.status().losses == 1u);
+  // A coasting report does not re-acquire (lost -> follow needs a good track) ...
+  REQUIRE(sim.track(tr));
+  tr.good = false;
+  tr.since_update_s = 0.0f;
+  const VelocitySample vs = sim.velocity();
+  CHECK(c.step({&tr, sim.t_ns}, sim.attitude(), sim.height(), &vs, sim.t_ns).mode == SetpointMode::kHold);
+  CHECK(c.state() == FollowState::kLost);
+  // ... a good one does.
+  CHECK(cycle(c, sim).mode == SetpointMode::kAccel);
+  CHECK(c.state() == FollowState::kFollow);
+  CHECK(c.status().reacquisitions == 1u);
+  CHECK_FALSE(c.status().coasting);
+}
+
+TEST_CASE("coasting: failsafes still hold in the same cycle; coast_s 0 = lost at once; no acquisition") {
+  FollowParams p;
+  FollowController c;
+  REQUIRE(c.init(p) == ControlStatus::kOk);
+  FollowSim sim;
+  sim.settle();
+  sim.place_target(p.position.eps_d_v);
+  // Acquire does not start on a coasting target.
+  c.engage(sim.t_ns);
+  TrackReport tr;
+  REQUIRE(sim.track(tr));
+  tr.good = false;
+  tr.since_update_s = 0.05f;
+  VelocitySample vs = sim.velocity();
+  CHECK(c.step({&tr, sim.t_ns}, sim.attitude(), sim.height(), &vs, sim.t_ns).reason == SetpointReason::kAcquiring);
+  CHECK(c.state() == FollowState::kAcquire);
+  for (int i = 0; i < 30; ++i) REQUIRE(cycle(c, sim).mode == SetpointMode::kAccel);
+  // Coasting, but the attitude is NaN / stale: hold in the same cycle.
+  REQUIRE(sim.track(tr));
+  tr.good = false;
+  tr.since_update_s = 0.1f;
+  Attitude bad = sim.attitude();
+  bad.q_nb.coeffs().setConstant(std::numeric_limits<float>::quiet_NaN());
+  vs = sim.velocity();
+  const Setpoint& s1 = c.step({&tr, sim.t_ns}, bad, sim.height(), &vs, sim.t_ns);
+  CHECK(s1.mode == SetpointMode::kHold);
+  CHECK(s1.accel_ned.allFinite());
+  sim.advance(s1, kDt);
+  for (int i = 0; i < 10; ++i) REQUIRE(cycle(c, sim).mode == SetpointMode::kAccel);
+  REQUIRE(c.state() == FollowState::kFollow);
+  Attitude stale = sim.attitude();
+  stale.t_ns -= static_cast<std::int64_t>((p.attitude_max_age_s + 0.05f) * 1e9f);
+  REQUIRE(sim.track(tr));
+  tr.good = false;
+  tr.since_update_s = 0.1f;
+  CHECK(c.step({&tr, sim.t_ns}, stale, sim.height(), &vs, sim.t_ns).reason == SetpointReason::kAttitudeStale);
+  // coast_s = 0: a coasting target is lost at once.
+  FollowParams p0;
+  p0.coast_s = 0.0f;
+  FollowController c0;
+  REQUIRE(c0.init(p0) == ControlStatus::kOk);
+  c0.engage(sim.t_ns);
+  for (int i = 0; i < 30; ++i) REQUIRE(cycle(c0, sim).mode == SetpointMode::kAccel);
+  REQUIRE(sim.track(tr));
+  tr.good = false;
+  tr.since_update_s = 0.04f;
+  vs = sim.velocity();
+  CHECK(c0.step({&tr, sim.t_ns}, sim.attitude(), sim.height(), &vs, sim.t_ns).reason == SetpointReason::kTargetLost);
+  CHECK(c0.state() == FollowState::kLost);
+  FollowParams pn;
+  pn.coast_s = -1.0f;
+  CHECK(FollowController().init(pn) == ControlStatus::kInvalidArgument);
 }

@@ -464,3 +464,85 @@ TEST_CASE("allocation guard: 10 000 selection steps with frames allocate nothing
   CHECK(lost > 2000);
   CHECK(reacq >= 90);
 }
+
+TEST_CASE("coasting: the locked ID is kept through a brief gap (prediction reported), lost after coast_max_s") {
+  SelectParams p = scene_params();
+  p.coast_max_s = 0.5f;
+  TrackSelector sel;
+  REQUIRE(sel.init(p) == SelectStatus::kOk);
+  TrackList tl;
+  std::int64_t t = 0;
+  auto good_step = [&](float x7) {
+    t += kDtNs;
+    tl.tracks.clear();
+    tl.tracks.push_back(track_at(7, {x7, 60}));
+    tl.tracks.push_back(track_at(8, {110, 60}));
+    return sel.step(tl, nullptr, {}, t);
+  };
+  // Track 7 coasts (not good, no measurement for i frames); track 8, good, is right there.
+  auto coast_step = [&](int i) -> const Selection& {
+    t += kDtNs;
+    tl.tracks.clear();
+    TrackReport a = track_at(7, {80.0f + static_cast<float>(i), 60});
+    a.good = false;
+    a.since_update_s = static_cast<float>(i) * 1e-9f * static_cast<float>(kDtNs);
+    tl.tracks.push_back(a);
+    tl.tracks.push_back(track_at(8, {110, 60}));
+    return sel.step(tl, nullptr, {}, t);
+  };
+  for (int i = 0; i < 10; ++i) good_step(80);
+  REQUIRE(sel.selection().state == SelectState::kLocked);
+  REQUIRE(sel.selection().selected_id == 7u);
+  // A 0.33 s gap: locked on 7 throughout, the coasted prediction reported.
+  for (int i = 1; i <= 10; ++i) {
+    const Selection& s = coast_step(i);
+    REQUIRE(s.state == SelectState::kLocked);
+    REQUIRE(s.has_target);
+    REQUIRE(s.coasting);
+    REQUIRE(s.selected_id == 7u);
+    REQUIRE(s.target.id == 7u);
+    REQUIRE(s.target.pos.x() == Approx((80.0f + static_cast<float>(i) - kCx) / kF));
+  }
+  {
+    const Selection& s = good_step(91);
+    CHECK(s.state == SelectState::kLocked);
+    CHECK(s.selected_id == 7u);
+    CHECK_FALSE(s.coasting);
+    CHECK(s.reacquisitions == 0u);  // never lost
+  }
+  // A 0.8 s gap: coasting up to coast_max_s, then no longer following 7.
+  for (int i = 1; i <= 24; ++i) {
+    const float age = static_cast<float>(i) * 1e-9f * static_cast<float>(kDtNs);
+    const Selection& s = coast_step(i);
+    if (age <= p.coast_max_s) {
+      REQUIRE(s.state == SelectState::kLocked);
+      REQUIRE(s.coasting);
+      REQUIRE(s.target.id == 7u);
+    } else {
+      REQUIRE_FALSE(s.coasting);
+      REQUIRE_FALSE((s.has_target && s.target.id == 7u));
+    }
+  }
+  CHECK(sel.selection().switches == 0u);
+  // coast_max_s 0: not good means lost at once (the previous behaviour).
+  SelectParams p0 = scene_params();
+  p0.coast_max_s = 0.0f;
+  TrackSelector s0;
+  REQUIRE(s0.init(p0) == SelectStatus::kOk);
+  for (int i = 0; i < 5; ++i) {
+    t += kDtNs;
+    tl.tracks.clear();
+    tl.tracks.push_back(track_at(7, {80, 60}));
+    s0.step(tl, nullptr, {}, t);
+  }
+  REQUIRE(s0.selection().state == SelectState::kLocked);
+  t += kDtNs;
+  tl.tracks.clear();
+  TrackReport a = track_at(7, {80, 60});
+  a.good = false;
+  a.since_update_s = 0.01f;
+  tl.tracks.push_back(a);
+  CHECK_FALSE(s0.step(tl, nullptr, {}, t).has_target);
+  p0.coast_max_s = -1.0f;
+  CHECK(TrackSelector().init(p0) == SelectStatus::kInvalidArgument);
+}
