@@ -1,1 +1,290 @@
+// Components of the R-RANSAC tracker: the fixed-size gated assignment against brute force, the
+// constant-velocity Kalman filter against hand-derived values, the measurement window (expiry by
+// age, eviction status, free measurements available until they expire), the PRNG and the WLS
+// trajectory fit.
 #include <catch2/catch.hpp>
+
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <random>
+#include <vector>
+
+#include "algo/mtt/assignment.h"
+#include "algo/mtt/kalman.h"
+#include "algo/mtt/measurement_window.h"
+#include "algo/mtt/prng.h"
+#include "algo/mtt/ransac_init.h"
+#include "algo/mtt/tracker.h"
+
+using namespace kestrel::algo;
+using namespace kestrel::algo::mtt;
+
+namespace {
+
+// Exhaustive minimum: each row takes a distinct allowed column or misses at miss_cost.
+void brute(const std::vector<std::vector<double>>& c, double miss, std::size_t r, std::vector<bool>& used, double acc,
+           double& best) {
+  if (r == c.size()) {
+    best = std::min(best, acc);
+    return;
+  }
+  brute(c, miss, r + 1, used, acc + miss, best);
+  for (std::size_t j = 0; j < c[r].size(); ++j) {
+    if (used[j] || !std::isfinite(c[r][j])) continue;
+    used[j] = true;
+    brute(c, miss, r + 1, used, acc + c[r][j], best);
+    used[j] = false;
+  }
+}
+
+}  // namespace
+
+TEST_CASE("gated assignment is optimal (brute force) on random small problems with forbidden pairs", "[mtt][components]") {
+  std::mt19937 rng(99);
+  std::uniform_int_distribution<int> dim(1, 6);
+  std::uniform_real_distribution<double> u(0.0, 12.0), uf(0.0, 1.0);
+  auto gnn = std::make_unique<GatedAssignment<8, 8>>();
+  int nontrivial = 0;
+  for (int trial = 0; trial < 2000; ++trial) {
+    const std::size_t rows = static_cast<std::size_t>(dim(rng)), cols = static_cast<std::size_t>(dim(rng));
+    const double forbid_p = uf(rng) * 0.7;
+    const double miss = 2.0 + u(rng);
+    std::vector<std::vector<double>> c(rows, std::vector<double>(cols, std::numeric_limits<double>::infinity()));
+    REQUIRE(gnn->reset(rows, cols));
+    for (std::size_t i = 0; i < rows; ++i)
+      for (std::size_t j = 0; j < cols; ++j)
+        if (uf(rng) >= forbid_p) {
+          c[i][j] = u(rng);
+          gnn->set(i, j, c[i][j]);
+        }
+    double best = std::numeric_limits<double>::infinity();
+    std::vector<bool> used(cols, false);
+    brute(c, miss, 0, used, 0.0, best);
+    const double total = gnn->solve(miss);
+    INFO("trial " << trial << " rows " << rows << " cols " << cols);
+    REQUIRE(total == Approx(best).margin(1e-9));
+    // The reported assignment is feasible and costs what solve() returned.
+    double sum = 0;
+    std::vector<bool> taken(cols, false);
+    int assigned = 0;
+    for (std::size_t i = 0; i < rows; ++i) {
+      const int j = gnn->result(i);
+      if (j < 0) {
+        sum += miss;
+        continue;
+      }
+      REQUIRE(static_cast<std::size_t>(j) < cols);
+      REQUIRE(std::isfinite(c[i][static_cast<std::size_t>(j)]));
+      REQUIRE_FALSE(taken[static_cast<std::size_t>(j)]);
+      taken[static_cast<std::size_t>(j)] = true;
+      sum += c[i][static_cast<std::size_t>(j)];
+      ++assigned;
+    }
+    REQUIRE(sum == Approx(total).margin(1e-9));
+    if (assigned > 0 && assigned < static_cast<int>(rows)) ++nontrivial;
+  }
+  CHECK(nontrivial > 100);  // mixes of assigned and missed rows were exercised
+  CHECK_FALSE(gnn->reset(9, 1));  // over capacity: refused
+  CHECK_FALSE(gnn->reset(1, 9));
+}
+
+TEST_CASE("gated assignment: a hand-made case where greedy nearest neighbour is wrong", "[mtt][components]") {
+  // Rows 0,1; cols 0,1. Greedy takes (0,0)=1 then (1,1)=10 -> 11; optimal (0,1)+(1,0) = 2+3 = 5.
+  GatedAssignment<4, 4> g;
+  REQUIRE(g.reset(2, 2));
+  g.set(0, 0, 1.0);
+  g.set(0, 1, 2.0);
+  g.set(1, 0, 3.0);
+  g.set(1, 1, 10.0);
+  CHECK(g.solve(20.0) == Approx(5.0));
+  CHECK(g.result(0) == 1);
+  CHECK(g.result(1) == 0);
+  // Miss cost 3.5: (0,0)+miss = 4.5 beats (0,1)+(1,0) = 5, miss+(1,0) = 6.5, both missed = 7.
+  CHECK(g.solve(3.5) == Approx(4.5));
+  CHECK(g.result(0) == 0);
+  CHECK(g.result(1) == -1);
+}
+
+TEST_CASE("Kalman CV predict/update: one step against hand-derived values", "[mtt][components]") {
+  // x = [0.1 0.2 0.5 -0.3], P = diag(1e-4, 1e-4, 1e-2, 1e-2), dt = 0.1 s, q = 0.5.
+  Vec6 x;
+  x << 0.1, 0.2, 0.5, -0.3, 0, 0;
+  Mat6 P = Mat6::Zero();
+  P.diagonal() << 1e-4, 1e-4, 1e-2, 1e-2, 0, 0;
+  kf_predict(x, P, 0.1, MotionModel::kConstantVelocity, 0.5);
+  // x- = [0.1 + 0.05, 0.2 - 0.03, 0.5, -0.3]
+  CHECK(x(0) == Approx(0.15).margin(1e-15));
+  CHECK(x(1) == Approx(0.17).margin(1e-15));
+  CHECK(x(2) == 0.5);
+  CHECK(x(3) == -0.3);
+  // Ppp = 1e-4 + dt^2 1e-2 + q dt^3 / 3 = 1e-4 + 1e-4 + 1.6667e-4 = 11/3 e-4
+  // Ppv = dt 1e-2 + q dt^2 / 2 = 1e-3 + 2.5e-3 = 3.5e-3;  Pvv = 1e-2 + q dt = 0.06
+  CHECK(P(0, 0) == Approx(11.0 / 3.0 * 1e-4).epsilon(1e-12));
+  CHECK(P(1, 1) == Approx(11.0 / 3.0 * 1e-4).epsilon(1e-12));
+  CHECK(P(0, 2) == Approx(3.5e-3).epsilon(1e-12));
+  CHECK(P(2, 0) == Approx(3.5e-3).epsilon(1e-12));
+  CHECK(P(2, 2) == Approx(0.06).epsilon(1e-12));
+  CHECK(P(0, 1) == 0.0);
+  CHECK(P(0, 3) == 0.0);
+  CHECK(P.bottomRows<2>().isZero(0));  // CV: acceleration block stays exactly zero
+  CHECK(P.rightCols<2>().isZero(0));
+
+  // z = [0.16 0.17], R = 1e-4 I. S = 11/3e-4 + 1e-4 = 14/3 e-4; nu = [0.01 0].
+  const Vec2 z(0.16, 0.17);
+  const Mat2 R = Mat2::Identity() * 1e-4;
+  Vec2 nu;
+  Mat2 S;
+  kf_innovation(x, P, z, R, nu, S);
+  CHECK(nu(0) == Approx(0.01).margin(1e-15));
+  CHECK(S(0, 0) == Approx(14.0 / 3.0 * 1e-4).epsilon(1e-12));
+  // d2 = 1e-4 / (14/3 e-4) = 3/14
+  CHECK(mahalanobis2(nu, S) == Approx(3.0 / 14.0).epsilon(1e-9));
+  REQUIRE(kf_update(x, P, z, R));
+  // K_p = (11/3)/(14/3) = 11/14, K_v = 3.5e-3 / (14/3 e-4) = 7.5
+  CHECK(x(0) == Approx(0.15 + 11.0 / 14.0 * 0.01).epsilon(1e-12));
+  CHECK(x(2) == Approx(0.5 + 7.5 * 0.01).epsilon(1e-12));
+  CHECK(x(1) == Approx(0.17).epsilon(1e-12));  // zero innovation in y
+  CHECK(x(3) == Approx(-0.3).epsilon(1e-12));
+  // Ppp+ = (1 - 11/14) 11/3e-4 = 11/14 e-4; Ppv+ = 3/14 * 3.5e-3 = 7.5e-4; Pvv+ = 0.06 - 7.5*3.5e-3
+  CHECK(P(0, 0) == Approx(11.0 / 14.0 * 1e-4).epsilon(1e-9));
+  CHECK(P(0, 2) == Approx(7.5e-4).epsilon(1e-9));
+  CHECK(P(2, 2) == Approx(0.03375).epsilon(1e-9));
+  CHECK(P(1, 1) == Approx(11.0 / 14.0 * 1e-4).epsilon(1e-9));
+  CHECK((P - P.transpose()).norm() == 0.0);
+
+  // Non-positive-definite S: refused, state unchanged.
+  const Vec6 x0 = x;
+  const Mat6 P0 = P;
+  CHECK_FALSE(kf_update(x, P, z, -Mat2::Identity()));
+  CHECK(x == x0);
+  CHECK(P == P0);
+  CHECK(mahalanobis2(nu, -Mat2::Identity()) == std::numeric_limits<double>::max());
+}
+
+TEST_CASE("Kalman CA predict: F and Q of the white-noise-jerk model", "[mtt][components]") {
+  Vec6 x;
+  x << 0, 0, 1, 0, 2, 0;
+  Mat6 P = Mat6::Zero();
+  kf_predict(x, P, 0.5, MotionModel::kConstantAcceleration, 1.0);
+  CHECK(x(0) == Approx(1.0 * 0.5 + 0.5 * 2 * 0.25));  // p + v dt + a dt^2 / 2 = 0.75
+  CHECK(x(2) == Approx(2.0));                          // v + a dt
+  CHECK(P(0, 0) == Approx(std::pow(0.5, 5) / 20));
+  CHECK(P(2, 2) == Approx(std::pow(0.5, 3) / 3));
+  CHECK(P(4, 4) == Approx(0.5));
+  CHECK(P(0, 4) == Approx(std::pow(0.5, 3) / 6));
+}
+
+TEST_CASE("measurement window: eviction status, expiry by age, free measurements stay until they expire", "[mtt][components]") {
+  auto w = std::make_unique<MeasurementWindow>(4);
+  CHECK(w->capacity() == 4);
+  for (int k = 0; k < 4; ++k) CHECK_FALSE(w->push_scan(100 + k));  // filling: no eviction
+  CHECK(w->size() == 4);
+  CHECK(w->push_scan(104));  // full: the oldest (t=100) is evicted, reported
+  CHECK(w->size() == 4);
+  CHECK(w->scan(0).t_ns == 104);
+  CHECK(w->scan(3).t_ns == 101);
+  CHECK(MeasurementWindow(0).capacity() == 1);  // clamped
+  CHECK(MeasurementWindow(1000).capacity() == kMaxWindowScans);
+
+  // set() refuses non-PD / non-finite covariances.
+  WindowScan& s = w->scan(0);
+  CHECK_FALSE(s.set(0, Vec2(0, 0), -Mat2::Identity()));
+  CHECK_FALSE(s.set(0, Vec2(std::nan(""), 0), Mat2::Identity()));
+  REQUIRE(s.set(0, Vec2(0.1, 0.2), Mat2::Identity() * 1e-4));
+  REQUIRE(s.set(1, Vec2(0.3, 0.4), Mat2::Identity() * 1e-4));
+  s.n = 2;
+  s.n_free = 2;
+  s.mark_used(1);
+  s.mark_used(1);  // idempotent
+  CHECK(s.n_free == 1);
+  CHECK(s.ixx[0] == Approx(1e4));
+  w->inflate(1e-4);  // only the free one
+  CHECK(w->scan(0).cov(0)(0, 0) == Approx(2e-4));
+  CHECK(w->scan(0).cov(1)(0, 0) == Approx(1e-4));
+  for (int k = 0; k < 3; ++k) w->push_scan(105 + k);
+  CHECK(w->scan(3).t_ns == 104);  // still there at age 3
+  CHECK(w->scan(3).n_free == 1);
+  w->push_scan(108);  // expires
+  for (std::size_t a = 0; a < w->size(); ++a) CHECK(w->scan(a).t_ns != 104);
+
+  // In the tracker: an isolated (unassociated) measurement stays free in the window for
+  // window_scans scans, then expires; a measurement associated to a track is flagged used.
+  TrackerParams p;
+  p.window_scans = 6;
+  auto tr = std::make_unique<Tracker>(p);
+  MeasurementScan scan;
+  FrameMotion motion;
+  TrackList out;
+  Measurement m;
+  m.pos = {0.2f, -0.1f};
+  m.cov = Eigen::Matrix2f::Identity() * 2.5e-5f;
+  scan.t_ns = 1'000'000'000;
+  (void)scan.z.push_back(m);
+  (void)tr->step(scan, motion, out);
+  scan.z.clear();
+  for (int k = 1; k < 6; ++k) {
+    scan.t_ns += 33'333'333;
+    motion.valid = true;
+    (void)tr->step(scan, motion, out);
+    const WindowScan& old = tr->window().scan(static_cast<std::size_t>(k));
+    CHECK(old.t_ns == 1'000'000'000);
+    CHECK(old.n == 1);
+    CHECK(old.n_free == 1);
+    CHECK(old.pos(0).x() == Approx(0.2));
+  }
+  scan.t_ns += 33'333'333;
+  (void)tr->step(scan, motion, out);
+  CHECK(tr->window().size() == 6);
+  for (std::size_t a = 0; a < tr->window().size(); ++a) CHECK(tr->window().scan(a).t_ns != 1'000'000'000);
+
+  // One target, no clutter: once tracked, each scan's measurement is used by the track.
+  auto tr2 = std::make_unique<Tracker>(TrackerParams{});
+  scan.z.clear();
+  for (int k = 0; k < 30; ++k) {
+    scan.t_ns = 2'000'000'000LL + k * 33'333'333LL;
+    scan.z.clear();
+    m.pos = {static_cast<float>(-0.2 + 0.002 * k), 0.1f};
+    (void)scan.z.push_back(m);
+    motion.valid = k > 0;
+    (void)tr2->step(scan, motion, out);
+  }
+  REQUIRE(tr2->num_tracks() == 1);
+  CHECK(tr2->window().scan(0).n == 1);
+  CHECK(tr2->window().scan(0).n_free == 0);
+}
+
+TEST_CASE("PCG32 is deterministic and below(n) stays in range", "[mtt][components]") {
+  Pcg32 a(123), b(123), c(124);
+  bool differs = false;
+  for (int i = 0; i < 1000; ++i) {
+    const auto x = a.next();
+    REQUIRE(x == b.next());
+    differs |= x != c.next();
+  }
+  CHECK(differs);
+  std::vector<int> hist(7, 0);
+  for (int i = 0; i < 70000; ++i) {
+    const auto v = a.below(7);
+    REQUIRE(v < 7u);
+    ++hist[v];
+  }
+  for (int h : hist) CHECK(std::abs(h - 10000) < 500);  // ~5 sigma
+}
+
+TEST_CASE("WLS trajectory fit recovers a constant-velocity line exactly", "[mtt][components]") {
+  const double tau[4] = {0.0, -0.1, -0.2, -0.3};
+  Vec2 z[4];
+  Mat2 W[4];
+  for (int i = 0; i < 4; ++i) {
+    z[i] = Vec2(0.1, -0.2) + Vec2(0.3, 0.05) * tau[i];
+    W[i] = Mat2::Identity() * (1e4 * (i + 1));
+  }
+  Vec6 th;
+  REQUIRE(fit_trajectory(tau, z, W, 4, MotionModel::kConstantVelocity, th));
+  CHECK(th(0) == Approx(0.1).margin(1e-9));
+  CHECK(th(1) == Approx(-0.2).margin(1e-9));
+  CHECK(th(2) == Approx(0.3).margin(1e-9));
+  CHECK(th(3) == Approx(0.05).margin(1e-9));
+  CHECK_FALSE(fit_trajectory(tau, z, W, 1, MotionModel::kConstantVelocity, th));  // under-determined
+}
