@@ -253,3 +253,90 @@ TEST_CASE("E: measurement covariance through G matches Monte-Carlo; window moves
   CHECK((w->scan(0).cov(0) - c).norm() < 1e-6 * c.norm() + 1e-9);
   CHECK((w->scan(0).pos(1) - pos).norm() < 1e-6);  // used: not moved
 }
+
+// Tracker level: a camera 45 deg down at 20 m, yawing +-11 deg at 0.48 Hz (up to 34 deg/s) and
+// translating +-2 m sideways / forward (oscillating), 3 targets moving at constant velocity on the
+// ground, clutter. (Checked by mutation: with the window/bank transform disabled in step() this
+// test fails: MOTA 0.79-0.87, 7-9 ID switches per seed, NEES 4.4.)
+// The image trajectories are far from constant velocity; with the transform the tracker keeps
+// one ID per target and its reported position covariance is consistent with the actual error
+// (NEES, 2 dof). The camera-induced image motion is checked to be large (not a static scene).
+#include "tests/mtt/mtt_scene.h"
+
+namespace {
+
+Eigen::Matrix3d ground_camera(int k, double rate_hz) {
+  const double t = k / rate_hz;
+  const double c = std::cos(M_PI / 4), s = std::sin(M_PI / 4);
+  const Eigen::Vector3d n0(0, c, s);                 // ground normal, frame 0
+  const Eigen::Vector3d side(1, 0, 0), fwd(0, -s, c);  // horizontal directions, frame 0
+  const double d0 = 20.0;
+  const double yaw = 0.2 * std::sin(3.0 * t);
+  const Eigen::Vector3d centre = side * 2.0 * std::sin(2.0 * t) + fwd * 2.0 * std::sin(1.3 * t);
+  const Eigen::Matrix3d R = Eigen::AngleAxisd(yaw, n0).toRotationMatrix();
+  Eigen::Matrix3d H = R * (Eigen::Matrix3d::Identity() - centre * n0.transpose() / d0);
+  return H / H(2, 2);
+}
+
+struct CameraRun {
+  kestrel::test::mtt::SceneResult r;
+  double nees = 0;
+  std::size_t nees_n = 0;
+};
+
+CameraRun run_camera(std::uint32_t seed) {
+  using namespace kestrel::test::mtt;
+  SceneConfig cfg;
+  cfg.seed = seed;
+  cfg.scans = 300;
+  cfg.clutter = 10;
+  cfg.camera = [](int k) { return ground_camera(k, 30.0); };
+  const std::vector<Trajectory> tg = {constant_velocity({-0.3, -0.1}, {0.04, 0.01}),
+                                      constant_velocity({0.25, 0.15}, {-0.03, 0.02}),
+                                      constant_velocity({0.0, 0.25}, {0.02, -0.04})};
+  CameraRun out;
+  auto on_scan = [&](int, const TrackList& l, const std::vector<kestrel::test::MotPoint>& truth) {
+    for (const auto& t : l.tracks) {
+      if (!t.good) continue;
+      for (const auto& g : truth) {
+        const Eigen::Vector2d e(t.pos.x() - g.x, t.pos.y() - g.y);
+        if (e.norm() > 0.03) continue;
+        const Eigen::Matrix2d P = t.cov.topLeftCorner<2, 2>().cast<double>();
+        out.nees += e.dot(P.ldlt().solve(e));
+        ++out.nees_n;
+      }
+    }
+  };
+  out.r = run_scene(test_params(), cfg, tg, on_scan);
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("E: moving camera, tracker keeps IDs and a consistent covariance through the transform", "[mtt][transform]") {
+  double nees_sum = 0, mota_min = 1;
+  std::size_t n = 0, extra_ids = 0;
+  for (std::uint32_t seed = 1; seed <= 4; ++seed) {
+    const CameraRun c = run_camera(seed);
+    nees_sum += c.nees;
+    n += c.nees_n;
+    mota_min = std::min(mota_min, c.r.mot.mota);
+    for (std::size_t h : c.r.hyps_per_object) extra_ids += h > 1 ? h - 1 : 0;
+    std::printf("E camera seed %u: MOTA %.4f idsw %zu ids %zu fp %zu fn %zu\n", seed, c.r.mot.mota, c.r.mot.id_switches,
+                c.r.ids_issued, c.r.mot.false_positives, c.r.mot.misses);
+    CHECK(c.r.mot.id_switches == 0);
+    CHECK(c.r.never_tracked == 0);
+  }
+  // Camera-induced motion of the image centre and corner over the run (max excursion).
+  double excursion = 0;
+  for (int k = 0; k < 300; ++k)
+    for (const Eigen::Vector2d& p : {Eigen::Vector2d(0, 0), Eigen::Vector2d(0.5, 0.4)})
+      excursion = std::max(excursion, (apply_h(ground_camera(k, 30.0), p) - p).norm());
+  CHECK(excursion > 0.1);
+  const double nees = nees_sum / static_cast<double>(n);
+  std::printf("E camera: image excursion %.3f, min MOTA %.4f, extra IDs %zu, mean position NEES %.2f (2 expected) over %zu "
+              "matches\n", excursion, mota_min, extra_ids, nees, n);
+  CHECK(mota_min >= 0.9);
+  CHECK(extra_ids == 0);
+  CHECK(nees < 4.0);
+}
