@@ -469,3 +469,48 @@ TEST_CASE("same seed + same inputs give identical track lists; IDs are never reu
   REQUIRE(second.size() == 2);
   CHECK(second.front() > first.back());
 }
+
+TEST_CASE("extreme but finite inputs (huge positions, tiny/huge covariances, tiny/long dt) stay finite", "[mtt][degenerate]") {
+  Scene sc(2, 5, 51, false);
+  sc.pd = 1.0;
+  auto tr = make_tracker();
+  MeasurementScan scan;
+  FrameMotion motion;
+  TrackList out;
+  int k = 0;
+  for (; k < 40; ++k) {
+    sc.make(k, scan, motion);
+    (void)tr->step(scan, motion, out);
+  }
+  const std::vector<std::uint32_t> ids = good_ids(out);
+  REQUIRE(ids.size() == 2);
+  const float big = 3e38f;
+  for (int j = 0; j < 40; ++j, ++k) {
+    sc.make(k, scan, motion);
+    Measurement m;
+    m.pos = {big, -big};
+    (void)scan.z.push_back(m);
+    m.pos = {1e20f, 0.f};
+    m.cov = Eigen::Matrix2f::Identity() * 1e30f;
+    (void)scan.z.push_back(m);
+    m.pos = {0.f, 0.f};
+    m.cov = Eigen::Matrix2f::Identity() * 1e-30f;  // floored by meas_var_floor
+    (void)scan.z.push_back(m);
+    (void)tr->step(scan, motion, out);
+    REQUIRE(all_finite(out));
+    for (std::size_t i = 0; i < tr->num_tracks(); ++i) REQUIRE(tr->track(i).P.allFinite());
+  }
+  // The two targets keep their IDs (the repeated point at (0,0) is a legitimate static target
+  // and may become a third track).
+  const std::vector<std::uint32_t> after = good_ids(out);
+  CHECK(std::includes(after.begin(), after.end(), ids.begin(), ids.end()));
+  // 1 ns after the previous scan, then a 10 s gap: finite, the old tracks time out.
+  scan.t_ns += 1;
+  (void)tr->step(scan, motion, out);
+  REQUIRE(all_finite(out));
+  scan.t_ns += 10'000'000'000LL;
+  scan.z.clear();
+  (void)tr->step(scan, motion, out);
+  REQUIRE(all_finite(out));
+  CHECK(tr->num_tracks() == 0);
+}
