@@ -1,6 +1,7 @@
 #include "algo/control/follow_controller.h"
 
 #include <cmath>
+#include <limits>
 
 namespace kestrel::algo {
 namespace {
@@ -58,7 +59,7 @@ ControlStatus FollowController::init(const FollowParams& p) {
   const bool ok = pp.k1 > 0 && pp.k2 > 0 && std::isfinite(pp.k1) && std::isfinite(pp.k2) &&
                   pp.eps_d_v.allFinite() && pp.accel_max_mps2 > 0 && pp.vel_max_mps > 0 &&
                   pp.height_min_m > 0 && pp.closing_speed_max_mps > 0 && pp.autopilot_vel_tau_s >= 0 && pp.eps_v_max > 0 && p.heading.yaw_rate_max_rps > 0 &&
-                  p.heading.k_yaw > 0 && p.heading.vel_tau_s >= 0 && p.height.accel.out_max > 0 &&
+                  p.heading.k_yaw > 0 && p.heading.los_weight >= 0 && p.heading.los_weight <= 1 && p.heading.vel_tau_s >= 0 && p.height.accel.out_max > 0 &&
                   p.height.vel.out_max > 0 && p.attitude_max_age_s > 0 && p.height_max_age_s > 0 &&
                   p.target_max_age_s > 0 && p.dt_max_s > 0 && p.lost_timeout_s >= 0 && p.coast_s >= 0 && std::isfinite(p.coast_s) &&
                   p.acquire_timeout_s >= 0;
@@ -316,7 +317,10 @@ const Setpoint& FollowController::step(const TargetInput& target, const Attitude
   Eigen::Vector3f vt = vc + geo_.r_nv * (h * Eigen::Vector3f(rate_nr.x(), rate_nr.y(), 0.0f));
   vt.z() = 0.0f;
   HeadingOutput ho;
-  head_.step(vt, geo_.yaw_rad, dt, ho);
+  const Eigen::Vector3f los_n = geo_.r_nv * Eigen::Vector3f(eps_v.x(), eps_v.y(), 1.0f);
+  const float bearing = los_n.head<2>().norm() > 1e-3f ? std::atan2(los_n.y(), los_n.x())
+                                                        : std::numeric_limits<float>::quiet_NaN();
+  head_.step(vt, geo_.yaw_rad, dt, ho, bearing);
   st_.yaw_desired_rad = ho.yaw_desired_rad;
   st_.course_valid = ho.course_valid;
   st_.v_target_ned = ho.v_target_ned;

@@ -64,6 +64,16 @@ struct HeadingParams {
   float k_yaw = 2.5f;            // 1/s, yaw-rate command per rad of yaw error
   float yaw_rate_max_rps = 1.0f; // |yaw rate| limit (also the slew rate of the yaw setpoint)
   float vel_tau_s = 0.3f;        // low-pass time constant of the target ground-velocity estimate
+  // Beyond the paper: weight of the line-of-sight bearing (vehicle -> target, horizontal) in
+  // the desired yaw, psi_d = psi_course + los_weight wrap(psi_bearing - psi_course). 0: eqs.
+  // 16-19 as printed (align with the target's course); 1: point the camera at the target
+  // (keeps it in the horizontal field of view through turns, where the course jumps by 90 deg
+  // while the bearing turns smoothly). In [0, 1]. Only the part of wrap(psi_bearing -
+  // psi_course) beyond +-los_deadband_rad counts: inside it (following from behind, straight
+  // road) the paper's course alignment alone acts; with los_weight 1 the camera axis then
+  // stays within los_deadband_rad of the target's bearing (field-of-view keeping).
+  float los_weight = 0.0f;
+  float los_deadband_rad = 0.0f;
 };
 
 struct PidGains {

@@ -30,10 +30,12 @@ void HeadingController::reset(float yaw_now_rad) {
   course_ = false;
   v_f_.setZero();
   yaw_d_ = wrap_pi(yaw_now_rad);
+  yaw_course_ = yaw_d_;
   yaw_sp_ = yaw_d_;
 }
 
-void HeadingController::step(const Eigen::Vector3f& v_raw, float yaw_now, float dt_s, HeadingOutput& out) {
+void HeadingController::step(const Eigen::Vector3f& v_raw, float yaw_now, float dt_s, HeadingOutput& out,
+                             float bearing_rad) {
   if (v_raw.allFinite()) {
     if (!have_v_) {
       v_f_ = v_raw.head<2>();
@@ -48,7 +50,15 @@ void HeadingController::step(const Eigen::Vector3f& v_raw, float yaw_now, float 
   if (course_) {
     Eigen::Matrix3f r_d;
     if (desired_attitude(Eigen::Vector3f(v_f_.x(), v_f_.y(), 0.0f), r_d))
-      yaw_d_ = std::atan2(r_d(1, 0), r_d(0, 0));
+      yaw_course_ = std::atan2(r_d(1, 0), r_d(0, 0));
+  }
+  yaw_d_ = yaw_course_;
+  const float w = std::fmax(0.0f, std::fmin(1.0f, p_.los_weight));
+  if (w > 0.0f && std::isfinite(bearing_rad)) {
+    const float e = wrap_pi(bearing_rad - yaw_course_);
+    const float db = std::fmax(0.0f, p_.los_deadband_rad);
+    const float ex = std::fabs(e) > db ? std::copysign(std::fabs(e) - db, e) : 0.0f;
+    yaw_d_ = wrap_pi(yaw_course_ + w * ex);
   }
   const float err = wrap_pi(yaw_d_ - yaw_now);
   const float rmax = p_.yaw_rate_max_rps;

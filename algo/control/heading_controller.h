@@ -9,6 +9,8 @@
 // estimated from vision as v_t^n = v_c^n + R_n^v (h eps_dot^v + psi_dot h e3 x eps^v) (the last
 // term undoes the rotation of the virtual frame with yaw), low-passed. No allocation.
 #pragma once
+#include <limits>
+
 #include <Eigen/Core>
 
 #include "algo/control/follow_params.h"
@@ -34,7 +36,10 @@ class HeadingController {
   void set_params(const HeadingParams& p) { p_ = p; }
   void reset(float yaw_now_rad);
   // v_target_raw_ned: unfiltered target ground velocity (z ignored).
-  void step(const Eigen::Vector3f& v_target_raw_ned, float yaw_now_rad, float dt_s, HeadingOutput& out);
+  // bearing_rad: horizontal direction vehicle -> target (NED, rad), NaN if unknown; used with
+  // HeadingParams::los_weight > 0.
+  void step(const Eigen::Vector3f& v_target_raw_ned, float yaw_now_rad, float dt_s, HeadingOutput& out,
+            float bearing_rad = std::numeric_limits<float>::quiet_NaN());
 
  private:
   HeadingParams p_;
@@ -42,6 +47,7 @@ class HeadingController {
   bool have_v_ = false;
   bool course_ = false;
   float yaw_d_ = 0;
+  float yaw_course_ = 0;  // psi_d from the course alone (held while slow)
   float yaw_sp_ = 0;
 };
 

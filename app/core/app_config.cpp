@@ -156,6 +156,8 @@ void read_control(Section s, algo::FollowParams& p, bool& auto_engage) {
   s.num("range_max_m", p.height.range_max_m, 1, 500);
   s.num("yaw_rate_max_rps", p.heading.yaw_rate_max_rps, 0.05, 6);
   s.num("k_yaw", p.heading.k_yaw, 0.05, 20);
+  s.num("yaw_los_weight", p.heading.los_weight, 0, 1);
+  s.num("yaw_los_deadband_rad", p.heading.los_deadband_rad, 0, 3.14);
   s.num("heading_speed_on_mps", p.heading.speed_on_mps, 0, 20);
   s.num("heading_speed_off_mps", p.heading.speed_off_mps, 0, 20);
   s.num("acquire_timeout_s", p.acquire_timeout_s, 0.1, 3600);

@@ -570,3 +570,39 @@ TEST_CASE("coasting: failsafes still hold in the same cycle; coast_s 0 = lost at
   pn.coast_s = -1.0f;
   CHECK(FollowController().init(pn) == ControlStatus::kInvalidArgument);
 }
+
+TEST_CASE("heading: line-of-sight weight blends the target's bearing into psi_d (0: eqs. 16-19 only)") {
+  HeadingParams hp;
+  HeadingController h;
+  HeadingOutput o;
+  const Eigen::Vector3f v_north(3, 0, 0);  // course 0
+  const float bearing = 0.8f;              // target 0.8 rad to the right of the course
+  auto desired = [&](float w, float db) {
+    hp.los_weight = w;
+    hp.los_deadband_rad = db;
+    h.set_params(hp);
+    h.reset(0.0f);
+    for (int i = 0; i < 30; ++i) h.step(v_north, 0.0f, kDt, o, bearing);
+    return o.yaw_desired_rad;
+  };
+  CHECK(desired(0.0f, 0.0f) == Approx(0.0f).margin(1e-5));   // the paper's course alignment
+  CHECK(desired(1.0f, 0.0f) == Approx(bearing));              // look at the target
+  CHECK(desired(0.5f, 0.0f) == Approx(0.5f * bearing));
+  CHECK(desired(1.0f, 0.3f) == Approx(bearing - 0.3f));       // camera axis within 0.3 rad of it
+  CHECK(desired(1.0f, 1.0f) == Approx(0.0f).margin(1e-5));    // inside the deadband: course only
+  // Across the +-pi wrap: course pi - 0.1, bearing -pi + 0.1 (0.2 rad apart), weight 0.5.
+  hp.los_weight = 0.5f;
+  hp.los_deadband_rad = 0.0f;
+  h.set_params(hp);
+  h.reset(3.0f);
+  const Eigen::Vector3f v_back(std::cos(3.04159f), std::sin(3.04159f), 0.0f);
+  for (int i = 0; i < 30; ++i) h.step(3.0f * v_back, 3.0f, kDt, o, -3.04159f);
+  CHECK(std::fabs(wrap_pi(o.yaw_desired_rad - 3.14159f)) < 1e-3f);
+  // A NaN bearing is ignored.
+  h.reset(0.0f);
+  for (int i = 0; i < 30; ++i) h.step(v_north, 0.0f, kDt, o, std::numeric_limits<float>::quiet_NaN());
+  CHECK(o.yaw_desired_rad == Approx(0.0f).margin(1e-5));
+  FollowParams bad;
+  bad.heading.los_weight = 1.5f;
+  CHECK(FollowController().init(bad) == ControlStatus::kInvalidArgument);
+}
