@@ -346,9 +346,21 @@ TEST_CASE("scan at capacity, time going backwards, bank full, clamped params: st
 
 TEST_CASE("1000 scans with the allocation guard armed: zero allocations", "[mtt][degenerate][alloc]") {
   REQUIRE(kestrel::test::alloc_guard_active());
-  // Moving camera, 5 targets, clutter, an invalid frame every 97 scans, a NaN every 50.
+  // Moving camera, 5 targets, clutter, an invalid frame every 97 scans, a NaN every 50; for the
+  // default (GNN, CV), PDA and the constant-acceleration model.
+  TrackerParams p;
+  const char* name = "GNN CV";
+  SECTION("GNN CV") {}
+  SECTION("PDA CV") {
+    p.association = Association::kProbabilisticData;
+    name = "PDA CV";
+  }
+  SECTION("GNN CA") {
+    p.model = MotionModel::kConstantAcceleration;
+    name = "GNN CA";
+  }
   auto sc = std::make_unique<Scene>(5, 20, 21, true);
-  auto tr = make_tracker();
+  auto tr = make_tracker(p);
   auto scan = std::make_unique<MeasurementScan>();
   auto out = std::make_unique<TrackList>();
   FrameMotion motion;
@@ -371,8 +383,8 @@ TEST_CASE("1000 scans with the allocation guard armed: zero allocations", "[mtt]
     n_alloc = g.count();
     g.disarm();
   }
-  std::printf("alloc guard: %llu allocations over 1000 scans; ids issued %llu, max bank %zu, no-motion %llu\n",
-              static_cast<unsigned long long>(n_alloc), static_cast<unsigned long long>(tr->stats().ids_issued), max_tracks,
+  std::printf("alloc guard (%s): %llu allocations over 1000 scans; ids issued %llu, max bank %zu, no-motion %llu\n",
+              name, static_cast<unsigned long long>(n_alloc), static_cast<unsigned long long>(tr->stats().ids_issued), max_tracks,
               static_cast<unsigned long long>(tr->stats().no_motion_frames));
   REQUIRE(n_alloc == 0);
   // The loop really exercised the tracker.
