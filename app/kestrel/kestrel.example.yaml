@@ -66,6 +66,10 @@ control:
   range_max_m: 40.0
   yaw_rate_max_rps: 1.0
   k_yaw: 2.5
+  # beyond the paper: weight (0..1) of the bearing to the target in the desired yaw (0: align
+  # with the target's course, eqs. 16-19), counted beyond a deadband (rad)
+  yaw_los_weight: 0.0
+  yaw_los_deadband_rad: 0.0
   # align heading with the target's course above this speed
   heading_speed_on_mps: 0.7
   heading_speed_off_mps: 0.5
