@@ -102,6 +102,8 @@ struct RigAutopilot {
   MemoryLink& link;
   hal::mavlink::LinkEncoder enc{1, hal::mavlink::kMavCompIdAutopilot1};
   std::int64_t next_hb = 0, next_att = 0;
+  bool send_attitude = true;  // false: attitude goes stale (failsafe tests)
+  bool nan_attitude = false;  // true: the quaternion carries a NaN
   std::uint8_t buf[300] = {};
   template <typename M>
   void send(const M& m) {
@@ -123,9 +125,12 @@ struct RigAutopilot {
       next_hb = now + 1'000'000'000;
     }
     if (now >= next_att) {
-      mav::AttitudeQuaternion q;
-      q.time_boot_ms = ms;
-      send(q);
+      if (send_attitude) {
+        mav::AttitudeQuaternion q;
+        q.time_boot_ms = ms;
+        if (nan_attitude) q.q1 = std::nanf("");
+        send(q);
+      }
       mav::DistanceSensor d;
       d.time_boot_ms = ms;
       d.min_distance = 10;

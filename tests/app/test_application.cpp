@@ -14,6 +14,7 @@
 #include "hal/mavlink/frame.h"
 #include "hal/mavlink/messages.h"
 #include "hal/mavlink/parser.h"
+#include "tests/app/app_rig.h"
 #include "tests/support/alloc_guard.h"
 
 using namespace kestrel;
@@ -21,108 +22,10 @@ namespace mav = kestrel::hal::mavlink;
 
 namespace {
 
-// Grey texture drifting across the frame at 30 Hz; no allocation in grab().
-class DriftCamera final : public hal::Camera {
- public:
-  DriftCamera(const rt::Clock& clock, int w, int h) : clock_(clock), w_(w), h_(h) {
-    tex_.create(h + 64, w + 256, CV_8UC1);
-    cv::randu(tex_, 0, 255);
-    cv::GaussianBlur(tex_, tex_, cv::Size(5, 5), 1.5);
-  }
-  hal::CameraStatus grab(hal::FrameBuffer& out, std::int64_t) override {
-    const std::int64_t now = clock_.now_ns();
-    if (next_ns_ > now) return hal::CameraStatus::kNoFrame;
-    if (!out.layout(w_, h_, hal::ChromaLayout::kNone)) return hal::CameraStatus::kBufferTooSmall;
-    const int dx = static_cast<int>(seq_ % 200);
-    for (int y = 0; y < h_; ++y) std::memcpy(out.y_mut() + y * w_, tex_.ptr<std::uint8_t>(y + 8) + dx, static_cast<std::size_t>(w_));
-    out.stamp(now, seq_++);
-    next_ns_ = now + 33'000'000;  // a hair faster than the 30 Hz vision task: a frame every run
-    return hal::CameraStatus::kOk;
-  }
-  hal::CameraInfo info() const override { return {w_, h_, 30.0f, hal::ChromaLayout::kNone}; }
-  const char* last_error() const override { return "none"; }
-
- private:
-  const rt::Clock& clock_;
-  int w_, h_;
-  cv::Mat tex_;
-  std::int64_t next_ns_ = 0;
-  std::uint64_t seq_ = 0;
-};
-
-// Both ends of a byte pipe: Kestrel reads what the autopilot wrote and vice versa.
-class MemoryLink final : public hal::FcuLink {
- public:
-  std::vector<std::uint8_t> to_kestrel, from_kestrel;
-  std::size_t rd = 0;
-  MemoryLink() {
-    to_kestrel.reserve(1 << 20);
-    from_kestrel.reserve(1 << 22);
-  }
-  hal::LinkStatus read(std::uint8_t* buf, std::size_t cap, std::size_t& n) override {
-    n = std::min(cap, to_kestrel.size() - rd);
-    std::memcpy(buf, to_kestrel.data() + rd, n);
-    rd += n;
-    return hal::LinkStatus::kOk;
-  }
-  hal::LinkStatus write(const std::uint8_t* buf, std::size_t len, std::size_t& n) override {
-    if (from_kestrel.size() + len > from_kestrel.capacity()) {  // never reallocate under the guard
-      n = 0;
-      return hal::LinkStatus::kWouldBlock;
-    }
-    from_kestrel.insert(from_kestrel.end(), buf, buf + len);
-    n = len;
-    return hal::LinkStatus::kOk;
-  }
-};
-
-// A PX4-like autopilot: heartbeat 1 Hz, attitude and distance at 50 Hz, local position 30 Hz.
-struct Autopilot {
-  MemoryLink& link;
-  mav::LinkEncoder enc{1, mav::kMavCompIdAutopilot1};
-  std::int64_t next_hb = 0, next_att = 0;
-  bool send_attitude = true;
-  bool nan_attitude = false;
-  std::uint8_t buf[300] = {};
-  template <typename M>
-  void send(const M& m) {
-    const std::size_t n = enc.encode(m, buf, sizeof buf);
-    if (link.to_kestrel.size() + n <= link.to_kestrel.capacity()) link.to_kestrel.insert(link.to_kestrel.end(), buf, buf + n);
-  }
-  void step(std::int64_t now) {
-    const auto ms = static_cast<std::uint32_t>(now / 1'000'000);
-    if (now >= next_hb) {
-      mav::Heartbeat hb;
-      hb.type = 2;
-      hb.autopilot = mav::kMavAutopilotPx4;
-      hb.base_mode = mav::kMavModeFlagCustomModeEnabled | mav::kMavModeFlagSafetyArmed;
-      hb.custom_mode = 6u << 16;  // OFFBOARD
-      hb.system_status = mav::kMavStateActive;
-      send(hb);
-      next_hb = now + 1'000'000'000;
-    }
-    if (now >= next_att) {
-      if (send_attitude) {
-        mav::AttitudeQuaternion q;
-        q.time_boot_ms = ms;
-        if (nan_attitude) q.q1 = std::nanf("");
-        send(q);
-      }
-      mav::DistanceSensor d;
-      d.time_boot_ms = ms;
-      d.min_distance = 10;
-      d.max_distance = 4000;
-      d.current_distance = 1500;
-      d.orientation = mav::kMavSensorRotationPitch270;
-      send(d);
-      mav::LocalPositionNed lp;
-      lp.time_boot_ms = ms;
-      lp.z = -15;
-      send(lp);
-      next_att = now + 20'000'000;
-    }
-  }
-};
+// The camera, byte pipe and autopilot fakes are tests/app/app_rig.h's (shared with
+// tests/replay and kestrel-bench executive).
+using MemoryLink = test::MemoryLink;
+using Autopilot = test::RigAutopilot;
 
 struct Outgoing {
   int heartbeats = 0, setpoints = 0, holds = 0, nonfinite = 0, acks_accepted = 0, tracking_status = 0;
@@ -152,7 +55,7 @@ Outgoing decode(const std::vector<std::uint8_t>& bytes) {
 struct Rig {
   rt::VirtualClock clock{1'000'000'000};
   MemoryLink link;
-  DriftCamera camera{clock, 640, 480};
+  test::RigCamera camera{clock, 640, 480, /*target=*/false};
   Autopilot ap{link};
   std::unique_ptr<app::Application> app;
 
@@ -267,7 +170,7 @@ TEST_CASE("the task table is feasible and matches the documented rates") {
 
 TEST_CASE("init refuses a camera whose size differs from the configuration") {
   rt::VirtualClock clock;
-  DriftCamera cam(clock, 320, 240);
+  test::RigCamera cam(clock, 320, 240, /*target=*/false);
   app::AppConfig cfg;  // 640 x 480
   app::AppHal h;
   h.camera = &cam;
