@@ -68,14 +68,10 @@ TrackReport blob_track(std::uint32_t id, float u, float v, float r, float f, flo
 }
 
 int run(int argc, char** argv) {
-  bool json = false;
-  int reps = 50;
-  std::uint32_t seed = 1;
-  for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--json")) json = true;
-    else if (!std::strcmp(argv[i], "--reps") && i + 1 < argc) reps = std::max(1, std::atoi(argv[++i]));
-    else if (!std::strcmp(argv[i], "--seed") && i + 1 < argc) seed = static_cast<std::uint32_t>(std::atoi(argv[++i]));
-  }
+  const bench::CommonArgs args = bench::parse_common(argc, argv);
+  const bool json = args.json;
+  const int reps = args.reps;
+  const std::uint32_t seed = args.seed;
   std::mt19937 rng(seed);
   std::uniform_real_distribution<float> u(-1.0f, 1.0f);
 

@@ -47,17 +47,6 @@ std::int64_t now_ns() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch()).count();
 }
 
-struct Series {
-  std::vector<double> v;
-  void add(double x) { v.push_back(x); }
-  double q(double p) const {
-    if (v.empty()) return 0;
-    std::vector<double> s = v;
-    std::sort(s.begin(), s.end());
-    const std::size_t i = std::min(s.size() - 1, static_cast<std::size_t>(p * static_cast<double>(s.size() - 1) + 0.5));
-    return s[i];
-  }
-};
 
 struct F1 {
   long tp = 0, fp = 0, fn = 0, tn = 0;

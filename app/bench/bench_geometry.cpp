@@ -33,17 +33,6 @@ namespace {
 using Clock = std::chrono::steady_clock;
 constexpr double kF = 500.0;
 
-struct Series {
-  std::vector<double> v;
-  void add(double x) { v.push_back(x); }
-  double q(double p) const {
-    if (v.empty()) return 0;
-    std::vector<double> s = v;
-    std::sort(s.begin(), s.end());
-    const std::size_t i = std::min(s.size() - 1, static_cast<std::size_t>(p * (s.size() - 1) + 0.5));
-    return s[i];
-  }
-};
 
 double us_since(Clock::time_point t0) {
   return std::chrono::duration<double, std::micro>(Clock::now() - t0).count();
