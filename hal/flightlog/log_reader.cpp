@@ -52,7 +52,8 @@ ReadStatus LogReader::parse_file_header() {
   if (n < kFileHeaderBytes) {
     // A file cut short while its header was being written is a torn (empty) log; anything
     // else is not ours.
-    if (std::memcmp(data_.data(), kFileMagic, std::min<std::size_t>(n, 8)) != 0) return ReadStatus::kBadFileHeader;
+    // (n == 0: an empty file; memcmp must not see the null data() of an empty vector.)
+    if (n > 0 && std::memcmp(data_.data(), kFileMagic, std::min<std::size_t>(n, 8)) != 0) return ReadStatus::kBadFileHeader;
     pos_ = 0;
     return ReadStatus::kOk;
   }
