@@ -95,7 +95,12 @@ run_ctest host-release || fail=1
 build host-asan
 run_ctest host-asan -LE 'audit|interop' || fail=1
 build aarch64-release
-run_ctest aarch64-release -LE 'audit|interop' || fail=1
+# Under qemu-user: the unit tests that run in seconds there. These take minutes each under
+# qemu (test_features > 5 min against 0.9 s native; not yet understood, see README) and are
+# built for aarch64 but run natively only: features, frontend, motion_seg, flightlog, app,
+# log/video replay, sim world/FCU.
+qemu_skip='^(test_features|test_frontend|test_motion_seg|test_flightlog|test_app|test_log_replay_app|test_video_replay|test_video_replay_car14_full|test_sim_world|test_sim_fcu|sim_log_replay)$'
+run_ctest aarch64-release -LE 'audit|interop|real_footage' -E "$qemu_skip" || fail=1
 build armhf-release
 build host-fuzz
 log "fuzzing ${KESTREL_FUZZ_SECONDS:-60} s per target"
