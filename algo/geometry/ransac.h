@@ -75,7 +75,10 @@ class Prng {
   }
   // Uniform integer in [0, n), n > 0 (Lemire's multiply-shift; bias < n / 2^64).
   std::uint32_t below(std::uint32_t n) {
-    return static_cast<std::uint32_t>((static_cast<unsigned __int128>(next()) * n) >> 64);
+    // floor(x * n / 2^64) from two 32x32 -> 64 products: exact, and no __int128 (armhf has none).
+    const std::uint64_t x = next();
+    const std::uint64_t hi = (x >> 32) * n, lo = (x & 0xffffffffull) * n;
+    return static_cast<std::uint32_t>((hi + (lo >> 32)) >> 32);
   }
 
  private:
