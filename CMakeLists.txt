@@ -59,6 +59,15 @@ message(STATUS "OpenCV headers ${KESTREL_OPENCV_INCLUDE}; calib3d oracle: ${KEST
 
 # --- project-wide flags (our code only; third-party headers are SYSTEM) --------------
 set(KESTREL_WARNINGS -Wall -Wextra -Werror -Wnon-virtual-dtor -Wno-psabi)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  # `#pragma omp simd` is a hint: clang warns when it cannot vectorize a loop (the fuzz build).
+  list(APPEND KESTREL_WARNINGS -Wno-pass-failed)
+endif()
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "^arm" AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  # GCC 12 for 32-bit ARM misreads Eigen's fixed-size sign vectors in its own headers as
+  # "maybe uninitialized" (Eigen/src/Core/BooleanRedux.h); x86-64 and aarch64 keep the check.
+  list(APPEND KESTREL_WARNINGS -Wno-maybe-uninitialized)
+endif()
 if(KESTREL_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
