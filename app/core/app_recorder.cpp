@@ -2,6 +2,7 @@
 
 #include <cstdio>
 #include <cstring>
+#include <initializer_list>
 #include <type_traits>
 
 #include "app/core/application.h"
@@ -69,10 +70,11 @@ std::uint32_t config_layout_fingerprint() {
   // added, removed, moved or retyped by another build changes them, even at the same size.
   static const std::uint32_t fp = [] {
     std::uint32_t h = 2166136261u;
-    for (std::uint64_t v : {sizeof(algo::CameraIntrinsics), sizeof(algo::FollowParams), alignof(algo::FollowParams),
-                            sizeof(algo::SelectParams), sizeof(algo::mtt::TrackerParams),
-                            sizeof(algo::FrontendParams), alignof(algo::FrontendParams),
-                            static_cast<std::uint64_t>(kConfigVersion)})
+    // std::uint64_t throughout: on 32-bit boards sizeof is 32 bits and a mixed list does not deduce.
+    for (std::uint64_t v : std::initializer_list<std::uint64_t>{
+             sizeof(algo::CameraIntrinsics), sizeof(algo::FollowParams), alignof(algo::FollowParams),
+             sizeof(algo::SelectParams), sizeof(algo::mtt::TrackerParams), sizeof(algo::FrontendParams),
+             alignof(algo::FrontendParams), static_cast<std::uint64_t>(kConfigVersion)})
       h = fnv(h, v);
     static const algo::FollowParams follow{};
     static const algo::SelectParams select{};
