@@ -13,7 +13,6 @@
 namespace kestrel::app::sim {
 namespace {
 namespace hs = kestrel::hal::sim;
-constexpr double kPi = 3.14159265358979323846;
 
 const char* state_name(int s) {
   switch (s) {
