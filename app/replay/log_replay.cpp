@@ -1,12 +1,10 @@
 #include "app/replay/log_replay.h"
 
-#include <sys/stat.h>
-
-#include <cerrno>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <memory>
 #include <vector>
 
@@ -94,18 +92,10 @@ void on_output(void* ctx, std::uint16_t type, std::int64_t t_ns, const std::uint
   }
 }
 
-bool mkdirs(const std::string& p) {
-  std::string cur;
-  for (std::size_t i = 0; i <= p.size(); ++i) {
-    if (i == p.size() || p[i] == '/') {
-      if (!cur.empty()) {
-        struct stat st {};
-        if (::stat(cur.c_str(), &st) != 0 && ::mkdir(cur.c_str(), 0755) != 0 && errno != EEXIST) return false;
-      }
-    }
-    if (i < p.size()) cur += p[i];
-  }
-  return true;
+bool mkdirs(const std::string& p) {  // host-side output folders (not the loop)
+  std::error_code ec;
+  std::filesystem::create_directories(p, ec);
+  return !ec;
 }
 
 // Pre-scan (the replay HAL reads the log again): the first kAppConfig record and the clock

@@ -6,7 +6,6 @@
 // Kestrel follows: summary.json (deterministic), timing.json (wall-clock figures), errors.csv,
 // SVG plots (the paper's Fig. 9 analogue and a top-down path plot), an annotated Y4M video
 // (MP4 too when ffmpeg is on PATH) and the FCU link .tlog.
-#include <sys/stat.h>
 #include <fcntl.h>
 #include <unistd.h>
 
@@ -17,6 +16,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <memory>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -62,18 +62,10 @@ void usage() {
       KESTREL_SIM_SCENARIO_DIR);
 }
 
-bool mkdirs(const std::string& p) {
-  std::string cur;
-  for (std::size_t i = 0; i <= p.size(); ++i) {
-    if (i == p.size() || p[i] == '/') {
-      if (!cur.empty()) {
-        struct stat st {};
-        if (::stat(cur.c_str(), &st) != 0 && ::mkdir(cur.c_str(), 0755) != 0) return false;
-      }
-    }
-    if (i < p.size()) cur += p[i];
-  }
-  return true;
+bool mkdirs(const std::string& p) {  // host-side output folders (not the loop)
+  std::error_code ec;
+  std::filesystem::create_directories(p, ec);
+  return !ec;
 }
 
 double wall_s() {
