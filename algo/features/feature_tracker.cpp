@@ -22,12 +22,43 @@ const char* to_string(FeatureStatus s) {
 namespace {
 
 constexpr int kMaxTemplate = kMaxLkWindow + 2;
+constexpr int kMaxWindowPadded = (kMaxLkWindow * kMaxLkWindow + 7) & ~7;
 
-// Bilinear weights for a window whose top-left sample is at (x, y); returns the integer
-// corner and fills the four weights. The same weights hold for every pixel of the window.
+// LK arithmetic is fixed point (the idea of OpenCV's LK, which uses 14-bit weights in int32):
+//  - bilinear weights in 1/256 summing to 256 exactly, so a sample of 8-bit pixels is at most
+//    255 * 256 = 65280 and fits uint16: 8 samples per 128-bit vector (SSE2 / NEON);
+//  - window grey levels with kFrac = 4 fractional bits (<= 4080 < 2^12);
+//  - gradients (Scharr / 32 of the template) in 1/32 grey/px (|g| <= 127.5 grey/px -> <= 4081);
+//  - sums of products in int32 over chunks of kChunk samples: 128 * 4081 * 4080 < 2^31, then int64.
+// Vectors are GCC/clang vector extensions (lowered to SSE2 on x86-64, NEON on aarch64/armhf, or
+// scalar code elsewhere); every lane computes exactly what the scalar fallback computes.
+constexpr int kFrac = 4;
+constexpr float kGreyPerUnit = 1.f / static_cast<float>(1 << kFrac);  // window value unit
+constexpr float kGradPerUnit = 1.f / 32.f;                             // gradient unit, grey/px
+constexpr int kChunk = 128;
+
+typedef std::uint8_t u8x8 __attribute__((vector_size(8)));
+typedef std::uint16_t u16x8 __attribute__((vector_size(16)));
+typedef std::int16_t i16x8 __attribute__((vector_size(16)));
+
+inline u16x8 load_u8x8(const std::uint8_t* p) {
+  u8x8 v;
+  std::memcpy(&v, p, sizeof v);
+  return __builtin_convertvector(v, u16x8);
+}
+inline i16x8 load_i16x8(const std::int16_t* p) {
+  i16x8 v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+inline void store_i16x8(std::int16_t* p, i16x8 v) { std::memcpy(p, &v, sizeof v); }
+
+// Bilinear weights for a window whose top-left sample is at (x, y): integer corner and four
+// weights in 1/256 (each rounded, the largest absorbing the rounding so that they sum to 256).
+// The same weights hold for every pixel of the window.
 struct Bilinear {
   int ix, iy;
-  float w00, w01, w10, w11;
+  std::uint16_t w00, w01, w10, w11;
 };
 inline Bilinear bilinear_at(float x, float y) {
   Bilinear b;
@@ -35,10 +66,16 @@ inline Bilinear bilinear_at(float x, float y) {
   b.ix = static_cast<int>(fx);
   b.iy = static_cast<int>(fy);
   const float a = x - fx, c = y - fy;
-  b.w00 = (1.f - a) * (1.f - c);
-  b.w01 = a * (1.f - c);
-  b.w10 = (1.f - a) * c;
-  b.w11 = a * c;
+  int w[4] = {static_cast<int>((1.f - a) * (1.f - c) * 256.f + 0.5f), static_cast<int>(a * (1.f - c) * 256.f + 0.5f),
+              static_cast<int>((1.f - a) * c * 256.f + 0.5f), static_cast<int>(a * c * 256.f + 0.5f)};
+  int big = 0;
+  for (int k = 1; k < 4; ++k)
+    if (w[k] > w[big]) big = k;
+  w[big] += 256 - (w[0] + w[1] + w[2] + w[3]);
+  b.w00 = static_cast<std::uint16_t>(w[0]);
+  b.w01 = static_cast<std::uint16_t>(w[1]);
+  b.w10 = static_cast<std::uint16_t>(w[2]);
+  b.w11 = static_cast<std::uint16_t>(w[3]);
   return b;
 }
 
@@ -48,13 +85,109 @@ inline bool window_inside(const FeatureTracker::Level& L, int pad, int ix, int i
   return ix >= -pad && iy >= -pad && ix + n + 1 <= L.w + pad && iy + n + 1 <= L.h + pad;
 }
 
-inline void sample_window(const FeatureTracker::Level& L, const Bilinear& b, int n, float* out) {
+// n bilinear samples of rows r0/r1 (weights b) -> out, kFrac fractional bits. Reads r0/r1[0..n].
+inline void sample_row(const std::uint8_t* r0, const std::uint8_t* r1, const Bilinear& b, int n, std::int16_t* out) {
+  if (n >= 8) {
+    // 8 lanes at a time; the last vector is moved back to end at n (overlaps, never over-reads).
+    for (int i = 0;; i += 8) {
+      if (i > n - 8) i = n - 8;
+      const u16x8 v = load_u8x8(r0 + i) * b.w00 + load_u8x8(r0 + i + 1) * b.w01 + load_u8x8(r1 + i) * b.w10 +
+                      load_u8x8(r1 + i + 1) * b.w11;
+      store_i16x8(out + i, reinterpret_cast<i16x8>((v + static_cast<std::uint16_t>(1 << (7 - kFrac))) >> (8 - kFrac)));
+      if (i == n - 8) break;
+    }
+    return;
+  }
+  for (int i = 0; i < n; ++i)
+    out[i] = static_cast<std::int16_t>((b.w00 * r0[i] + b.w01 * r0[i + 1] + b.w10 * r1[i] + b.w11 * r1[i + 1] +
+                                        (1 << (7 - kFrac))) >> (8 - kFrac));
+}
+
+// n x n window of level L at b -> flat out[n * n], zero-padded to a multiple of 8.
+inline void sample_window(const FeatureTracker::Level& L, const Bilinear& b, int n, std::int16_t* out) {
   for (int j = 0; j < n; ++j) {
     const std::uint8_t* r0 = L.data + static_cast<std::ptrdiff_t>(b.iy + j) * L.stride + b.ix;
-    const std::uint8_t* r1 = r0 + L.stride;
-    float* o = out + j * n;
-#pragma omp simd
-    for (int i = 0; i < n; ++i) o[i] = b.w00 * r0[i] + b.w01 * r0[i + 1] + b.w10 * r1[i] + b.w11 * r1[i + 1];
+    sample_row(r0, r0 + L.stride, b, n, out + j * n);
+  }
+  for (int k = n * n; k < ((n * n + 7) & ~7); ++k) out[k] = 0;
+}
+
+// Scharr / 32 in gradient units from kFrac values, exact floor((raw + 8) / 16) without int16
+// overflow: raw = A + 2 B with A = 3 (d0 + d2) (|A| <= 24480), B = 5 d1 (|B| <= 20400).
+inline std::int16_t scharr_unit(int d0, int d1, int d2) {
+  return static_cast<std::int16_t>((((3 * (d0 + d2)) >> 1) + 5 * d1 + 4) >> 3);
+}
+inline i16x8 scharr_unit(i16x8 d0, i16x8 d1, i16x8 d2) {
+  return ((((d0 + d2) * static_cast<std::int16_t>(3)) >> 1) + d1 * static_cast<std::int16_t>(5) + static_cast<std::int16_t>(4)) >> 3;
+}
+
+// Template centre T and gradients Ix, Iy (flat n x n, zero-padded to a multiple of 8) from the
+// m x m (m = n + 2) sampled template t.
+inline void template_gradients(const std::int16_t* t, int n, std::int16_t* T, std::int16_t* Ix, std::int16_t* Iy) {
+  const int m = n + 2;
+  for (int j = 0; j < n; ++j) {
+    const std::int16_t* t0 = t + j * m;
+    const std::int16_t* t1 = t0 + m;
+    const std::int16_t* t2 = t1 + m;
+    std::int16_t* T_ = T + j * n;
+    std::int16_t* X = Ix + j * n;
+    std::int16_t* Y = Iy + j * n;
+    if (n >= 8) {
+      for (int i = 0;; i += 8) {
+        if (i > n - 8) i = n - 8;
+        const i16x8 a0 = load_i16x8(t0 + i), a1 = load_i16x8(t0 + i + 1), a2 = load_i16x8(t0 + i + 2);
+        const i16x8 b0 = load_i16x8(t1 + i), b1 = load_i16x8(t1 + i + 1), b2 = load_i16x8(t1 + i + 2);
+        const i16x8 c0 = load_i16x8(t2 + i), c1 = load_i16x8(t2 + i + 1), c2 = load_i16x8(t2 + i + 2);
+        store_i16x8(X + i, scharr_unit(a2 - a0, b2 - b0, c2 - c0));
+        store_i16x8(Y + i, scharr_unit(c0 - a0, c1 - a1, c2 - a2));
+        store_i16x8(T_ + i, b1);
+        if (i == n - 8) break;
+      }
+      continue;
+    }
+    for (int i = 0; i < n; ++i) {
+      X[i] = scharr_unit(t0[i + 2] - t0[i], t1[i + 2] - t1[i], t2[i + 2] - t2[i]);
+      Y[i] = scharr_unit(t2[i] - t0[i], t2[i + 1] - t0[i + 1], t2[i + 2] - t0[i + 2]);
+      T_[i] = t1[i + 1];
+    }
+  }
+  for (int k = n * n; k < ((n * n + 7) & ~7); ++k) T[k] = Ix[k] = Iy[k] = 0;
+}
+
+// Structure tensor sums (gradient units^2) over nn (multiple of 8) samples.
+inline void structure_sums(const std::int16_t* Ix, const std::int16_t* Iy, int nn, std::int64_t& a11, std::int64_t& a12,
+                           std::int64_t& a22) {
+  a11 = a12 = a22 = 0;
+  for (int c0 = 0; c0 < nn; c0 += kChunk) {
+    const int ce = std::min(nn, c0 + kChunk);
+    std::int32_t s11 = 0, s12 = 0, s22 = 0;
+    for (int k = c0; k < ce; ++k) {
+      s11 += Ix[k] * Ix[k];
+      s12 += Ix[k] * Iy[k];
+      s22 += Iy[k] * Iy[k];
+    }
+    a11 += s11;
+    a12 += s12;
+    a22 += s22;
+  }
+}
+
+// Mismatch sums over nn (multiple of 8) samples: sum Ix e, sum Iy e, sum |e| with e = J - T.
+inline void mismatch_sums(const std::int16_t* __restrict J, const std::int16_t* __restrict T, const std::int16_t* __restrict Ix,
+                          const std::int16_t* __restrict Iy, int nn, std::int64_t& b1, std::int64_t& b2, std::int64_t& sabs) {
+  b1 = b2 = sabs = 0;
+  for (int c0 = 0; c0 < nn; c0 += kChunk) {
+    const int ce = std::min(nn, c0 + kChunk);
+    std::int32_t s1 = 0, s2 = 0, sa = 0;
+    for (int k = c0; k < ce; ++k) {
+      const std::int16_t e = static_cast<std::int16_t>(J[k] - T[k]);  // |e| <= 4080
+      s1 += Ix[k] * e;
+      s2 += Iy[k] * e;
+      sa += static_cast<std::int16_t>(e < 0 ? -e : e);
+    }
+    b1 += s1;
+    b2 += s2;
+    sabs += sa;
   }
 }
 
@@ -189,64 +322,53 @@ void FeatureTracker::build_pyramid(const cv::Mat& grey, int which) {
 
 bool FeatureTracker::track_point(int a, int b, const Eigen::Vector2f& p, Eigen::Vector2f& q, int levels) const {
   const int n = p_.lk_window, r = n / 2, m = n + 2;
-  float tmpl[kMaxTemplate * kMaxTemplate];
-  float T[kMaxLkWindow * kMaxLkWindow], Ix[kMaxLkWindow * kMaxLkWindow], Iy[kMaxLkWindow * kMaxLkWindow];
-  float J[kMaxLkWindow * kMaxLkWindow];
+  const int nn = n * n, nnp = (nn + 7) & ~7;
+  alignas(16) std::int16_t tmpl[kMaxTemplate * kMaxTemplate];
+  alignas(16) std::int16_t T[kMaxWindowPadded], Ix[kMaxWindowPadded], Iy[kMaxWindowPadded], J[kMaxWindowPadded];
   const int L = levels > 0 ? std::min(levels, p_.pyramid_levels) : p_.pyramid_levels;
   float scale = 1.f / static_cast<float>(1 << (L - 1));
   Eigen::Vector2f d = (q - p) * scale;
   const float eps2 = p_.lk_epsilon_px * p_.lk_epsilon_px;
-  const float inv_n = 1.f / static_cast<float>(n * n);
+  const float inv_n = 1.f / static_cast<float>(nn);
+  const float g2 = kGradPerUnit * kGradPerUnit;                 // (grey/px)^2 per unit^2
+  const float min_eig_units = p_.lk_min_eigen / g2;             // threshold in unit^2 (mean over the window)
+  const float max_sabs = p_.lk_max_residual / kGreyPerUnit * static_cast<float>(nn);
   for (int l = L - 1; l >= 0; --l, scale *= 2.f) {
     const Level& I0 = pyr_[a][l];
     const Level& I1 = pyr_[b][l];
     const Eigen::Vector2f pl = p * scale;
     const Bilinear bt = bilinear_at(pl.x() - static_cast<float>(r + 1), pl.y() - static_cast<float>(r + 1));
     if (!window_inside(I0, pad_, bt.ix, bt.iy, m)) return false;
-    sample_window(I0, bt, m, tmpl);
-    float a11 = 0, a12 = 0, a22 = 0;
-    for (int j = 0; j < n; ++j) {
-      const float* t0 = tmpl + j * m;
-      const float* t1 = t0 + m;
-      const float* t2 = t1 + m;
-#pragma omp simd reduction(+ : a11, a12, a22)
-      for (int i = 0; i < n; ++i) {
-        const float gx = (3.f * (t0[i + 2] - t0[i]) + 10.f * (t1[i + 2] - t1[i]) + 3.f * (t2[i + 2] - t2[i])) * (1.f / 32.f);
-        const float gy = (3.f * (t2[i] - t0[i]) + 10.f * (t2[i + 1] - t0[i + 1]) + 3.f * (t2[i + 2] - t0[i + 2])) * (1.f / 32.f);
-        const int k = j * n + i;
-        Ix[k] = gx;
-        Iy[k] = gy;
-        T[k] = t1[i + 1];
-        a11 += gx * gx;
-        a12 += gx * gy;
-        a22 += gy * gy;
-      }
+    for (int j = 0; j < m; ++j) {
+      const std::uint8_t* r0 = I0.data + static_cast<std::ptrdiff_t>(bt.iy + j) * I0.stride + bt.ix;
+      sample_row(r0, r0 + I0.stride, bt, m, tmpl + j * m);
     }
-    const float det = a11 * a22 - a12 * a12;
-    const float min_eig = 0.5f * ((a11 + a22) - std::sqrt((a11 - a22) * (a11 - a22) + 4.f * a12 * a12)) * inv_n;
-    if (!(min_eig >= p_.lk_min_eigen) || !(det > 1e-6f)) {
+    template_gradients(tmpl, n, T, Ix, Iy);
+    std::int64_t i11, i12, i22;
+    structure_sums(Ix, Iy, nnp, i11, i12, i22);
+    // In units^2; the Gauss-Newton step below is unit-free up to the factor kGradPerUnit / kGreyPerUnit.
+    const double d11 = static_cast<double>(i11), d12 = static_cast<double>(i12), d22 = static_cast<double>(i22);
+    const double ddet = d11 * d22 - d12 * d12;
+    const float min_eig =
+        static_cast<float>(0.5 * ((d11 + d22) - std::sqrt((d11 - d22) * (d11 - d22) + 4.0 * d12 * d12))) * inv_n;
+    if (!(min_eig >= min_eig_units) || !(ddet > 1.0)) {
       if (l == 0) return false;
       d *= 2.f;
       continue;
     }
-    const float inv_det = 1.f / det;
+    // delta [px] = -G^-1 b with G in grad_unit^2 and b in grad_unit * grey_unit.
+    const float a11 = static_cast<float>(d11), a12 = static_cast<float>(d12), a22 = static_cast<float>(d22);
+    const float inv_det = static_cast<float>((kGreyPerUnit / kGradPerUnit) / ddet);
     Eigen::Vector2f ql = pl + d;
     Eigen::Vector2f prev_delta(0, 0);
-    float mean_abs = 0;
+    std::int64_t sabs = 0;
     for (int it = 0; it < p_.lk_max_iterations; ++it) {
       const Bilinear bj = bilinear_at(ql.x() - static_cast<float>(r), ql.y() - static_cast<float>(r));
       if (!window_inside(I1, pad_, bj.ix, bj.iy, n)) return false;
       sample_window(I1, bj, n, J);
-      float b1 = 0, b2 = 0, sabs = 0;
-      const int nn = n * n;
-#pragma omp simd reduction(+ : b1, b2, sabs)
-      for (int k = 0; k < nn; ++k) {
-        const float e = J[k] - T[k];
-        b1 += Ix[k] * e;
-        b2 += Iy[k] * e;
-        sabs += std::abs(e);
-      }
-      mean_abs = sabs * inv_n;
+      std::int64_t ib1, ib2;
+      mismatch_sums(J, T, Ix, Iy, nnp, ib1, ib2, sabs);
+      const float b1 = static_cast<float>(ib1), b2 = static_cast<float>(ib2);
       const Eigen::Vector2f delta(-(a22 * b1 - a12 * b2) * inv_det, -(a11 * b2 - a12 * b1) * inv_det);
       if (!finite2(delta)) return false;
       if (it > 0 && std::abs(delta.x() + prev_delta.x()) < 0.01f && std::abs(delta.y() + prev_delta.y()) < 0.01f) {
@@ -259,7 +381,7 @@ bool FeatureTracker::track_point(int a, int b, const Eigen::Vector2f& p, Eigen::
       if (delta.squaredNorm() < (l > 0 ? std::max(eps2, 0.01f) : eps2)) break;
     }
     d = ql - pl;
-    if (l == 0 && !(mean_abs <= p_.lk_max_residual)) return false;
+    if (l == 0 && !(static_cast<float>(sabs) <= max_sabs)) return false;
     if (l > 0) d *= 2.f;
   }
   q = p + d;

@@ -16,7 +16,10 @@
 // LK detail: templates and window samples use bilinear interpolation with one weight set per
 // window (the fractional offset is the same for every window pixel); template gradients are
 // Scharr derivatives of the interpolated template; Gauss-Newton with OpenCV's oscillation
-// halving. Float arithmetic (grey levels are 8-bit; errors of 1e-3 px are far below noise).
+// halving. Fixed-point window arithmetic as in OpenCV's LK: 8-bit weights (sum 256) on 8-bit
+// pixels in uint16 lanes, samples with 4 fractional bits, gradients in 1/32 grey/px, products
+// summed in int32 (chunks proven overflow-free) then int64; the 2x2 solve is in float/double.
+// Portable vector extensions (SSE2 on x86-64, NEON on ARM), bit-identical scalar fallback.
 //
 // Capacity: kMaxFeatures features, kMaxPyramidLevels levels, LK windows up to kMaxLkWindow,
 // grids up to kMaxGridCells cells. Image size is fixed at init; another size is rejected.
