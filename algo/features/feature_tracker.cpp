@@ -22,7 +22,7 @@ const char* to_string(FeatureStatus s) {
 namespace {
 
 constexpr int kMaxTemplate = kMaxLkWindow + 2;
-constexpr int kMaxWindowPadded = (kMaxLkWindow * kMaxLkWindow + 7) & ~7;
+constexpr int kMaxWindowPadded = ((kMaxLkWindow * kMaxLkWindow + 7) & ~7) + 8;  // + 8: tail zeroed by one vector store
 
 // LK arithmetic is fixed point (the idea of OpenCV's LK, which uses 14-bit weights in int32):
 //  - bilinear weights in 1/256 summing to 256 exactly, so a sample of 8-bit pixels is at most
@@ -38,13 +38,26 @@ constexpr float kGradPerUnit = 1.f / 32.f;                             // gradie
 constexpr int kChunk = 128;
 
 typedef std::uint8_t u8x8 __attribute__((vector_size(8)));
+typedef std::uint8_t u8x16 __attribute__((vector_size(16)));
+typedef std::uint64_t u64x2 __attribute__((vector_size(16)));
 typedef std::uint16_t u16x8 __attribute__((vector_size(16)));
 typedef std::int16_t i16x8 __attribute__((vector_size(16)));
 
+// 8 pixels widened to uint16 lanes: one 64-bit load and an interleave with zero (punpcklbw /
+// zip1), which compilers emit for this shuffle but not for __builtin_convertvector.
 inline u16x8 load_u8x8(const std::uint8_t* p) {
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
+  std::uint64_t x;
+  std::memcpy(&x, p, sizeof x);
+  const u64x2 t = {x, 0};
+  const u8x16 z = {};
+  return reinterpret_cast<u16x8>(__builtin_shufflevector(reinterpret_cast<u8x16>(t), z, 0, 16, 1, 17, 2, 18, 3, 19, 4,
+                                                         20, 5, 21, 6, 22, 7, 23));
+#else
   u8x8 v;
   std::memcpy(&v, p, sizeof v);
   return __builtin_convertvector(v, u16x8);
+#endif
 }
 inline i16x8 load_i16x8(const std::int16_t* p) {
   i16x8 v;
@@ -109,7 +122,7 @@ inline void sample_window(const FeatureTracker::Level& L, const Bilinear& b, int
     const std::uint8_t* r0 = L.data + static_cast<std::ptrdiff_t>(b.iy + j) * L.stride + b.ix;
     sample_row(r0, r0 + L.stride, b, n, out + j * n);
   }
-  for (int k = n * n; k < ((n * n + 7) & ~7); ++k) out[k] = 0;
+  store_i16x8(out + n * n, i16x8{});  // zero padding up to the next multiple of 8
 }
 
 // Scharr / 32 in gradient units from kFrac values, exact floor((raw + 8) / 16) without int16
@@ -151,7 +164,9 @@ inline void template_gradients(const std::int16_t* t, int n, std::int16_t* T, st
       T_[i] = t1[i + 1];
     }
   }
-  for (int k = n * n; k < ((n * n + 7) & ~7); ++k) T[k] = Ix[k] = Iy[k] = 0;
+  store_i16x8(T + n * n, i16x8{});  // zero padding up to the next multiple of 8
+  store_i16x8(Ix + n * n, i16x8{});
+  store_i16x8(Iy + n * n, i16x8{});
 }
 
 // Structure tensor sums (gradient units^2) over nn (multiple of 8) samples.
@@ -172,7 +187,9 @@ inline void structure_sums(const std::int16_t* Ix, const std::int16_t* Iy, int n
   }
 }
 
-// Mismatch sums over nn (multiple of 8) samples: sum Ix e, sum Iy e, sum |e| with e = J - T.
+// Mismatch sums over nn (multiple of 8) samples: sum Ix e, sum Iy e and, if WithAbs, sum |e|,
+// with e = J - T.
+template <bool WithAbs>
 inline void mismatch_sums(const std::int16_t* __restrict J, const std::int16_t* __restrict T, const std::int16_t* __restrict Ix,
                           const std::int16_t* __restrict Iy, int nn, std::int64_t& b1, std::int64_t& b2, std::int64_t& sabs) {
   b1 = b2 = sabs = 0;
@@ -183,7 +200,7 @@ inline void mismatch_sums(const std::int16_t* __restrict J, const std::int16_t* 
       const std::int16_t e = static_cast<std::int16_t>(J[k] - T[k]);  // |e| <= 4080
       s1 += Ix[k] * e;
       s2 += Iy[k] * e;
-      sa += static_cast<std::int16_t>(e < 0 ? -e : e);
+      if constexpr (WithAbs) sa += static_cast<std::int16_t>(e < 0 ? -e : e);
     }
     b1 += s1;
     b2 += s2;
@@ -367,7 +384,10 @@ bool FeatureTracker::track_point(int a, int b, const Eigen::Vector2f& p, Eigen::
       if (!window_inside(I1, pad_, bj.ix, bj.iy, n)) return false;
       sample_window(I1, bj, n, J);
       std::int64_t ib1, ib2;
-      mismatch_sums(J, T, Ix, Iy, nnp, ib1, ib2, sabs);
+      if (l == 0)
+        mismatch_sums<true>(J, T, Ix, Iy, nnp, ib1, ib2, sabs);  // the residual test needs sum |e| at level 0 only
+      else
+        mismatch_sums<false>(J, T, Ix, Iy, nnp, ib1, ib2, sabs);
       const float b1 = static_cast<float>(ib1), b2 = static_cast<float>(ib2);
       const Eigen::Vector2f delta(-(a22 * b1 - a12 * b2) * inv_det, -(a11 * b2 - a12 * b1) * inv_det);
       if (!finite2(delta)) return false;
