@@ -104,6 +104,12 @@ bool FcuProtocol::from_fcu(const Frame& f) const {
   return hb_.seen && f.sysid == hb_.sysid && f.compid == cfg_.fcu_component_id;
 }
 
+std::int64_t FcuProtocol::stamp_ms(std::uint32_t time_boot_ms, std::int64_t now) {
+  if (!cfg_.time_sync) return now;
+  // time_boot_ms truncates: the sample lies in [ms, ms + 1).
+  return sync_ms_.to_local(static_cast<std::int64_t>(time_boot_ms) * rt::kNsPerMs + rt::kNsPerMs / 2, now);
+}
+
 void FcuProtocol::handle(const Frame& f) {
   const std::int64_t now = clock_.now_ns();
   switch (f.msgid) {
@@ -126,7 +132,8 @@ void FcuProtocol::handle(const Frame& f) {
     att_.rates_body_rad_s[1] = m.pitchspeed;
     att_.rates_body_rad_s[2] = m.yawspeed;
     att_.time_boot_ms = m.time_boot_ms;
-    att_.t_ns = now;
+    att_.rx_ns = now;
+    att_.t_ns = stamp_ms(m.time_boot_ms, now);
     ++att_.seq;
     att_.valid = true;
   } else if (f.msgid == HighresImu::kId) {
@@ -138,7 +145,8 @@ void FcuProtocol::handle(const Frame& f) {
     imu_.gyro_rad_s[1] = m.ygyro;
     imu_.gyro_rad_s[2] = m.zgyro;
     imu_.time_usec = m.time_usec;
-    imu_.t_ns = now;
+    imu_.rx_ns = now;
+    imu_.t_ns = cfg_.time_sync ? sync_us_.to_local(static_cast<std::int64_t>(m.time_usec) * rt::kNsPerUs, now) : now;
     ++imu_.seq;
     imu_.valid = finite3(imu_.accel_m_s2) && finite3(imu_.gyro_rad_s);
   } else if (f.msgid == LocalPositionNed::kId) {
@@ -150,7 +158,8 @@ void FcuProtocol::handle(const Frame& f) {
     lpos_.vel_ned_m_s[1] = m.vy;
     lpos_.vel_ned_m_s[2] = m.vz;
     lpos_.time_boot_ms = m.time_boot_ms;
-    lpos_.t_ns = now;
+    lpos_.rx_ns = now;
+    lpos_.t_ns = stamp_ms(m.time_boot_ms, now);
     ++lpos_.seq;
     lpos_.valid = finite3(lpos_.pos_ned_m) && finite3(lpos_.vel_ned_m_s);
   } else if (f.msgid == DistanceSensor::kId) {
@@ -163,7 +172,8 @@ void FcuProtocol::handle(const Frame& f) {
     dist_.in_range = m.current_distance >= m.min_distance && m.current_distance <= m.max_distance &&
                      m.signal_quality != 1;  // 1 = invalid signal
     dist_.time_boot_ms = m.time_boot_ms;
-    dist_.t_ns = now;
+    dist_.rx_ns = now;
+    dist_.t_ns = stamp_ms(m.time_boot_ms, now);
     ++dist_.seq;
     dist_.valid = true;
   }

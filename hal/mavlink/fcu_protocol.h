@@ -16,7 +16,9 @@
 //      MAV_CMD_CAMERA_STOP_TRACKING (2010) stop following
 //    Unknown commands addressed to component 191 get MAV_RESULT_UNSUPPORTED.
 //  - Publishing: followed target as CAMERA_TRACKING_IMAGE_STATUS, tracks as DEBUG_VECT.
-//  - Telemetry decoded into plain structs; times t_ns are reception times on Kestrel's Clock.
+//  - Telemetry decoded into plain structs; t_ns is the sample's own time (time_boot_ms /
+//    time_usec) mapped onto Kestrel's Clock by FcuClockSync (fcu_clock_sync.h), rx_ns the
+//    reception time; with FcuConfig::time_sync false t_ns is the reception time.
 // Capacity: kMaxCommands queued ground commands, kTxQueue bytes of unsent frames, at most
 // kMaxRxPerPoll bytes drained per poll_rx(). No heap; every call is bounded.
 #pragma once
@@ -25,6 +27,7 @@
 #include <cstdint>
 
 #include "hal/interfaces/fcu_link.h"
+#include "hal/mavlink/fcu_clock_sync.h"
 #include "hal/mavlink/frame.h"
 #include "hal/mavlink/messages.h"
 #include "hal/mavlink/parser.h"
@@ -57,6 +60,9 @@ struct FcuConfig {
   bool allow_arm = false;          // may arm / disarm
   std::int64_t heartbeat_period_ns = 1 * rt::kNsPerS;
   std::int64_t fcu_timeout_ns = 3 * rt::kNsPerS;
+  // Stamp telemetry with the FCU's own sample times mapped to Kestrel's clock (FcuClockSync)
+  // instead of the reception time.
+  bool time_sync = true;
   std::int64_t request_retry_ns = 1 * rt::kNsPerS;
   int max_request_tries = 5;
   float attitude_rate_hz = 50;
@@ -92,7 +98,8 @@ struct FcuAttitude {
   float q_nb[4] = {1, 0, 0, 0};  // w, x, y, z
   float rates_body_rad_s[3] = {0, 0, 0};
   std::uint32_t time_boot_ms = 0;
-  std::int64_t t_ns = 0;
+  std::int64_t t_ns = 0;   // sample time on Kestrel's clock
+  std::int64_t rx_ns = 0;  // reception time
   std::uint32_t seq = 0;
   bool valid = false;
 };
@@ -101,7 +108,8 @@ struct FcuImu {
   float accel_m_s2[3] = {0, 0, 0};
   float gyro_rad_s[3] = {0, 0, 0};
   std::uint64_t time_usec = 0;
-  std::int64_t t_ns = 0;
+  std::int64_t t_ns = 0;   // sample time on Kestrel's clock
+  std::int64_t rx_ns = 0;  // reception time
   std::uint32_t seq = 0;
   bool valid = false;
 };
@@ -110,7 +118,8 @@ struct FcuLocalPosition {
   float pos_ned_m[3] = {0, 0, 0};
   float vel_ned_m_s[3] = {0, 0, 0};
   std::uint32_t time_boot_ms = 0;
-  std::int64_t t_ns = 0;
+  std::int64_t t_ns = 0;   // sample time on Kestrel's clock
+  std::int64_t rx_ns = 0;  // reception time
   std::uint32_t seq = 0;
   bool valid = false;
 };
@@ -121,7 +130,8 @@ struct FcuDistance {
   std::uint8_t quality = 255;  // 0..100, 255 unknown
   bool in_range = false;
   std::uint32_t time_boot_ms = 0;
-  std::int64_t t_ns = 0;
+  std::int64_t t_ns = 0;   // sample time on Kestrel's clock
+  std::int64_t rx_ns = 0;  // reception time
   std::uint32_t seq = 0;
   bool valid = false;  // any sample received
 };
@@ -204,6 +214,8 @@ class FcuProtocol {
   void ack(const CommandLong& c, std::uint8_t from_sys, std::uint8_t from_comp, std::uint8_t result);
   void step_streams(std::int64_t now);
   bool from_fcu(const Frame& f) const;
+  // time_boot_ms of a sample read at now -> its time on Kestrel's clock (mid of the ms).
+  std::int64_t stamp_ms(std::uint32_t time_boot_ms, std::int64_t now);
   std::uint64_t tlog_time_us() const;
 
   FcuLink& link_;
@@ -229,6 +241,8 @@ class FcuProtocol {
   FcuImu imu_;
   FcuLocalPosition lpos_;
   FcuDistance dist_;
+  FcuClockSync sync_ms_;  // time_boot_ms (attitude, local position, distance)
+  FcuClockSync sync_us_;  // HIGHRES_IMU time_usec (its own time base on some autopilots)
   FcuStats stats_;
 };
 

@@ -321,6 +321,40 @@ TEST_CASE("Telemetry is decoded into plain structs and the HAL adapters", "[fcu]
   REQUIRE_FALSE(fx.fcu->heartbeat().offboard);
 }
 
+TEST_CASE("Telemetry is stamped with the FCU's sample time, not the reading time", "[fcu][sync]") {
+  for (const bool sync : {true, false}) {
+    FcuConfig c = cfg_with(true);
+    c.time_sync = sync;
+    Fixture fx(c);
+    fx.fcu_heartbeat();
+    // FCU boot time 1000 ms is local time 3000 ms: samples are read 9 ms, then 2 ms, then 6 ms late.
+    const std::int64_t boot0 = 3000 * rt::kNsPerMs;
+    fx.clock.advance_ns(boot0);
+    const std::uint32_t ms[] = {1000, 1020, 1040};
+    const std::int64_t late[] = {9, 2, 6};
+    for (int i = 0; i < 3; ++i) {
+      AttitudeQuaternion q;
+      q.q1 = 1;
+      q.time_boot_ms = ms[i];
+      const std::int64_t t_true = boot0 + (static_cast<std::int64_t>(ms[i]) - 1000) * rt::kNsPerMs;
+      fx.clock.advance_ns(t_true + late[i] * rt::kNsPerMs - fx.clock.now_ns());
+      fx.from_fcu(q);
+      fx.fcu->poll_rx();
+      const FcuAttitude& a = fx.fcu->attitude();
+      REQUIRE(a.rx_ns == fx.clock.now_ns());
+      if (!sync) {
+        REQUIRE(a.t_ns == a.rx_ns);
+      } else if (i == 0) {
+        REQUIRE(a.t_ns == a.rx_ns);  // first sample: nothing better known
+      } else {
+        // The offset seen with the least delay (2 ms) holds, plus the drift allowance (24 ms
+        // of elapsed time at kDriftPpm) for the third sample; the 6 ms of its reading do not count.
+        REQUIRE(a.t_ns - t_true == 2 * rt::kNsPerMs + (i == 2 ? 24 * FcuClockSync::kDriftPpm : 0));
+      }
+    }
+  }
+}
+
 TEST_CASE("Ground commands are queued and acknowledged", "[fcu]") {
   Fixture fx(cfg_with(true));
   fx.fcu_heartbeat();
