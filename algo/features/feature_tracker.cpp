@@ -221,6 +221,8 @@ FeatureStatus FeatureTracker::init(const FeatureTrackerParams& p) {
                   p.lk_max_iterations >= 1 && p.lk_max_iterations <= 100 && std::isfinite(p.lk_epsilon_px) &&
                   p.lk_epsilon_px > 0 && std::isfinite(p.lk_min_eigen) && p.lk_min_eigen >= 0 &&
                   std::isfinite(p.lk_max_residual) && p.lk_max_residual > 0 && std::isfinite(p.fb_threshold_px) &&
+                  std::isfinite(p.fb_gate_px) && p.fb_gate_px >= 0 && p.fb_gate_min_neighbours >= 1 &&
+                  p.fb_gate_min_neighbours <= 64 &&
                   p.fb_threshold_px > 0 && std::isfinite(p.min_eigen) && p.min_eigen > 0 &&
                   std::isfinite(p.min_distance_px) && p.min_distance_px >= 0 && p.border_px >= 2 &&
                   2 * p.border_px < std::min(p.width, p.height) && p.cell_sleep_frames >= 0 &&
@@ -603,7 +605,7 @@ FeatureStatus FeatureTracker::process(const cv::Mat& grey, const Eigen::Matrix3f
     const float lo = static_cast<float>(p_.border_px);
     const float hx = static_cast<float>(p_.width - 1 - p_.border_px), hy = static_cast<float>(p_.height - 1 - p_.border_px);
     const float fb2 = p_.fb_threshold_px * p_.fb_threshold_px;
-    std::size_t w = 0;
+    // 1. Forward tracks.
     for (std::size_t i = 0; i < n_; ++i) {
       const Eigen::Vector2f p = feats_[i].cur_px;
       Eigen::Vector2f q = p;
@@ -616,23 +618,75 @@ FeatureStatus FeatureTracker::process(const cv::Mat& grey, const Eigen::Matrix3f
       }
       bool ok = track_point(prev, cur_, p, q);
       ok = ok && q.x() >= lo && q.y() >= lo && q.x() <= hx && q.y() <= hy;
-      if (ok && p_.forward_backward) {
+      fwd_[i] = q;
+      fwd_ok_[i] = ok ? 1 : 0;
+    }
+    // 2. Forward-backward check, on level 0 only where the track agrees with its neighbours (fb_gate_px).
+    if (p_.forward_backward) {
+      const bool gate = p_.fb_gate_px > 0.f;
+      if (gate) {
+        // Features tracked forward, linked per grid cell of their position in k-1 (head_/next_
+        // are rebuilt by replenish()).
+        const int cells = p_.grid_cols * p_.grid_rows;
+        std::fill(head_.begin(), head_.begin() + cells, static_cast<std::int16_t>(-1));
+        for (std::size_t i = 0; i < n_; ++i) {
+          if (!fwd_ok_[i]) continue;
+          const int c = cell_of(feats_[i].cur_px);
+          next_[i] = head_[c];
+          head_[c] = static_cast<std::int16_t>(i);
+        }
+      }
+      const float gate2 = p_.fb_gate_px * p_.fb_gate_px;
+      constexpr int kMaxNeighbours = 64;
+      float ndx[kMaxNeighbours], ndy[kMaxNeighbours];
+      for (std::size_t i = 0; i < n_; ++i) {
+        if (!fwd_ok_[i]) continue;
+        const Eigen::Vector2f p = feats_[i].cur_px;
+        const Eigen::Vector2f q = fwd_[i];
+        int levels = p_.fb_levels;
+        if (gate) {
+          const int c = cell_of(p);
+          const int cx = c % p_.grid_cols, cy = c / p_.grid_cols;
+          int k = 0;
+          for (int yy = std::max(0, cy - 1); yy <= std::min(p_.grid_rows - 1, cy + 1) && k < kMaxNeighbours; ++yy)
+            for (int xx = std::max(0, cx - 1); xx <= std::min(p_.grid_cols - 1, cx + 1) && k < kMaxNeighbours; ++xx)
+              for (int j = head_[yy * p_.grid_cols + xx]; j >= 0 && k < kMaxNeighbours; j = next_[j]) {
+                if (static_cast<std::size_t>(j) == i) continue;
+                ndx[k] = fwd_[j].x() - feats_[j].cur_px.x();
+                ndy[k] = fwd_[j].y() - feats_[j].cur_px.y();
+                ++k;
+              }
+          if (k >= p_.fb_gate_min_neighbours) {
+            std::nth_element(ndx, ndx + k / 2, ndx + k);
+            std::nth_element(ndy, ndy + k / 2, ndy + k);
+            const float ex = q.x() - p.x() - ndx[k / 2], ey = q.y() - p.y() - ndy[k / 2];
+            if (ex * ex + ey * ey <= gate2) {
+              ++stats_.fb_short;
+              levels = 1;
+            }
+          }
+        }
         Eigen::Vector2f back = p;
-        const bool okb = track_point(cur_, prev, q, back, p_.fb_levels);
+        const bool okb = track_point(cur_, prev, q, back, levels);
         if (!okb || (back - p).squaredNorm() > fb2) {
-          ok = false;
+          fwd_ok_[i] = 0;
           ++stats_.lost_fb;
         }
       }
-      if (!ok) {
+    }
+    // 3. Compaction.
+    std::size_t w = 0;
+    for (std::size_t i = 0; i < n_; ++i) {
+      if (!fwd_ok_[i]) {
         ++stats_.lost;
         continue;
       }
+      const Eigen::Vector2f p = feats_[i].cur_px;
       TrackedFeature& f = feats_[w++];
       f.id = feats_[i].id;
       f.age = static_cast<std::uint16_t>(std::min<int>(feats_[i].age + 1, 65535));
       f.prev_px = p;
-      f.cur_px = q;
+      f.cur_px = fwd_[i];
     }
     n_ = w;
     stats_.tracked = static_cast<int>(w);

@@ -6,7 +6,8 @@
 // (padded, border-replicated, [1 2 1]^2 / 16 decimation, allocated once at init), every live
 // feature is tracked coarse-to-fine from the previous pyramid (the previous frame's pyramid is
 // reused, never rebuilt) with an optional pixel-homography prior for the initial guess (e.g.
-// the IMU rotation K R K^-1), checked forward-backward, and dropped on failure. Then the image
+// the IMU rotation K R K^-1), checked forward-backward (on level 0 only where the track agrees
+// with its neighbours' median flow, fb_gate_px), and dropped on failure. Then the image
 // is split into a grid of cells and ONLY the cells holding fewer features than their share
 // are searched for new Shi-Tomasi corners (minimum eigenvalue of the 3x3 structure tensor,
 // 3x3 non-maximum suppression, minimum distance to every existing feature). Cells where no
@@ -63,6 +64,15 @@ struct FeatureTrackerParams {
   float lk_max_residual = 24.0f;  // reject when the mean |J - T| over the window exceeds this (grey)
   bool forward_backward = true;   // track back and compare
   float fb_threshold_px = 0.5f;   // forward-backward error limit, pixels
+  // Full forward-backward only where the flow is locally inconsistent: a forward track whose
+  // displacement is within fb_gate_px of the median displacement of the other features tracked in
+  // its 3x3 grid cells (at least fb_gate_min_neighbours of them) is checked back on level 0 only,
+  // from the exact inverse guess (1 template + 1-2 iterations instead of a full pyramid pass); the
+  // others (moving targets, occlusion edges, slips) get the full backward track. 0: always full.
+  // car14 (443 f, tracker only): background H outliers, tracks on the car and replay coverage as
+  // with the full check at 0.5 px; at 1.0 px the 120-frame replay coverage fell 0.942 -> 0.933.
+  float fb_gate_px = 0.5f;
+  int fb_gate_min_neighbours = 6;
   int fb_levels = 0;              // pyramid levels of the backward track; <= 0 or >= levels: all. Fewer
                                   //   is cheaper (2: -24 % LK instructions) but a weaker check: on car14
                                   //   2 or 3 levels dropped replay coverage 0.942 -> 0.917 with a 2nd ID
@@ -91,6 +101,7 @@ struct FeatureFrameStats {
   int tracked = 0;      // features carried over from k-1 and kept
   int lost = 0;         // features of k-1 that failed (any reason)
   int lost_fb = 0;      // ... of which by the forward-backward check
+  int fb_short = 0;     // tracks checked back on level 0 only (fb_gate_px: consistent with neighbours)
   int detected = 0;     // new corners this frame
   int cells_searched = 0;
   int pruned = 0;       // boosted leftovers dropped to get back to the target
@@ -165,6 +176,9 @@ class FeatureTracker {
   std::array<std::int16_t, kMaxGridCells> head_{};
   std::array<std::int16_t, kMaxFeatures> next_{};
   std::array<std::uint8_t, kMaxFeatures> drop_{};
+  // Tracking scratch: forward results and their status (0 lost, 1 tracked) before compaction.
+  std::array<Eigen::Vector2f, kMaxFeatures> fwd_{};
+  std::array<std::uint8_t, kMaxFeatures> fwd_ok_{};
 
   // Detection scratch (one cell): gradient products and responses.
   std::vector<float> scratch_;

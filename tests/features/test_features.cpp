@@ -84,6 +84,74 @@ TEST_CASE("KLT: median error <= 0.1 px on homographic warps up to 20 px/frame", 
   }
 }
 
+TEST_CASE("KLT: forward-backward gate: level-0 check where the flow is consistent, full check elsewhere", "[features]") {
+  // Background under a similarity warp plus a small textured object moving another way (like the
+  // followed car). With the gate, most background tracks are checked back on level 0 only; the
+  // object's tracks disagree with their neighbours and get the full backward pass. The results
+  // must match those of the full check (fb_gate_px = 0).
+  const int W = 640, H = 480;
+  const cv::Mat tex = kestrel::test::make_texture(1200, 1000, 31);
+  const cv::Mat obj = kestrel::test::make_texture(56, 56, 32, 1.6);
+  Eigen::Matrix3d G0;
+  G0 << 1, 0, -250, 0, 1, -250, 0, 0, 1;
+  const Eigen::Matrix3d M = similarity(6.2, -3.1, 0.4, 1.0, W / 2.0, H / 2.0);
+  cv::Mat f0 = warp(tex, G0, W, H), f1 = warp(tex, M * G0, W, H);
+  const cv::Rect o0(300, 200, 56, 56), o1(295, 207, 56, 56);  // object moves (-5, +7)
+  obj.copyTo(f0(o0));
+  obj.copyTo(f1(o1));
+  struct Run {
+    int tracked = 0, fb_short = 0, lost_fb = 0, on_object = 0;
+    double bg_median = 1e9, bg_p98 = 1e9, obj_median = 1e9;
+  };
+  auto run = [&](float gate) {
+    FeatureTrackerParams p;
+    p.width = W;
+    p.height = H;
+    p.fb_gate_px = gate;
+    FeatureTracker t;
+    REQUIRE(t.init(p) == FeatureStatus::kOk);
+    REQUIRE(t.process(f0) == FeatureStatus::kOk);
+    REQUIRE(t.process(f1) == FeatureStatus::kOk);
+    Run r;
+    r.tracked = t.stats().tracked;
+    r.fb_short = t.stats().fb_short;
+    r.lost_fb = t.stats().lost_fb;
+    std::vector<double> bg, ob;
+    const cv::Rect inner(o0.x + 3, o0.y + 3, o0.width - 6, o0.height - 6), outer(o0.x - 12, o0.y - 12, o0.width + 24, o0.height + 24);
+    for (std::size_t i = 0; i < t.size(); ++i) {
+      if (t[i].age == 0) continue;
+      const cv::Point pp(static_cast<int>(t[i].prev_px.x()), static_cast<int>(t[i].prev_px.y()));
+      if (inner.contains(pp)) {
+        ++r.on_object;
+        ob.push_back((t[i].prev_px.cast<double>() + Eigen::Vector2d(-5, 7) - t[i].cur_px.cast<double>()).norm());
+      } else if (!outer.contains(pp)) {
+        bg.push_back((kestrel::test::SyntheticScene::apply(M, t[i].prev_px.cast<double>()) - t[i].cur_px.cast<double>()).norm());
+      }
+    }
+    r.bg_median = median(bg);
+    r.obj_median = median(ob);
+    std::sort(bg.begin(), bg.end());
+    if (!bg.empty()) r.bg_p98 = bg[static_cast<std::size_t>(0.98 * bg.size())];
+    return r;
+  };
+  const Run full = run(0.f), gated = run(0.5f);
+  INFO("full: tracked " << full.tracked << " lost_fb " << full.lost_fb << " object " << full.on_object << " bg median "
+                        << full.bg_median << " p98 " << full.bg_p98 << " object median " << full.obj_median);
+  INFO("gated: tracked " << gated.tracked << " level-0 checks " << gated.fb_short << " lost_fb " << gated.lost_fb << " object "
+                         << gated.on_object << " bg median " << gated.bg_median << " p98 " << gated.bg_p98
+                         << " object median " << gated.obj_median);
+  CHECK(full.fb_short == 0);
+  CHECK(gated.fb_short >= gated.tracked / 2);                         // most tracks take the short check
+  CHECK(gated.tracked - gated.fb_short >= gated.on_object);           // room for the object's full checks
+  CHECK(std::abs(gated.tracked - full.tracked) <= full.tracked / 50);  // same survivors within 2 %
+  CHECK(full.on_object >= 4);
+  CHECK(gated.on_object == full.on_object);
+  CHECK(gated.obj_median <= 0.1);
+  CHECK(gated.bg_median <= 0.1);
+  CHECK(gated.bg_p98 < 1.0);
+  CHECK(gated.bg_p98 <= full.bg_p98 + 0.05);
+}
+
 TEST_CASE("KLT: a rotation/homography prior seeds LK beyond its basin", "[features]") {
   const int W = 640, H = 480;
   const cv::Mat tex = kestrel::test::make_texture(1400, 1100, 12);
