@@ -59,7 +59,7 @@ ControlStatus FollowController::init(const FollowParams& p) {
   const bool ok = pp.k1 > 0 && pp.k2 > 0 && std::isfinite(pp.k1) && std::isfinite(pp.k2) &&
                   pp.eps_d_v.allFinite() && pp.accel_max_mps2 > 0 && pp.vel_max_mps > 0 &&
                   pp.height_min_m > 0 && pp.closing_speed_max_mps > 0 && pp.autopilot_vel_tau_s >= 0 && pp.eps_v_max > 0 && p.heading.yaw_rate_max_rps > 0 &&
-                  p.heading.k_yaw > 0 && p.heading.los_weight >= 0 && p.heading.los_weight <= 1 && p.heading.vel_tau_s >= 0 && p.height.accel.out_max > 0 &&
+                  p.heading.k_yaw > 0 && pp.eps_d_rotation_ff >= 0 && pp.eps_d_rotation_ff <= 1 && p.heading.los_weight >= 0 && p.heading.los_weight <= 1 && p.heading.vel_tau_s >= 0 && p.height.accel.out_max > 0 &&
                   p.height.vel.out_max > 0 && p.attitude_max_age_s > 0 && p.height_max_age_s > 0 &&
                   p.target_max_age_s > 0 && p.dt_max_s > 0 && p.lost_timeout_s >= 0 && p.coast_s >= 0 && std::isfinite(p.coast_s) &&
                   p.acquire_timeout_s >= 0;
@@ -295,6 +295,7 @@ const Setpoint& FollowController::step(const TargetInput& target, const Attitude
     pos_.reset(vmeas != nullptr ? *vmeas : Eigen::Vector3f::Zero());
     head_.reset(geo_.yaw_rad);
     height_.reset_integrator();
+    yaw_rate_ff_ = 0.0f;
     fresh_entry_ = false;
   }
   st_.target_id = tr->id;
@@ -306,7 +307,22 @@ const Setpoint& FollowController::step(const TargetInput& target, const Attitude
   st_.eps_err = eps_v - p_.position.eps_d_v;
 
   PositionOutput po;
-  pos_.step(eps_v, eps_dot_v, lambda, geo_.r_nv, vmeas, dt, po);
+  Eigen::Vector2f rate_err = eps_dot_v;
+  Eigen::Vector2f a_ff = Eigen::Vector2f::Zero();
+  const float ff = p_.position.eps_d_rotation_ff;
+  if (ff > 0.0f && (p_.position.rate_source == LosRateSource::kFiniteDiff || p_.position.compensate_yaw_rate)) {
+    // Rotating eps_d feedforward (follow_params.h): in the non-yawing frame the desired point
+    // moves at psi_dot e3 x eps_d (same convention as the yaw-rate compensation above), so the
+    // error rate is eps_dot_nr - psi_dot e3 x eps_d; that term is scaled by ff.
+    // psi_dot: the heading law's last yaw-rate setpoint, not the measured Euler yaw rate, which
+    // mixes pitch rate into yaw when rolled (q sin(phi) / cos(theta)) and, times (k1+k2) h,
+    // fed the vehicle's own tilt motion back (+-11 m/s^2 limit cycle in tests/control).
+    const float w = yaw_rate_ff_;
+    const Eigen::Vector2f& ed = p_.position.eps_d_v;
+    rate_err -= (ff * w) * Eigen::Vector2f(-ed.y(), ed.x());
+    a_ff = (h * w * w) * ed;  // centripetal part: exact, not scaled
+  }
+  pos_.step(eps_v, rate_err, lambda, geo_.r_nv, vmeas, dt, po, a_ff);
   st_.accel_saturated = po.accel_saturated;
   st_.vel_limited = po.vel_limited;
 
@@ -322,6 +338,7 @@ const Setpoint& FollowController::step(const TargetInput& target, const Attitude
                                                         : std::numeric_limits<float>::quiet_NaN();
   head_.step(vt, geo_.yaw_rad, dt, ho, bearing);
   st_.yaw_desired_rad = ho.yaw_desired_rad;
+  yaw_rate_ff_ = std::isfinite(ho.yaw_rate_sp_rps) ? ho.yaw_rate_sp_rps : 0.0f;
   st_.course_valid = ho.course_valid;
   st_.v_target_ned = ho.v_target_ned;
 

@@ -96,6 +96,7 @@ class FollowController {
   std::int64_t t_last_ = 0;
   bool have_t_ = false;
   bool fresh_entry_ = true;  // reset loops on the next follow step
+  float yaw_rate_ff_ = 0.0f;  // last yaw-rate setpoint: psi_dot of the eps_d rotation feedforward
   // Finite-difference target-velocity observer state (LosRateSource::kFiniteDiff).
   std::uint32_t fd_id_ = 0;
   Eigen::Vector2f fd_rel_ = Eigen::Vector2f::Zero();  // NED relative position, m

@@ -56,6 +56,20 @@ struct PositionParams {
   // as printed. The yaw-induced offset is then corrected through the k1 k2 term instead of
   // being chased as a (large, 1/lambda-amplified) rate.
   bool compensate_yaw_rate = true;
+  // Beyond the paper: eps_d^v is fixed in the virtual frame, which turns with the vehicle, so
+  // while the heading law yaws the vehicle the desired relative position circles the target.
+  // With a non-yawing LOS rate (finite_diff, or compensate_yaw_rate) eq. (15) sees the desired
+  // point's motion as an error and lags it: the target drifts off the centre at every turn.
+  // Feedforward of the rotating eps_d: the error rate is eps_dot - f psi_dot e3 x eps_d, and
+  // the desired point's centripetal acceleration a_ff^v = h psi_dot^2 eps_d is added (not
+  // scaled; psi_ddot neglected), f = eps_d_rotation_ff in [0, 1], 0 disables both. f = 1 is the exact kinematic
+  // feedforward (tests/control: worst error through a 90-deg turn 0.366 -> 0.100 at f 1, 0.179
+  // at f 0.5, without saturation), but it asks h psi_dot (4.5 m/s at 15 m, 0.3 rad/s) of
+  // relative speed the moment the yaw starts and saturates accel_max 3 m/s^2: kestrel-sim
+  // square, seeds 1-3, full length: f 0 follow RMS 0.230/0.225/0.241, f 0.5 0.124/0.124/0.149,
+  // f 0.7 0.111/0.133/0.154 (losses up to 0.83 s), f 1 lost 4-20 s. psi_dot is the heading
+  // law's last yaw-rate setpoint (see follow_controller.cpp). 0: eq. (15) as before.
+  float eps_d_rotation_ff = 0.5f;
 };
 
 struct HeadingParams {
@@ -94,7 +108,10 @@ struct HeightParams {
   float gate_rate_mps = 4.0f;
   int max_rejects = 5;          // after this many consecutive outliers accept (terrain step)
   float deriv_tau_s = 0.1f;     // low-pass of the measured height rate
-  bool tilt_compensate = false; // true if HeightSample is the raw range along body z
+  // true: HeightSample is the slant range along body z (PX4/ArduPilot DISTANCE_SENSOR and the
+  // TFmini report it raw), multiplied by cos(roll) cos(pitch). Off, kestrel-sim cruised 0.5 m
+  // low at 15 m (pitched 10-15 deg) and the range fluctuated with the pitch oscillation.
+  bool tilt_compensate = true;
 };
 
 struct FollowParams {

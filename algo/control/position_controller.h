@@ -46,9 +46,10 @@ class PositionController {
   // Restart the velocity integrator at v0 (the vehicle's velocity, or zero when unknown).
   void reset(const Eigen::Vector3f& v0_ned);
   // One step. vel_meas_ned: nullptr if the vehicle's velocity is unknown. dt_s >= 0.
+  // a_ff_v: feedforward acceleration (virtual frame) added to eq. (15) before saturation.
   void step(const Eigen::Vector2f& eps_v, const Eigen::Vector2f& eps_dot_v, float lambda,
             const Eigen::Matrix3f& r_nv, const Eigen::Vector3f* vel_meas_ned, float dt_s,
-            PositionOutput& out);
+            PositionOutput& out, const Eigen::Vector2f& a_ff_v = Eigen::Vector2f::Zero());
   const Eigen::Vector3f& velocity_estimate() const { return v_int_; }
 
  private:

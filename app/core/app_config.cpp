@@ -137,6 +137,7 @@ void read_fcu(Section s, FcuConfigFile& f) {
   s.flag("dry_run", f.dry_run);
   s.flag("allow_mode_switch", f.allow_mode_switch);
   s.flag("allow_arm", f.allow_arm);
+  s.flag("time_sync", f.time_sync);
   s.text("tlog", f.tlog);
   s.finish();
 }
@@ -151,6 +152,9 @@ void read_control(Section s, algo::FollowParams& p, bool& auto_engage) {
   s.num("accel_max_mps2", p.position.accel_max_mps2, 0.1, 20);
   s.num("vel_max_mps", p.position.vel_max_mps, 0.1, 30);
   s.num("closing_speed_max_mps", p.position.closing_speed_max_mps, 0.1, 30);
+  s.num("eps_d_rotation_ff", p.position.eps_d_rotation_ff, 0, 1);
+  s.num("fd_tau_s", p.position.fd_tau_s, 0.01, 5);
+  s.flag("range_tilt_compensate", p.height.tilt_compensate);
   s.num("height_min_m", p.position.height_min_m, 0.1, 100);
   s.num("height_sp_m", p.height.height_sp_m, 0.5, 120);
   s.num("range_max_m", p.height.range_max_m, 1, 500);

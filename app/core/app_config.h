@@ -3,7 +3,7 @@
 //   camera      source (v4l2 | y4m), device, width, height, fps, pixel_format, calibration, hfov_deg
 //   mount       pitch_down_deg (camera pitched down from the body x axis), roll_deg, yaw_deg
 //   fcu         port, baud, system_id, dry_run,
-//               allow_mode_switch, allow_arm, tlog
+//               allow_mode_switch, allow_arm, tlog, time_sync
 //   rangefinder source (fcu | tfmini), port, baud
 //   control     output (acceleration | velocity), auto_engage, gains, desired line of sight,
 //               limits, height hold, timeouts
@@ -52,6 +52,7 @@ struct FcuConfigFile {
   bool dry_run = false;
   bool allow_mode_switch = false;
   bool allow_arm = false;
+  bool time_sync = true;  // stamp telemetry with the FCU's sample times (FcuClockSync)
   std::string tlog;  // empty: no telemetry log
 };
 

@@ -32,6 +32,7 @@ hal::mavlink::FcuConfig fcu_config(const AppConfig& c) {
   f.dry_run = c.fcu.dry_run;
   f.allow_mode_switch = c.fcu.allow_mode_switch;
   f.allow_arm = c.fcu.allow_arm;
+  f.time_sync = c.fcu.time_sync;
   return f;
 }
 

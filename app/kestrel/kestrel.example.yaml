@@ -35,6 +35,10 @@ fcu:
   allow_mode_switch: false
   # may arm
   allow_arm: false
+  # stamp attitude/IMU/position/range with the autopilot's own sample times (time_boot_ms,
+  # time_usec) mapped onto the companion clock through the least-delay offset, instead of the
+  # time the bytes were read (UART + polling delay, 3-11 ms; see hal/mavlink/fcu_clock_sync.h)
+  time_sync: true
   # path of a .tlog telemetry log (QGroundControl / MAVProxy read it)
   tlog: ""
 rangefinder:
@@ -60,10 +64,18 @@ control:
   accel_max_mps2: 3.0
   vel_max_mps: 8.0
   closing_speed_max_mps: 3.0
+  # beyond the paper: feedforward (0..1) of the desired line of sight turning with the
+  # vehicle's yaw (algo/control/follow_params.h); 0: eq. (15) as printed
+  eps_d_rotation_ff: 0.5
+  # finite_diff los_rate only: low-pass time constant of the target-velocity observer, s
+  fd_tau_s: 0.3
   height_min_m: 1.0
   # height hold above ground (rangefinder)
   height_sp_m: 10.0
   range_max_m: 40.0
+  # the rangefinder reports the slant range along the body z axis (PX4/ArduPilot
+  # DISTANCE_SENSOR, TFmini): multiply by cos(roll) cos(pitch) for the height
+  range_tilt_compensate: true
   yaw_rate_max_rps: 1.0
   k_yaw: 2.5
   # beyond the paper: weight (0..1) of the bearing to the target in the desired yaw (0: align

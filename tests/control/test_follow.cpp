@@ -606,3 +606,46 @@ TEST_CASE("heading: line-of-sight weight blends the target's bearing into psi_d 
   bad.heading.los_weight = 1.5f;
   CHECK(FollowController().init(bad) == ControlStatus::kInvalidArgument);
 }
+
+TEST_CASE("rotating eps_d feedforward: the LOS error through a 90-deg turn shrinks with eps_d_rotation_ff") {
+  // The vehicle yaws at 0.3 rad/s onto the target's new course; the desired point one height
+  // ahead circles the target. Without saturation (accel limits well above what the turn asks)
+  // the full kinematic feedforward (1) removes most of the lag, 0.5 about half of it
+  // (measured: 0.366 -> 0.179 -> 0.100 with the finite-difference rate source).
+  auto worst_error = [](float ff, int dir, LosRateSource src) {
+    FollowParams p;
+    p.position.eps_d_rotation_ff = ff;
+    p.position.rate_source = src;
+    p.position.accel_max_mps2 = 12.0f;
+    p.position.closing_speed_max_mps = 12.0f;
+    p.position.vel_max_mps = 20.0f;
+    p.heading.yaw_rate_max_rps = 0.3f;
+    p.heading.k_yaw = 0.8f;
+    FollowController c;
+    REQUIRE(c.init(p) == ControlStatus::kOk);
+    FollowSim sim;
+    sim.a_lim = 20.0f;
+    sim.settle();
+    sim.place_target(p.position.eps_d_v);
+    sim.vt = Eigen::Vector3f(3.0f, 0, 0);
+    sim.v = sim.vt;
+    c.engage(sim.t_ns);
+    for (int i = 0; i < 8 * 30; ++i) cycle(c, sim);
+    sim.vt = Eigen::Vector3f(0, 3.0f * static_cast<float>(dir), 0);
+    float worst = 0;
+    for (int i = 0; i < 12 * 30; ++i) {
+      cycle(c, sim);
+      if (i > 45) worst = std::fmax(worst, (sim.true_eps_v() - p.position.eps_d_v).norm());  // after the course step
+    }
+    CHECK(c.state() == FollowState::kFollow);
+    return worst;
+  };
+  for (const LosRateSource src : {LosRateSource::kTrack, LosRateSource::kFiniteDiff}) {
+  for (int dir = -1; dir <= 1; dir += 2) {
+    const float e0 = worst_error(0.0f, dir, src), e5 = worst_error(0.5f, dir, src), e10 = worst_error(1.0f, dir, src);
+    INFO("source " << static_cast<int>(src) << " dir " << dir << ": worst |eps - eps_d| 1.5-12 s after the turn: ff 0 " << e0 << ", ff 0.5 " << e5 << ", ff 1 " << e10);
+    CHECK(e5 < 0.6f * e0);
+    CHECK(e10 < 0.35f * e0);
+  }
+  }
+}

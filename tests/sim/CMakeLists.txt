@@ -40,17 +40,27 @@ set_tests_properties(sim_determinism PROPERTIES LABELS sim TIMEOUT 300)
 # control.coast_s 0.7 s, the selector keeps its ID; sim config lost_timeout_s 6) the figures
 # below were re-measured (one build, seeded): the values in [brackets] are that run.
 #
+# Since the control/timing changes of 2026-12-16 (FCU time sync in hal/mavlink, rangefinder tilt
+# compensation, the rotating eps_d feedforward control.eps_d_rotation_ff 0.5, sim fd_tau_s 0.5)
+# the shortened runs measured (one build, seeded) {lost s / follow RMS / ID switches}:
+#   square {0 / 0.136 / 0}, straight_past_structure {0 / 0.093 / 0}, crossing {2.0 / 0.158 / 2,
+#   follows at the end}, gusts {0.17 / 0.226 / 0}, fault_link {3.97 / 0.203, follows at the end},
+#   fault_sensors {2.67 / 0.221}, stop_and_go {5.93 / 0.218}, occlusion {7.67}, figure8 {14.1},
+#   fast {14.0}, fault_camera {15.8, hold at the end: worse than the 5.7 below}. The older
+#   ranges below are kept for the history; the square and straight_past_structure limits are
+#   tightened to what these runs give with margin.
+#
 # square 40 s (two corners): never lost; yaw RMS 0.145-0.154 rad (target 0.15); follow error
 #   RMS 0.254 / max 0.52 (targets 0.05 / 0.25: NOT met; dominated by the 90-deg corners, where
 #   the desired point one height ahead swings with the heading).
 kestrel_sim_test(sim_square square 40 acquired==true time_lost_s<=0 app.final_state==follow
-                 follow_error_rms<=0.3 follow_error_max<=0.6 yaw_error_rms<=0.2 followed_id_switches<=0)
+                 follow_error_rms<=0.2 follow_error_max<=0.5 yaw_error_rms<=0.2 followed_id_switches<=0)
 # straight_past_structure 35 s (issue 9, target: tracked throughout): lost 0.0-0.3 s [0.07], follows
 #   at the end. ID switches of the track nearest the followed target (tracker IDs): 0-1 before
 #   coasting, [4] with it (REGRESSION, threshold raised from 1 to 4 and reported: while the
 #   followed track coasts the tracker starts a new track on the target; target 0).
 kestrel_sim_test(sim_straight_past_structure straight_past_structure 35 acquired==true time_lost_s<=0.5
-                 followed_id_switches<=4 follow_error_rms<=0.25 app.final_state==follow)
+                 followed_id_switches<=2 follow_error_rms<=0.2 app.final_state==follow)
 # stop_and_go 40 s: a stopped target is not "moving" (lost at each stop, by design), then
 #   re-acquired: 9-15 re-acquisitions, lost 5.4-5.7 s [coasting: 2 re-acquisitions, lost 4.1 s]
 #   (target <= 8 s: met), RMS 0.27-0.28 [0.28] (target 0.12: gap).

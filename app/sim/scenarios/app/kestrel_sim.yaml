@@ -21,6 +21,14 @@ control:
   # homography-compensated (ground-relative), so eq. (14) with it adds the camera rotation
   # term twice and the loop limit-cycles in pitch (accel flipping +-3 m/s^2 every frame).
   los_rate: finite_diff
+  # The observer differentiates the measured relative position (feature-centroid noise ~0.018
+  # of the normalized plane, ~0.27 m at 15 m, per frame): with 0.3 s the target-velocity
+  # estimate swung +-1 m/s and the accel setpoint jumped ~1 m/s^2 per frame. square, seeds
+  # 1-3, full length (with eps_d_rotation_ff 0.5 on the measured yaw rate, tilt compensation
+  # and FCU time sync; the feedforward now uses the yaw-rate setpoint, see follow_params.h):
+  # fd_tau 0.3 -> follow RMS 0.17/0.14/0.19, lost 0.83/0.07/0.67 s; 0.5 -> 0.141/0.129/0.163,
+  # lost 0.07/0/0.03 s, no ID switch; 0.7 -> 0.131/0.123/0.157, one run with 2 ID switches.
+  fd_tau_s: 0.5
   # Slower heading alignment: turning the vehicle at 1 rad/s onto a 90-deg corner swings the
   # target out of the 70-deg field of view before the position law has moved the vehicle
   # (lost at every corner). 0.3 rad/s with k_yaw 0.8: never lost in square.
