@@ -91,9 +91,12 @@ class Section {
   void error(const char* key, const std::string& what) { err(key, what); }
   void finish() {
     if (!present()) return;
+    std::set<std::string> seen;
     for (auto it = n_.begin(); it != n_.end(); ++it) {
       const std::string k = (*it).name();
       if (!used_.count(k)) err(k.c_str(), "unknown key");
+      // cv::FileStorage keeps both entries and a lookup returns one of them: name it.
+      if (!seen.insert(k).second) err(k.c_str(), "given more than once");
     }
   }
 

@@ -29,7 +29,12 @@ bool check_keys(Ctx& c, const cv::FileNode& n, const std::string& path, std::ini
     c.err(path, "expected a mapping");
     return false;
   }
-  for (const auto& k : n.keys()) {
+  const std::vector<std::string> keys = n.keys();
+  for (std::size_t i = 0; i < keys.size(); ++i) {
+    const std::string& k = keys[i];
+    // cv::FileStorage keeps both entries of a repeated key and a lookup returns one: name it.
+    for (std::size_t j = 0; j < i; ++j)
+      if (keys[j] == k) c.err(path.empty() ? k : path + "." + k, "given more than once");
     bool ok = false;
     for (const char* a : allowed) ok = ok || k == a;
     if (!ok) {

@@ -93,6 +93,8 @@ fcu:
 control:
   eps_d: [1]
   k1: 0
+  yaw_rate_max_rps: 0.5
+  yaw_rate_max_rps: 0.3
 gimbal:
   pitch: 3
 tracker:
@@ -110,7 +112,8 @@ tracker:
   REQUIRE(has(errs, "gimbal: unknown section"));
   REQUIRE(has(errs, "tracker.window_scans:"));
   REQUIRE(has(errs, "tracker.colour: unknown key"));
-  REQUIRE(errs.size() == 10);
+  REQUIRE(has(errs, "control.yaw_rate_max_rps: given more than once"));
+  REQUIRE(errs.size() == 11);
   // Rejected values leave the defaults in place.
   REQUIRE(cfg.fcu.baud == 921600);
   REQUIRE(cfg.camera.width == 640);

@@ -9,7 +9,13 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
 #include "hal/sim/renderer.h"
+#include "hal/sim/scenario.h"
 #include "hal/sim/world.h"
 #include "tests/support/alloc_guard.h"
 
@@ -300,4 +306,28 @@ TEST_CASE("renderer: steady-state rendering does not allocate; noise has the set
   cv::meanStdDev(diff, mean, sd);
   CHECK(sd[0] == Approx(3.0).margin(0.3));
   CHECK(mean[0] == Approx(118).margin(1.0));
+}
+
+TEST_CASE("scenario file: unknown and repeated keys are errors naming them", "[sim][scenario]") {
+  const std::string path = std::string(std::getenv("TMPDIR") ? std::getenv("TMPDIR") : "/tmp") + "/kestrel_bad_scenario.yaml";
+  {
+    std::FILE* f = std::fopen(path.c_str(), "w");
+    REQUIRE(f != nullptr);
+    std::fputs("%YAML:1.0\n---\nname: bad\nduration_s: 10\nduration_s: 20\nseed: 1\nwobble: 3\n"
+               "vehicle: { height_m: 15, height_m: 20 }\n", f);
+    std::fclose(f);
+  }
+  Scenario sc;
+  std::vector<std::string> errs;
+  CHECK_FALSE(load_scenario(path, "/nonexistent", sc, errs));
+  auto has = [&](const std::string& s) {
+    for (const auto& e : errs)
+      if (e.find(s) != std::string::npos) return true;
+    return false;
+  };
+  INFO("errors: " << errs.size());
+  CHECK(has("duration_s: given more than once"));
+  CHECK(has("vehicle.height_m: given more than once"));
+  CHECK(has("wobble: unknown key"));
+  std::remove(path.c_str());
 }
