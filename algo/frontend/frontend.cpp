@@ -127,6 +127,64 @@ FrontendStatus Frontend::finish(FrontendStatus s, FrameMotion& m, MeasurementSca
   return s;
 }
 
+void Frontend::ground_check(std::span<const Eigen::Vector2d> prev, std::span<const Eigen::Vector2d> cur, bool have_rot,
+                            const Eigen::Matrix3d& R_att, const Attitude& att_prev, const FrontendContext& ctx,
+                            double dt_s, const Eigen::Matrix3d& Rbc, FrontendDebug* debug) {
+  if (debug) {
+    debug->ground_pred_valid = false;
+    debug->ground_consistent = debug->ground_agree = 0;
+    debug->ground_refit = false;
+  }
+  if (!p_.ground_check || !have_rot || !att_prev.valid || !att_prev.q_nb.coeffs().allFinite() ||
+      !(std::abs(att_prev.q_nb.norm() - 1.f) < 0.01f) || !ctx.height.valid || !std::isfinite(ctx.height.height_m) ||
+      !ctx.velocity_valid || !ctx.velocity_ned_mps.allFinite() || !(dt_s > 0))
+    return;
+  const Eigen::Matrix3d Rp = att_prev.q_nb.normalized().toRotationMatrix().cast<double>();
+  const double h = static_cast<double>(ctx.height.height_m) * Rp(2, 2);  // slant range along body z -> vertical
+  if (!(h > 1.0)) return;
+  const Eigen::Vector3d n = (Rbc.transpose() * Rp.transpose() * Eigen::Vector3d::UnitZ()).normalized();
+  const Eigen::Vector3d c = Rbc.transpose() * Rp.transpose() * ctx.velocity_ned_mps.cast<double>() * dt_s;
+  const Eigen::Matrix3d Hp = predict_ground_homography(R_att, c, n, h);
+  if (!Hp.allFinite()) return;
+  const double tau = p_.ground_check_px * p_.homography.threshold / std::max(1e-9, p_.homography_threshold_px);
+  std::size_t consistent = 0, agree = 0, m = 0;
+  for (std::size_t i = 0; i < prev.size(); ++i) {
+    if (!(homography_transfer_error(Hp, prev[i], cur[i]) <= tau)) continue;
+    ++consistent;
+    if (hres_.inlier[i]) ++agree;
+    sub_prev_[m] = prev[i];
+    sub_cur_[m] = cur[i];
+    sub_idx_[m] = static_cast<std::uint16_t>(i);
+    ++m;
+  }
+  if (debug) {
+    debug->ground_pred_valid = true;
+    debug->ground_consistent = consistent;
+    debug->ground_agree = agree;
+  }
+  if (static_cast<double>(agree) >= p_.ground_check_min_agree * static_cast<double>(hres_.num_inliers)) return;
+  if (m < static_cast<std::size_t>(p_.min_features)) return;
+  const std::span<const Eigen::Vector2d> sp(sub_prev_.data(), m), sc(sub_cur_.data(), m);
+  if (estimate_homography(sp, sc, p_.homography, hsub_) != GeometryStatus::kOk || !hsub_.H.allFinite()) return;
+  // The refit H over every correspondence.
+  std::size_t ni = 0;
+  double ss = 0;
+  for (std::size_t i = 0; i < prev.size(); ++i) {
+    const double e = homography_transfer_error(hsub_.H, prev[i], cur[i]);
+    const bool in = e <= p_.homography.threshold;
+    hres_.inlier[i] = in ? 1 : 0;
+    if (in) {
+      ++ni;
+      ss += e * e;
+    }
+  }
+  hres_.H = hsub_.H;
+  hres_.num_inliers = ni;
+  hres_.inlier_rms = ni > 0 ? std::sqrt(ss / static_cast<double>(ni)) : 0.0;
+  ++ground_refits_;
+  if (debug) debug->ground_refit = true;
+}
+
 FrontendStatus Frontend::process(const cv::Mat& grey, std::int64_t t_ns, const FrontendContext& ctx,
                                  FrameMotion& motion_out, MeasurementScan& scan_out, FrontendDebug* debug) {
   motion_out.valid = false;
@@ -203,6 +261,8 @@ FrontendStatus Frontend::process(const cv::Mat& grey, std::int64_t t_ns, const F
   if (!hres_.H.allFinite()) return finish(FrontendStatus::kNonFinite, motion_out, scan_out, debug, t0);
   if (static_cast<double>(hres_.num_inliers) < p_.min_inlier_fraction * static_cast<double>(nc_))
     return finish(FrontendStatus::kHomographyFailed, motion_out, scan_out, debug, t0);
+  const Eigen::Matrix3d Rbc = p_.q_body_cam.normalized().toRotationMatrix().cast<double>();
+  ground_check(prev, cur, have_rot, R_att, att_prev, ctx, dt_s, Rbc, debug);
 
   // 4. Essential matrix on every correspondence (the classifier takes E only for the same
   //    spans as H).
@@ -221,7 +281,6 @@ FrontendStatus Frontend::process(const cv::Mat& grey, std::int64_t t_ns, const F
 
   // 5. Moving / non-moving classification.
   MotionContext mc;
-  const Eigen::Matrix3d Rbc = p_.q_body_cam.normalized().toRotationMatrix().cast<double>();
   if (ctx.height.valid && std::isfinite(ctx.height.height_m) && ctx.height.height_m > 0) {
     mc.height_m = ctx.height.height_m;
     mc.height_valid = true;

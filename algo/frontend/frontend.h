@@ -17,6 +17,7 @@
 #pragma once
 #include <array>
 #include <cstdint>
+#include <span>
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -98,6 +99,21 @@ struct FrontendParams {
   // normal is kept as history only within mount_normal_tolerance_deg of the nominal one (so a
   // wrong twin cannot lock in) and expires after history_normal_max_frames frames.
   bool normal_prior_from_history = true;
+  // Ground check (beyond the paper; OFF by default, experimental): with attitude, height and
+  // vehicle velocity, the ground's homography is predicted, H_pred = R (I - c n^T / h) (see
+  // predict_ground_homography). When the estimated H's inliers are mostly NOT explained by it
+  // within ground_check_px (RANSAC found another plane: a facade filling the view, or a
+  // followed target that sits still in the image and holds the most features), H is
+  // re-estimated on the correspondences H_pred explains. Motivation: straight_past_structure
+  // seed 3 lost the car at 43.4 s beside the 25 m building with 40 % of the features on the
+  // car and H fitting it (on-target H residual 0.6 px, off-target 3-8 px); the check fixed that
+  // run (lost 1.33 -> 0.07 s) but over seeds 1/2/3/8 it lost 1.20/1.03/0.07/0.03 s against
+  // 0.07/0.03/0.20/0.13 s without it, and square seeds 1-2 got worse (1.40/0.83 vs 0/0.10 s):
+  // with 3 px and the attitude noise of kestrel-sim the prediction refits on poor subsets.
+  // The trace (KESTREL_SIM_TRACE) prints its counts ("gnd consistent/features agree N").
+  bool ground_check = false;
+  double ground_check_px = 3.0;
+  double ground_check_min_agree = 0.5;  // fraction of H's inliers H_pred must explain
   double mount_normal_tolerance_deg = 60.0;
   int history_normal_max_frames = 10;
   Eigen::Quaternionf q_body_cam = Eigen::Quaternionf(Eigen::Matrix3f((Eigen::Matrix3f() << 0, 0, 1, 1, 0, 0, 0, 1, 0).finished()));
@@ -131,7 +147,23 @@ struct FrontendDebug {
   GeometryStatus h_status = GeometryStatus::kNoConsensus, e_status = GeometryStatus::kNoConsensus;
   MotionSegStatus seg_status = MotionSegStatus::kOk;
   FeatureFrameStats tracker{};
+  // Ground check (FrontendParams::ground_check): the ground homography predicted from the
+  // attitude pair, the vehicle velocity and the height; how many correspondences it explains
+  // (within ground_check_px), how many of the estimated H's inliers it explains, and whether
+  // H was re-estimated on the ground-consistent subset.
+  bool ground_pred_valid = false;
+  std::size_t ground_consistent = 0, ground_agree = 0;
+  bool ground_refit = false;
 };
+
+// Homography of the ground plane between two frames from the vehicle's own motion (normalized
+// coordinates, cur ~ H prev): R rotates previous-camera vectors into the current camera, c is
+// the camera displacement and n the unit "down" normal, both in the previous camera frame, h the
+// camera's height above the plane (n^T X = h on the ground). H = R (I - c n^T / h).
+inline Eigen::Matrix3d predict_ground_homography(const Eigen::Matrix3d& R, const Eigen::Vector3d& c,
+                                                 const Eigen::Vector3d& n, double h) {
+  return R * (Eigen::Matrix3d::Identity() - c * n.transpose() / h);
+}
 
 class Frontend {
  public:
@@ -154,11 +186,15 @@ class Frontend {
   MotionLabel label(std::size_t i) const { return labels_[i]; }
   const MultiViewStats& multi_view_stats() const { return mv_stats_; }
   std::size_t correspondence_index(std::size_t i) const { return idx_[i]; }  // into tracker()
+  std::uint64_t ground_refits() const { return ground_refits_; }  // H re-estimated by the ground check
 
  private:
   std::int64_t now() const { return p_.now_ns ? p_.now_ns() : 0; }
   FrontendStatus finish(FrontendStatus s, FrameMotion& m, MeasurementScan& scan, FrontendDebug* dbg, std::int64_t t0);
   bool attitude_rotation(const Attitude& a, Eigen::Matrix3d& R_prev_to_cur) const;
+  void ground_check(std::span<const Eigen::Vector2d> prev, std::span<const Eigen::Vector2d> cur, bool have_rot,
+                    const Eigen::Matrix3d& R_att, const Attitude& att_prev, const FrontendContext& ctx, double dt_s,
+                    const Eigen::Matrix3d& Rbc, FrontendDebug* debug);
 
   FrontendParams p_{};
   CameraModel cam_{};
@@ -184,8 +220,12 @@ class Frontend {
   std::array<ClusterInput, kMaxFeatures> moving_{};
   std::array<std::uint16_t, kMaxFeatures> moving_idx_{};
   HomographyResult hres_{};
+  HomographyResult hsub_{};  // ground check: H on the ground-consistent subset
+  std::array<Eigen::Vector2d, kMaxFeatures> sub_prev_{}, sub_cur_{};
+  std::array<std::uint16_t, kMaxFeatures> sub_idx_{};
   EssentialResult eres_{};
   FrontendTimings timings_{};
+  std::uint64_t ground_refits_ = 0;
 };
 
 }  // namespace kestrel::algo

@@ -218,6 +218,9 @@ void read_frontend(Section s, algo::FrontendParams& f) {
   s.num("min_cluster_size", f.min_cluster_size, 1, 1000);
   s.flag("use_essential", f.use_essential);
   s.flag("multi_view", f.multi_view);
+  s.flag("ground_check", f.ground_check);
+  s.num("ground_check_px", f.ground_check_px, 0.1, 100);
+  s.num("ground_check_min_agree", f.ground_check_min_agree, 0, 1);
   s.num("multi_view_sigmas", f.multi_view_params.moving_sigmas, 0.5, 20);
   s.finish();
 }

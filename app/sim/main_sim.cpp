@@ -146,6 +146,8 @@ void on_frame(void* ctx, const hs::FrameTruth& truth, const hs::Renderer& r) {
         std::fprintf(run.trace, " w(%.3f,%.3f,%.3f) vt(%.2f,%.2f) cv%d yr %.2f", truth.omega_b.x(), truth.omega_b.y(), truth.omega_b.z(),
                      fs.v_target_ned.x(), fs.v_target_ned.y(), fs.course_valid ? 1 : 0, sp.yaw_rate_rps);
       }
+      if (d.ground_pred_valid)
+        std::fprintf(run.trace, " gnd %zu/%zu agree %zu%s", d.ground_consistent, d.features.size(), d.ground_agree, d.ground_refit ? " REFIT" : "");
       for (const auto& z : v.scan.z) std::fprintf(run.trace, " z(%.3f,%.3f)", z.pos.x(), z.pos.y());
       // Homography transfer residuals (px) of the features on the followed target vs the rest.
       if (fi >= 0 && v.motion.valid) {

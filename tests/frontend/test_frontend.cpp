@@ -369,3 +369,32 @@ TEST_CASE("Frontend: zero allocations after the first two frames", "[frontend][a
     CHECK(meas >= 8);
   }
 }
+
+TEST_CASE("Frontend: ground homography predicted from attitude, velocity and height matches the plane's", "[frontend][ground]") {
+  // The ground check's H_pred = R (I - c n^T / h) against the synthetic scene's exact ground
+  // homography, from the scene's camera poses (rotation, displacement, down, height).
+  SceneParams sp;
+  sp.seed = 3;
+  sp.tilt_deg = 45.0;  // a forward-looking 45-deg mount, yawing and translating
+  SyntheticScene scene(sp);
+  double worst = 0;
+  for (int k = 1; k <= 30; ++k) {
+    Eigen::Matrix3d R0, R1;
+    Eigen::Vector3d C0, C1;
+    scene.pose(k - 1, R0, C0);
+    scene.pose(k, R1, C1);
+    const Eigen::Matrix3d R = R1 * R0.transpose();
+    const Eigen::Vector3d c = R0 * (C1 - C0);
+    const Eigen::Vector3d n = R0 * Eigen::Vector3d::UnitZ();
+    const double h = -C0.z();
+    const Eigen::Matrix3d Hp = predict_ground_homography(R, c, n, h);
+    const Eigen::Matrix3d Ht = scene.H_norm(k);
+    for (double x = -0.5; x <= 0.5; x += 0.25)
+      for (double y = -0.4; y <= 0.4; y += 0.2) {
+        const Eigen::Vector2d p(x, y);
+        worst = std::max(worst, (SyntheticScene::apply(Hp, p) - SyntheticScene::apply(Ht, p)).norm());
+      }
+  }
+  INFO("worst transfer difference " << worst << " (normalized)");
+  CHECK(worst < 1e-9);
+}
