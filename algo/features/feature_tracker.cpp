@@ -99,7 +99,16 @@ inline bool window_inside(const FeatureTracker::Level& L, int pad, int ix, int i
 }
 
 // n bilinear samples of rows r0/r1 (weights b) -> out, kFrac fractional bits. Reads r0/r1[0..n].
+inline void sample8(const std::uint8_t* r0, const std::uint8_t* r1, const Bilinear& b, std::int16_t* out) {
+  const u16x8 v = load_u8x8(r0) * b.w00 + load_u8x8(r0 + 1) * b.w01 + load_u8x8(r1) * b.w10 + load_u8x8(r1 + 1) * b.w11;
+  store_i16x8(out, reinterpret_cast<i16x8>((v + static_cast<std::uint16_t>(1 << (7 - kFrac))) >> (8 - kFrac)));
+}
 inline void sample_row(const std::uint8_t* r0, const std::uint8_t* r1, const Bilinear& b, int n, std::int16_t* out) {
+  if (n >= 8 && n <= 16) {  // the usual windows (11, 13, 15): two vectors, the second ending at n
+    sample8(r0, r1, b, out);
+    sample8(r0 + n - 8, r1 + n - 8, b, out + n - 8);
+    return;
+  }
   if (n >= 8) {
     // 8 lanes at a time; the last vector is moved back to end at n (overlaps, never over-reads).
     for (int i = 0;; i += 8) {
@@ -134,6 +143,17 @@ inline i16x8 scharr_unit(i16x8 d0, i16x8 d1, i16x8 d2) {
   return ((((d0 + d2) * static_cast<std::int16_t>(3)) >> 1) + d1 * static_cast<std::int16_t>(5) + static_cast<std::int16_t>(4)) >> 3;
 }
 
+// Gradients and centre of 8 template columns starting at column i of rows t0, t1, t2.
+inline void gradients8(const std::int16_t* t0, const std::int16_t* t1, const std::int16_t* t2, std::int16_t* T,
+                       std::int16_t* X, std::int16_t* Y) {
+  const i16x8 a0 = load_i16x8(t0), a1 = load_i16x8(t0 + 1), a2 = load_i16x8(t0 + 2);
+  const i16x8 b0 = load_i16x8(t1), b1 = load_i16x8(t1 + 1), b2 = load_i16x8(t1 + 2);
+  const i16x8 c0 = load_i16x8(t2), c1 = load_i16x8(t2 + 1), c2 = load_i16x8(t2 + 2);
+  store_i16x8(X, scharr_unit(a2 - a0, b2 - b0, c2 - c0));
+  store_i16x8(Y, scharr_unit(c0 - a0, c1 - a1, c2 - a2));
+  store_i16x8(T, b1);
+}
+
 // Template centre T and gradients Ix, Iy (flat n x n, zero-padded to a multiple of 8) from the
 // m x m (m = n + 2) sampled template t.
 inline void template_gradients(const std::int16_t* t, int n, std::int16_t* T, std::int16_t* Ix, std::int16_t* Iy) {
@@ -146,14 +166,10 @@ inline void template_gradients(const std::int16_t* t, int n, std::int16_t* T, st
     std::int16_t* X = Ix + j * n;
     std::int16_t* Y = Iy + j * n;
     if (n >= 8) {
+      // 8 columns at a time, the last vector moved back to end at n (two vectors for n <= 16).
       for (int i = 0;; i += 8) {
         if (i > n - 8) i = n - 8;
-        const i16x8 a0 = load_i16x8(t0 + i), a1 = load_i16x8(t0 + i + 1), a2 = load_i16x8(t0 + i + 2);
-        const i16x8 b0 = load_i16x8(t1 + i), b1 = load_i16x8(t1 + i + 1), b2 = load_i16x8(t1 + i + 2);
-        const i16x8 c0 = load_i16x8(t2 + i), c1 = load_i16x8(t2 + i + 1), c2 = load_i16x8(t2 + i + 2);
-        store_i16x8(X + i, scharr_unit(a2 - a0, b2 - b0, c2 - c0));
-        store_i16x8(Y + i, scharr_unit(c0 - a0, c1 - a1, c2 - a2));
-        store_i16x8(T_ + i, b1);
+        gradients8(t0 + i, t1 + i, t2 + i, T_ + i, X + i, Y + i);
         if (i == n - 8) break;
       }
       continue;
@@ -257,11 +273,11 @@ FeatureStatus FeatureTracker::init(const FeatureTrackerParams& p) {
   cell_h_ = (p.height + p.grid_rows - 1) / p.grid_rows;
   const int cells = p.grid_cols * p.grid_rows;
   cell_cap_ = (p.target_features + cells - 1) / cells;
-  // Detection scratch: 3 gradient-product planes of (cell+2)^2 and one response plane;
-  // the pyramid row buffer reuses it (needs width + 2 entries).
+  // Detection scratch: 3 gradient-product planes of (cell+2)^2, one response plane and 3 column-sum rows.
   const std::size_t plane = static_cast<std::size_t>(cell_w_ + 2) * (cell_h_ + 2);
-  scratch_.assign(std::max(4 * plane, static_cast<std::size_t>(p.width + 2 * pad_ + 4)), 0.f);
+  scratch_.assign(4 * plane + 3 * static_cast<std::size_t>(cell_w_ + 2), 0.f);
   cand_.assign(static_cast<std::size_t>(cell_w_) * cell_h_, Candidate{0, 0, 0});
+  row16_.assign(static_cast<std::size_t>(p.width + 2 * pad_ + 4), 0);
   cell_sleep_.fill(0);
   cell_boost_.fill(0);
   n_ = 0;
@@ -318,8 +334,9 @@ void FeatureTracker::build_pyramid(const cv::Mat& grey, int which) {
   Level* lv = pyr_[which];
   for (int y = 0; y < lv[0].h; ++y) std::memcpy(lv[0].data + static_cast<std::ptrdiff_t>(y) * lv[0].stride, grey.ptr(y), lv[0].w);
   replicate_border(lv[0], pad_);
-  // [1 2 1] x [1 2 1] / 16, decimated by 2. Reads src columns/rows -1 .. 2w (inside the pad).
-  float* row = scratch_.data();
+  // [1 2 1] x [1 2 1] / 16, decimated by 2, in integers: column sums <= 1020, row sums <= 16320
+  // fit uint16; (S + 8) >> 4 rounds half up. Reads src columns/rows -1 .. 2w (inside the pad).
+  std::uint16_t* row = row16_.data();
   for (int l = 1; l < p_.pyramid_levels; ++l) {
     const Level& s = lv[l - 1];
     Level& d = lv[l];
@@ -328,12 +345,10 @@ void FeatureTracker::build_pyramid(const cv::Mat& grey, int which) {
       const std::uint8_t* r0 = s.data + static_cast<std::ptrdiff_t>(2 * y - 1) * s.stride - 1;
       const std::uint8_t* r1 = r0 + s.stride;
       const std::uint8_t* r2 = r1 + s.stride;
-      for (int x = 0; x < sw; ++x) row[x] = static_cast<float>(r0[x] + 2 * r1[x] + r2[x]);
+      for (int x = 0; x < sw; ++x) row[x] = static_cast<std::uint16_t>(r0[x] + 2 * r1[x] + r2[x]);
       std::uint8_t* o = d.data + static_cast<std::ptrdiff_t>(y) * d.stride;
-      for (int x = 0; x < d.w; ++x) {
-        const float v = (row[2 * x] + 2.f * row[2 * x + 1] + row[2 * x + 2]) * (1.f / 16.f);
-        o[x] = static_cast<std::uint8_t>(v + 0.5f);
-      }
+      for (int x = 0; x < d.w; ++x)
+        o[x] = static_cast<std::uint8_t>((row[2 * x] + 2 * row[2 * x + 1] + row[2 * x + 2] + 8) >> 4);
     }
     replicate_border(d, pad_);
   }
@@ -517,21 +532,27 @@ void FeatureTracker::replenish() {
         gyy[j * gw + i] = iy * iy;
       }
     }
-    // 3x3 mean structure tensor -> min eigenvalue.
+    // 3x3 mean structure tensor -> min eigenvalue: column sums of three rows, then row sums (the
+    // products are multiples of 1/4 below 2^15, so every float sum is exact in any order).
+    float* vxx = resp + rw * rh;
+    float* vxy = vxx + gw;
+    float* vyy = vxy + gw;
     for (int j = 0; j < rh; ++j) {
+      const float* a0 = gxx + j * gw;
+      const float* b0 = gxy + j * gw;
+      const float* c0 = gyy + j * gw;
+      for (int i = 0; i < gw; ++i) {
+        vxx[i] = a0[i] + a0[i + gw] + a0[i + 2 * gw];
+        vxy[i] = b0[i] + b0[i + gw] + b0[i + 2 * gw];
+        vyy[i] = c0[i] + c0[i + gw] + c0[i + 2 * gw];
+      }
+      float* out = resp + j * rw;
       for (int i = 0; i < rw; ++i) {
-        float sa = 0, sb = 0, sc = 0;
-        for (int dj = 0; dj < 3; ++dj) {
-          const int o = (j + dj) * gw + i;
-          sa += gxx[o] + gxx[o + 1] + gxx[o + 2];
-          sb += gxy[o] + gxy[o + 1] + gxy[o + 2];
-          sc += gyy[o] + gyy[o + 1] + gyy[o + 2];
-        }
-        sa *= 1.f / 9.f;
-        sb *= 1.f / 9.f;
-        sc *= 1.f / 9.f;
+        const float sa = (vxx[i] + vxx[i + 1] + vxx[i + 2]) * (1.f / 9.f);
+        const float sb = (vxy[i] + vxy[i + 1] + vxy[i + 2]) * (1.f / 9.f);
+        const float sc = (vyy[i] + vyy[i + 1] + vyy[i + 2]) * (1.f / 9.f);
         const float h = 0.5f * (sa - sc);
-        resp[j * rw + i] = 0.5f * (sa + sc) - std::sqrt(h * h + sb * sb);
+        out[i] = 0.5f * (sa + sc) - std::sqrt(h * h + sb * sb);
       }
     }
     // 3x3 non-maximum suppression (inside the region) above the threshold.

@@ -187,6 +187,7 @@ class FeatureTracker {
     std::int16_t x, y;
   };
   std::vector<Candidate> cand_;  // capacity fixed at init (cell area); never grown
+  std::vector<std::uint16_t> row16_;  // pyramid decimation row (width + pad), sized at init
 };
 
 }  // namespace kestrel::algo
