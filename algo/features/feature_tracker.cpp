@@ -244,7 +244,7 @@ FeatureStatus FeatureTracker::init(const FeatureTrackerParams& p) {
                   2 * p.border_px < std::min(p.width, p.height) && p.cell_sleep_frames >= 0 &&
                   p.cell_sleep_frames <= 250 && p.boost_factor >= 1 && p.boost_factor <= 64 &&
                   std::isfinite(p.boost_min_distance_px) && p.boost_min_distance_px >= 0 && p.boost_extra_features >= 0 &&
-                  p.boost_frames >= 0 && p.boost_frames <= 250;
+                  p.boost_frames >= 0 && p.boost_frames <= 250 && p.refresh_cells >= 0 && p.refresh_cells <= kMaxGridCells;
   if (!ok) return FeatureStatus::kInvalidParams;
   // The coarsest level must still hold a window.
   if (((p.width >> (p.pyramid_levels - 1)) < p.lk_window) || ((p.height >> (p.pyramid_levels - 1)) < p.lk_window))
@@ -284,6 +284,8 @@ FeatureStatus FeatureTracker::init(const FeatureTrackerParams& p) {
   have_prev_ = false;
   cur_ = 0;
   rotate_ = 0;
+  refresh_rotate_ = 0;
+  drop_.fill(0);
   stats_ = {};
   initialized_ = true;
   return FeatureStatus::kOk;
@@ -454,9 +456,52 @@ void FeatureTracker::link_cells() {
   }
 }
 
+int FeatureTracker::thinning_victim(int c) const {
+  // The feature of cell c closest to another one of the cell (the younger of that pair; equal ages:
+  // the newer id): the most redundant one of a full cell paying for a refresh corner.
+  int best_i = -1, best_j = -1;
+  float best_d2 = 0.f;
+  for (int i = head_[c]; i >= 0; i = next_[i]) {
+    if (drop_[i]) continue;
+    for (int j = next_[i]; j >= 0; j = next_[j]) {
+      if (drop_[j]) continue;
+      const float dx = feats_[i].cur_px.x() - feats_[j].cur_px.x(), dy = feats_[i].cur_px.y() - feats_[j].cur_px.y();
+      const float d2 = dx * dx + dy * dy;
+      if (best_i < 0 || d2 < best_d2) {
+        best_i = i;
+        best_j = j;
+        best_d2 = d2;
+      }
+    }
+  }
+  if (best_i < 0) {  // zero or one live feature
+    for (int i = head_[c]; i >= 0; i = next_[i])
+      if (!drop_[i]) return i;
+    return -1;
+  }
+  const TrackedFeature& a = feats_[best_i];
+  const TrackedFeature& b = feats_[best_j];
+  if (a.age != b.age) return a.age < b.age ? best_i : best_j;
+  return a.id > b.id ? best_i : best_j;
+}
+
+void FeatureTracker::compact_dropped() {
+  std::size_t w = 0;
+  for (std::size_t i = 0; i < n_; ++i) {
+    if (drop_[i]) {
+      drop_[i] = 0;
+      continue;
+    }
+    feats_[w++] = feats_[i];
+  }
+  n_ = w;
+}
+
 void FeatureTracker::prune_excess() {
   // Over the target (boosted corners left behind): drop the youngest features of over-full,
-  // non-boosted cells until the target holds again.
+  // non-boosted cells until the target holds again. (Youngest, not closest first: around a car
+  // that stopped, the ground corners detected during the boost are younger than the car's own;
+  // thinning by spacing would strip the car, whose corners sit closest together.)
   const int cells = p_.grid_cols * p_.grid_rows;
   int excess = static_cast<int>(n_) - p_.target_features;
   if (excess <= 0) return;
@@ -473,16 +518,121 @@ void FeatureTracker::prune_excess() {
       --excess;
     }
   }
-  std::size_t w = 0;
-  for (std::size_t i = 0; i < n_; ++i) {
-    if (drop_[i]) {
-      drop_[i] = 0;
-      continue;
-    }
-    feats_[w++] = feats_[i];
-  }
-  n_ = w;
+  compact_dropped();
   link_cells();
+}
+
+int FeatureTracker::detect_in_cell(int c, int need, float min_d2) {
+  ++stats_.cells_searched;
+  const Level& L0 = pyr_[cur_][0];
+  const float thr = p_.min_eigen;
+  const int cx = c % p_.grid_cols, cy = c / p_.grid_cols;
+  const int x0 = std::max(cx * cell_w_, p_.border_px), x1 = std::min((cx + 1) * cell_w_, p_.width - p_.border_px);
+  const int y0 = std::max(cy * cell_h_, p_.border_px), y1 = std::min((cy + 1) * cell_h_, p_.height - p_.border_px);
+  if (x1 <= x0 || y1 <= y0) return 0;
+  const int rw = x1 - x0, rh = y1 - y0;
+  const int gw = rw + 2, gh = rh + 2;
+  float* gxx = scratch_.data();
+  float* gxy = gxx + gw * gh;
+  float* gyy = gxy + gw * gh;
+  float* resp = gyy + gw * gh;
+  // Gradients (central differences, grey/px) on the region grown by one pixel.
+  for (int j = 0; j < gh; ++j) {
+    const std::uint8_t* rr = L0.data + static_cast<std::ptrdiff_t>(y0 - 1 + j) * L0.stride + (x0 - 1);
+    const std::uint8_t* ru = rr - L0.stride;
+    const std::uint8_t* rd = rr + L0.stride;
+    for (int i = 0; i < gw; ++i) {
+      const float ix = 0.5f * (static_cast<float>(rr[i + 1]) - static_cast<float>(rr[i - 1]));
+      const float iy = 0.5f * (static_cast<float>(rd[i]) - static_cast<float>(ru[i]));
+      gxx[j * gw + i] = ix * ix;
+      gxy[j * gw + i] = ix * iy;
+      gyy[j * gw + i] = iy * iy;
+    }
+  }
+  // 3x3 mean structure tensor -> min eigenvalue: column sums of three rows, then row sums (the
+  // products are multiples of 1/4 below 2^15, so every float sum is exact in any order).
+  float* vxx = resp + rw * rh;
+  float* vxy = vxx + gw;
+  float* vyy = vxy + gw;
+  for (int j = 0; j < rh; ++j) {
+    const float* a0 = gxx + j * gw;
+    const float* b0 = gxy + j * gw;
+    const float* c0 = gyy + j * gw;
+    for (int i = 0; i < gw; ++i) {
+      vxx[i] = a0[i] + a0[i + gw] + a0[i + 2 * gw];
+      vxy[i] = b0[i] + b0[i + gw] + b0[i + 2 * gw];
+      vyy[i] = c0[i] + c0[i + gw] + c0[i + 2 * gw];
+    }
+    float* out = resp + j * rw;
+    for (int i = 0; i < rw; ++i) {
+      const float sa = (vxx[i] + vxx[i + 1] + vxx[i + 2]) * (1.f / 9.f);
+      const float sb = (vxy[i] + vxy[i + 1] + vxy[i + 2]) * (1.f / 9.f);
+      const float sc = (vyy[i] + vyy[i + 1] + vyy[i + 2]) * (1.f / 9.f);
+      const float h = 0.5f * (sa - sc);
+      out[i] = 0.5f * (sa + sc) - std::sqrt(h * h + sb * sb);
+    }
+  }
+  // 3x3 non-maximum suppression (inside the region) above the threshold.
+  std::size_t nc = 0;
+  for (int j = 0; j < rh; ++j) {
+    for (int i = 0; i < rw; ++i) {
+      const float v = resp[j * rw + i];
+      if (!(v >= thr)) continue;
+      bool is_max = true;
+      for (int dj = -1; dj <= 1 && is_max; ++dj) {
+        const int jj = j + dj;
+        if (jj < 0 || jj >= rh) continue;
+        for (int di = -1; di <= 1; ++di) {
+          const int ii = i + di;
+          if ((di == 0 && dj == 0) || ii < 0 || ii >= rw) continue;
+          const float u = resp[jj * rw + ii];
+          // Strict on one side so a plateau yields one maximum.
+          if (u > v || (u == v && (dj < 0 || (dj == 0 && di < 0)))) {
+            is_max = false;
+            break;
+          }
+        }
+      }
+      if (is_max && nc < cand_.size())
+        cand_[nc++] = Candidate{v, static_cast<std::int16_t>(x0 + i), static_cast<std::int16_t>(y0 + j)};
+    }
+  }
+  std::sort(cand_.begin(), cand_.begin() + static_cast<std::ptrdiff_t>(nc),
+            [](const Candidate& u, const Candidate& v) { return u.score > v.score || (u.score == v.score && (u.y < v.y || (u.y == v.y && u.x < v.x))); });
+  int accepted = 0;
+  for (std::size_t k = 0; k < nc && accepted < need && n_ < kMaxFeatures; ++k) {
+    const float x = cand_[k].x, y = cand_[k].y;
+    if (!far_from_features(x, y, min_d2)) continue;
+    TrackedFeature& f = feats_[n_];
+    f.id = next_id_++;
+    if (next_id_ == 0) next_id_ = 1;  // 2^32 features later; 0 stays "no id"
+    f.age = 0;
+    f.cur_px = Eigen::Vector2f(x, y);
+    f.prev_px = f.cur_px;
+    const int fc = cell_of(f.cur_px);
+    next_[n_] = head_[fc];
+    head_[fc] = static_cast<std::int16_t>(n_);
+    drop_[n_] = 0;
+    ++cell_count_[fc];
+    ++n_;
+    ++accepted;
+    ++stats_.detected;
+  }
+  return accepted;
+}
+
+int FeatureTracker::donor_cell() const {
+  // The most populated cell at or above its share (and >= 2: a donor is never emptied, so it
+  // never becomes a refresh cell itself), not boosted. Ties: rotation order.
+  const int cells = p_.grid_cols * p_.grid_rows;
+  const int min_count = std::max(cell_cap_, 2);
+  int best = -1;
+  for (int step = 0; step < cells; ++step) {
+    const int c = (rotate_ + step) % cells;
+    if (cell_boost_[c] > 0 || cell_count_[c] < min_count) continue;
+    if (best < 0 || cell_count_[c] > cell_count_[best]) best = c;
+  }
+  return best;
 }
 
 void FeatureTracker::replenish() {
@@ -491,116 +641,85 @@ void FeatureTracker::replenish() {
   prune_excess();
   for (int c = 0; c < cells; ++c)
     if (cell_sleep_[c] > 0) --cell_sleep_[c];
+  std::fill(searched_.begin(), searched_.begin() + cells, static_cast<std::uint8_t>(0));
 
-  const Level& L0 = pyr_[cur_][0];
   const int target = p_.target_features;
   const int hard_cap = std::min(static_cast<int>(kMaxFeatures), target + p_.boost_extra_features);
-  const float thr = p_.min_eigen;
   // Recovery (e.g. after a blank frame): below half the target, sleeping cells are searched too.
   const bool recovery = 2 * static_cast<int>(n_) < target;
-  for (int step = 0; step < cells && static_cast<int>(n_) < hard_cap; ++step) {
-    const int c = (rotate_ + step) % cells;
+  // 1. Budgeted fill (up to the target; boosted cells up to hard_cap), emptiest cells first: cells
+  //    are visited by fill level (features / their cap, in units of the normal share), each level
+  //    in rotation order, so that an empty cell (new ground at the image edge, a target in a
+  //    textureless area) is not starved by cells that only miss one feature.
+  //    Within a level, a normal cell gets at most its fair part of the remaining budget (ceil of
+  //    budget / cells left at the level): 500 features over 192 cells of share 3 leave no cell
+  //    empty instead of filling 166 cells and starving the last 26.
+  auto eligible = [&](int c, int lvl, int& cap) {
     const bool boosted = cell_boost_[c] > 0;
-    if (cell_sleep_[c] > 0 && !recovery && !boosted) continue;
-    const int cap = boosted ? cell_cap_ * p_.boost_factor : cell_cap_;
-    const int budget = (boosted ? hard_cap : target) - static_cast<int>(n_);
-    const float md = boosted ? std::min(p_.boost_min_distance_px, p_.min_distance_px) : p_.min_distance_px;
-    const float min_d2 = md * md;
-    const int need = std::min(cap - static_cast<int>(cell_count_[c]), budget);
-    if (need <= 0) continue;
-    ++stats_.cells_searched;
-    const int cx = c % p_.grid_cols, cy = c / p_.grid_cols;
-    const int x0 = std::max(cx * cell_w_, p_.border_px), x1 = std::min((cx + 1) * cell_w_, p_.width - p_.border_px);
-    const int y0 = std::max(cy * cell_h_, p_.border_px), y1 = std::min((cy + 1) * cell_h_, p_.height - p_.border_px);
-    if (x1 <= x0 || y1 <= y0) continue;
-    const int rw = x1 - x0, rh = y1 - y0;
-    const int gw = rw + 2, gh = rh + 2;
-    float* gxx = scratch_.data();
-    float* gxy = gxx + gw * gh;
-    float* gyy = gxy + gw * gh;
-    float* resp = gyy + gw * gh;
-    // Gradients (central differences, grey/px) on the region grown by one pixel.
-    for (int j = 0; j < gh; ++j) {
-      const std::uint8_t* rr = L0.data + static_cast<std::ptrdiff_t>(y0 - 1 + j) * L0.stride + (x0 - 1);
-      const std::uint8_t* ru = rr - L0.stride;
-      const std::uint8_t* rd = rr + L0.stride;
-      for (int i = 0; i < gw; ++i) {
-        const float ix = 0.5f * (static_cast<float>(rr[i + 1]) - static_cast<float>(rr[i - 1]));
-        const float iy = 0.5f * (static_cast<float>(rd[i]) - static_cast<float>(ru[i]));
-        gxx[j * gw + i] = ix * ix;
-        gxy[j * gw + i] = ix * iy;
-        gyy[j * gw + i] = iy * iy;
+    cap = boosted ? cell_cap_ * p_.boost_factor : cell_cap_;
+    const int count = static_cast<int>(cell_count_[c]);
+    if (searched_[c] || count >= cap || (count * cell_cap_) / cap != lvl) return false;
+    return !(cell_sleep_[c] > 0 && !recovery && !boosted);
+  };
+  for (int lvl = 0; lvl < cell_cap_ && static_cast<int>(n_) < hard_cap; ++lvl) {
+    int left = 0, cap = 0;
+    for (int c = 0; c < cells; ++c)
+      if (eligible(c, lvl, cap) && cell_boost_[c] == 0) ++left;
+    for (int step = 0; step < cells && static_cast<int>(n_) < hard_cap; ++step) {
+      const int c = (rotate_ + step) % cells;
+      if (!eligible(c, lvl, cap)) continue;
+      const bool boosted = cell_boost_[c] > 0;
+      const int count = static_cast<int>(cell_count_[c]);
+      const int budget = (boosted ? hard_cap : target) - static_cast<int>(n_);
+      int need = std::min(cap - count, budget);
+      if (!boosted) {
+        if (left > 0) need = std::min(need, (budget + left - 1) / left);
+        --left;
+      }
+      if (need <= 0) continue;
+      searched_[c] = 1;
+      const float md = boosted ? std::min(p_.boost_min_distance_px, p_.min_distance_px) : p_.min_distance_px;
+      const int accepted = detect_in_cell(c, need, md * md);
+      if (accepted < need && !boosted) cell_sleep_[c] = static_cast<std::uint8_t>(p_.cell_sleep_frames);
+    }
+  }
+  // 2. Refresh sweep: with the target reached, nothing above is searched however long a cell has
+  //    been empty (hover: nothing is lost, nothing is detected), so a target that enters or moves
+  //    in a poorly covered area never gets a corner. Up to refresh_cells cells holding less than
+  //    half their share are searched per frame anyway (round robin, sleeping cells skipped), and
+  //    each corner found is paid for by one feature of the most populated full cell (donor_cell,
+  //    thinning_victim): coverage moves to where it is missing, the total stays at the target.
+  //    Not in recovery (every cell was just searched).
+  if (p_.refresh_cells > 0 && !recovery && static_cast<int>(n_) >= target) {
+    int done = 0, dropped = 0, last = -1;
+    for (int step = 0; step < cells && done < p_.refresh_cells; ++step) {
+      const int c = (refresh_rotate_ + step) % cells;
+      if (searched_[c] || cell_boost_[c] > 0 || cell_sleep_[c] > 0) continue;
+      const int count = static_cast<int>(cell_count_[c]);
+      if (count > 0) continue;
+      const int room = hard_cap - (static_cast<int>(n_) - dropped);
+      const int need = std::min(cell_cap_ - count, room);
+      if (need <= 0) break;
+      searched_[c] = 1;
+      last = c;
+      ++done;
+      const float md = p_.min_distance_px;
+      const int accepted = detect_in_cell(c, need, md * md);
+      stats_.refreshed += accepted;
+      if (accepted < need) cell_sleep_[c] = static_cast<std::uint8_t>(p_.cell_sleep_frames);
+      for (int k = 0; k < accepted && static_cast<int>(n_) - dropped > target; ++k) {
+        const int d = donor_cell();
+        if (d < 0) break;
+        const int v = thinning_victim(d);
+        if (v < 0) break;
+        drop_[v] = 1;
+        --cell_count_[d];
+        ++dropped;
+        ++stats_.pruned;
       }
     }
-    // 3x3 mean structure tensor -> min eigenvalue: column sums of three rows, then row sums (the
-    // products are multiples of 1/4 below 2^15, so every float sum is exact in any order).
-    float* vxx = resp + rw * rh;
-    float* vxy = vxx + gw;
-    float* vyy = vxy + gw;
-    for (int j = 0; j < rh; ++j) {
-      const float* a0 = gxx + j * gw;
-      const float* b0 = gxy + j * gw;
-      const float* c0 = gyy + j * gw;
-      for (int i = 0; i < gw; ++i) {
-        vxx[i] = a0[i] + a0[i + gw] + a0[i + 2 * gw];
-        vxy[i] = b0[i] + b0[i + gw] + b0[i + 2 * gw];
-        vyy[i] = c0[i] + c0[i + gw] + c0[i + 2 * gw];
-      }
-      float* out = resp + j * rw;
-      for (int i = 0; i < rw; ++i) {
-        const float sa = (vxx[i] + vxx[i + 1] + vxx[i + 2]) * (1.f / 9.f);
-        const float sb = (vxy[i] + vxy[i + 1] + vxy[i + 2]) * (1.f / 9.f);
-        const float sc = (vyy[i] + vyy[i + 1] + vyy[i + 2]) * (1.f / 9.f);
-        const float h = 0.5f * (sa - sc);
-        out[i] = 0.5f * (sa + sc) - std::sqrt(h * h + sb * sb);
-      }
-    }
-    // 3x3 non-maximum suppression (inside the region) above the threshold.
-    std::size_t nc = 0;
-    for (int j = 0; j < rh; ++j) {
-      for (int i = 0; i < rw; ++i) {
-        const float v = resp[j * rw + i];
-        if (!(v >= thr)) continue;
-        bool is_max = true;
-        for (int dj = -1; dj <= 1 && is_max; ++dj) {
-          const int jj = j + dj;
-          if (jj < 0 || jj >= rh) continue;
-          for (int di = -1; di <= 1; ++di) {
-            const int ii = i + di;
-            if ((di == 0 && dj == 0) || ii < 0 || ii >= rw) continue;
-            const float u = resp[jj * rw + ii];
-            // Strict on one side so a plateau yields one maximum.
-            if (u > v || (u == v && (dj < 0 || (dj == 0 && di < 0)))) {
-              is_max = false;
-              break;
-            }
-          }
-        }
-        if (is_max && nc < cand_.size())
-          cand_[nc++] = Candidate{v, static_cast<std::int16_t>(x0 + i), static_cast<std::int16_t>(y0 + j)};
-      }
-    }
-    std::sort(cand_.begin(), cand_.begin() + static_cast<std::ptrdiff_t>(nc),
-              [](const Candidate& u, const Candidate& v) { return u.score > v.score || (u.score == v.score && (u.y < v.y || (u.y == v.y && u.x < v.x))); });
-    int accepted = 0;
-    for (std::size_t k = 0; k < nc && accepted < need && n_ < kMaxFeatures; ++k) {
-      const float x = cand_[k].x, y = cand_[k].y;
-      if (!far_from_features(x, y, min_d2)) continue;
-      TrackedFeature& f = feats_[n_];
-      f.id = next_id_++;
-      if (next_id_ == 0) next_id_ = 1;  // 2^32 features later; 0 stays "no id"
-      f.age = 0;
-      f.cur_px = Eigen::Vector2f(x, y);
-      f.prev_px = f.cur_px;
-      const int fc = cell_of(f.cur_px);
-      next_[n_] = head_[fc];
-      head_[fc] = static_cast<std::int16_t>(n_);
-      ++cell_count_[fc];
-      ++n_;
-      ++accepted;
-      ++stats_.detected;
-    }
-    if (accepted < need && !boosted) cell_sleep_[c] = static_cast<std::uint8_t>(p_.cell_sleep_frames);
+    if (last >= 0) refresh_rotate_ = (last + 1) % cells;
+    if (dropped > 0) compact_dropped();
   }
   for (int c = 0; c < cells; ++c)
     if (cell_boost_[c] > 0) --cell_boost_[c];

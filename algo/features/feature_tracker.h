@@ -10,8 +10,10 @@
 // with its neighbours' median flow, fb_gate_px), and dropped on failure. Then the image
 // is split into a grid of cells and ONLY the cells holding fewer features than their share
 // are searched for new Shi-Tomasi corners (minimum eigenvalue of the 3x3 structure tensor,
-// 3x3 non-maximum suppression, minimum distance to every existing feature). Cells where no
-// corner could be found sleep for a few frames before they are searched again.
+// 3x3 non-maximum suppression, minimum distance to every existing feature), emptiest cells
+// first. Cells where no corner could be found sleep for a few frames before they are searched
+// again. With the target reached, a small refresh sweep still searches a few poorly covered
+// cells per frame, each corner found replacing a feature of the most populated cell.
 // Feature IDs are uint32, assigned from a counter that only increases (never reused).
 //
 // LK detail: templates and window samples use bilinear interpolation with one weight set per
@@ -88,6 +90,12 @@ struct FeatureTrackerParams {
   int boost_frames = 5;           // a request lasts this many frames
   // Features beyond target_features (left over from boosts) are pruned from over-full,
   // non-boosted cells, youngest first.
+  // Refresh sweep: once target_features is reached nothing is detected any more, however long a
+  // cell has been empty. Up to refresh_cells cells holding less than half their share are then
+  // searched per frame anyway (round robin), each corner found replacing one feature of the most
+  // populated full cell, so that a target entering (or moving again in) a poorly covered area
+  // gets corners. 0: off.
+  int refresh_cells = 2;
 };
 
 struct TrackedFeature {
@@ -104,7 +112,8 @@ struct FeatureFrameStats {
   int fb_short = 0;     // tracks checked back on level 0 only (fb_gate_px: consistent with neighbours)
   int detected = 0;     // new corners this frame
   int cells_searched = 0;
-  int pruned = 0;       // boosted leftovers dropped to get back to the target
+  int pruned = 0;       // boosted leftovers dropped to get back to the target, and refresh donors
+  int refreshed = 0;    // corners added by the refresh sweep (beyond the target, paid by donors)
 };
 
 class FeatureTracker {
@@ -151,6 +160,10 @@ class FeatureTracker {
   void replenish();
   void link_cells();
   void prune_excess();
+  int detect_in_cell(int c, int need, float min_d2);  // Shi-Tomasi corners added to cell c; returns how many
+  int thinning_victim(int c) const;                   // most redundant feature of cell c (closest pair, younger)
+  int donor_cell() const;                             // full cell paying for a refresh corner, -1: none
+  void compact_dropped();
   bool far_from_features(float x, float y, float min_d2) const;
 
   FeatureTrackerParams p_{};
@@ -168,9 +181,11 @@ class FeatureTracker {
 
   int cell_w_ = 0, cell_h_ = 0, cell_cap_ = 0;
   int rotate_ = 0;  // first cell searched this frame (fair filling)
+  int refresh_rotate_ = 0;  // next cell of the refresh sweep
   std::array<std::uint16_t, kMaxGridCells> cell_count_{};
   std::array<std::uint8_t, kMaxGridCells> cell_sleep_{};
   std::array<std::uint8_t, kMaxGridCells> cell_boost_{};
+  std::array<std::uint8_t, kMaxGridCells> searched_{};  // cell searched in this frame's replenish
   // Features linked per cell (rebuilt per frame, extended as corners are added), for the
   // min-distance test: head_[cell] -> next_[i] -> ... -> -1.
   std::array<std::int16_t, kMaxGridCells> head_{};
