@@ -245,6 +245,95 @@ TEST_CASE("KLT: replenishment searches only cells that are missing features", "[
   CHECK(cells_full < t.cell_count() / 3);
 }
 
+namespace {
+
+// Static textured ground with a flat (textureless) area, plus a small textured object (a car on a
+// plain road) at `obj` (none if empty). Textured cells: 180 of 192, so the ground alone holds the
+// 500-feature target and nothing is lost while the camera hovers.
+cv::Mat road_scene(const cv::Mat& ground, const cv::Mat& car, const cv::Rect& obj) {
+  cv::Mat f = ground.clone();
+  f(cv::Rect(160, 120, 160, 120)).setTo(128);  // 4 x 3 cells of 40 px
+  if (obj.area() > 0) car.copyTo(f(obj));
+  return f;
+}
+
+int features_in(const FeatureTracker& t, const cv::Rect& r) {
+  int n = 0;
+  for (std::size_t i = 0; i < t.size(); ++i)
+    if (r.contains(cv::Point(static_cast<int>(t[i].cur_px.x()), static_cast<int>(t[i].cur_px.y())))) ++n;
+  return n;
+}
+
+}  // namespace
+
+TEST_CASE("KLT: a target appearing in an empty area gets corners while the target count is reached", "[features]") {
+  // Hovering camera: nothing is lost, so the budgeted fill has nothing to spend. A car that drives
+  // into view on the plain road (empty cells) must still get corners within a few frames (the
+  // refresh sweep, paid by the fullest cells: the total stays at the target).
+  const cv::Mat ground = kestrel::test::make_texture(640, 480, 41);
+  const cv::Mat car = kestrel::test::make_texture(48, 40, 42, 1.6);
+  FeatureTrackerParams p;  // 640 x 480, 500 features, 16 x 12 cells
+  FeatureTracker t;
+  REQUIRE(t.init(p) == FeatureStatus::kOk);
+  const cv::Mat empty = road_scene(ground, car, cv::Rect());
+  for (int k = 0; k < 10; ++k) REQUIRE(t.process(empty) == FeatureStatus::kOk);
+  REQUIRE(t.size() == static_cast<std::size_t>(p.target_features));
+  REQUIRE(t.stats().lost == 0);
+  int first = -1, on = 0;
+  for (int k = 0; k < 20; ++k) {
+    const cv::Rect obj(170 + 2 * k, 160, 48, 40);  // 2 px/frame along the road
+    REQUIRE(t.process(road_scene(ground, car, obj)) == FeatureStatus::kOk);
+    on = features_in(t, obj);
+    if (first < 0 && on >= 3) first = k;
+    CHECK(t.size() <= static_cast<std::size_t>(p.target_features));
+  }
+  INFO("first frame with >= 3 corners on the car: " << first << ", corners on it at the end: " << on);
+  CHECK(first >= 0);
+  CHECK(first <= 6);
+  CHECK(on >= 3);  // and it keeps them while it moves
+}
+
+TEST_CASE("KLT: a boosted target that stops keeps corners after the boost is pruned", "[features]") {
+  // The car moves over textured ground with density requests on it (as the front end asks for
+  // around moving features), then stops: the requests end, the boost expires and the over-full
+  // cells are pruned back to their share. It must keep a few corners, so that it is seen moving
+  // when it drives off again. (Youngest-first pruning keeps 9 here: the ground corners detected
+  // around the car during the boost are younger than its own; thinning the closest pairs first
+  // kept only 4, the car's corners being the densest.)
+  const cv::Mat ground = kestrel::test::make_texture(640, 480, 51);
+  const cv::Mat car = kestrel::test::make_texture(48, 40, 52, 1.6);
+  FeatureTrackerParams p;
+  FeatureTracker t;
+  REQUIRE(t.init(p) == FeatureStatus::kOk);
+  auto scene = [&](const cv::Rect& obj) {
+    cv::Mat f = ground.clone();
+    car.copyTo(f(obj));
+    return f;
+  };
+  cv::Rect obj(200, 220, 48, 40);
+  for (int k = 0; k < 5; ++k) REQUIRE(t.process(scene(obj)) == FeatureStatus::kOk);
+  int on_moving = 0;
+  for (int k = 0; k < 30; ++k) {  // moving at 3 px/frame, boosted
+    obj.x += 3;
+    REQUIRE(t.process(scene(obj)) == FeatureStatus::kOk);
+    for (std::size_t i = 0; i < t.size(); ++i)
+      if (t[i].age > 0 && obj.contains(cv::Point(static_cast<int>(t[i].cur_px.x()), static_cast<int>(t[i].cur_px.y()))))
+        t.request_density(t[i].cur_px, 40.f);
+    on_moving = features_in(t, obj);
+  }
+  int pruned = 0;
+  for (int k = 0; k < 20; ++k) {  // stopped: no requests
+    REQUIRE(t.process(scene(obj)) == FeatureStatus::kOk);
+    pruned += t.stats().pruned;
+  }
+  const int on_stopped = features_in(t, obj);
+  INFO("corners on the car while moving " << on_moving << ", after the stop " << on_stopped << ", pruned " << pruned);
+  REQUIRE(on_moving >= 12);
+  CHECK(pruned > 0);
+  CHECK(on_stopped >= 6);
+  CHECK(t.size() <= static_cast<std::size_t>(p.target_features + p.boost_extra_features));
+}
+
 TEST_CASE("KLT: IDs are stable across frames and never reused", "[features]") {
   kestrel::test::SceneParams sp;
   sp.n_targets = 0;
