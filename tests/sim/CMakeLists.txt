@@ -42,13 +42,14 @@ set_tests_properties(sim_determinism PROPERTIES LABELS sim TIMEOUT 300)
 #
 # Since the control/timing changes of 2026-12-16 (FCU time sync in hal/mavlink, rangefinder tilt
 # compensation, the rotating eps_d feedforward control.eps_d_rotation_ff 0.5, sim fd_tau_s 0.5)
-# the shortened runs measured (one build, seeded) {lost s / follow RMS / ID switches}:
-#   square {0 / 0.136 / 0}, straight_past_structure {0 / 0.093 / 0}, crossing {2.0 / 0.158 / 2,
-#   follows at the end}, gusts {0.17 / 0.226 / 0}, fault_link {3.97 / 0.203, follows at the end},
-#   fault_sensors {2.67 / 0.221}, stop_and_go {5.93 / 0.218}, occlusion {7.67}, figure8 {14.1},
-#   fast {14.0}, fault_camera {15.8, hold at the end: worse than the 5.7 below}. The older
-#   ranges below are kept for the history; the square and straight_past_structure limits are
-#   tightened to what these runs give with margin.
+# and the front end's refresh sweep (27b0580: a car on a plain road gets corners again after a
+# loss), the shortened runs measured (one build, seeded) {lost s / follow RMS / ID switches}:
+#   square {0 / 0.139 / 0}, straight_past_structure {0 / 0.089 / 0}, crossing {0.03 / 0.112 / 2},
+#   gusts {0.20 / 0.171 / 4}, stop_and_go {2.10 / 0.228, follows at the end}, fault_camera
+#   {1.77, 13 re-acquisitions, follows at the end}, fault_link {4.43, follows}, fault_sensors
+#   {2.30, follows}, figure8 {8.4, 11 re-acquisitions}, occlusion {7.87, lost at the end},
+#   fast {13.1, hold}. The older ranges below are kept for the history; the square and
+#   straight_past_structure limits are tightened to these runs with margin.
 #
 # square 40 s (two corners): never lost; yaw RMS 0.145-0.154 rad (target 0.15); follow error
 #   RMS 0.254 / max 0.52 (targets 0.05 / 0.25: NOT met; dominated by the 90-deg corners, where
