@@ -207,6 +207,8 @@ void read_frontend(Section s, algo::FrontendParams& f) {
   s.num("lk_window", f.features.lk_window, 5, 31);
   s.num("pyramid_levels", f.features.pyramid_levels, 1, 6);
   s.num("fb_threshold_px", f.features.fb_threshold_px, 0.05, 10);
+  s.num("fb_gate_px", f.features.fb_gate_px, 0, 10);
+  s.num("refresh_cells", f.features.refresh_cells, 0, algo::kMaxGridCells);
   if (int i = s.choice("classifier", {"paper", "parallax"}); i >= 0) f.seg.mode = static_cast<algo::MotionSegMode>(i);
   s.num("eta1_px", f.eta1_px, 0.1, 50);
   s.num("eta2_px", f.eta2_px, 0.1, 50);

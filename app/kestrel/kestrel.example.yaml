@@ -133,6 +133,12 @@ frontend:
   lk_window: 11
   pyramid_levels: 4
   fb_threshold_px: 0.5
+  # forward-backward check in full only where a track disagrees with its neighbours' median
+  # flow by more than this (px; the others are checked back on the finest level); 0: always full
+  fb_gate_px: 0.5
+  # empty grid cells searched per frame once the feature target is reached (a target entering
+  # or moving again in a poorly covered area gets corners); 0: off
+  refresh_cells: 2
   # parallax (plane + parallax, keeps targets moving along epipolar lines) | paper
   classifier: parallax
   eta1_px: 2.0
