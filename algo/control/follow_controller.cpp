@@ -306,11 +306,14 @@ const Setpoint& FollowController::step(const TargetInput& target, const Attitude
   st_.lambda = lambda;
   st_.eps_err = eps_v - p_.position.eps_d_v;
 
+  // eps_dot_v is already the rate in a non-yawing frame (finite_diff, or the compensation above).
+  const bool rate_non_yawing =
+      p_.position.rate_source == LosRateSource::kFiniteDiff || p_.position.compensate_yaw_rate;
   PositionOutput po;
   Eigen::Vector2f rate_err = eps_dot_v;
   Eigen::Vector2f a_ff = Eigen::Vector2f::Zero();
   const float ff = p_.position.eps_d_rotation_ff;
-  if (ff > 0.0f && (p_.position.rate_source == LosRateSource::kFiniteDiff || p_.position.compensate_yaw_rate)) {
+  if (ff > 0.0f && rate_non_yawing) {
     // Rotating eps_d feedforward (follow_params.h): in the non-yawing frame the desired point
     // moves at psi_dot e3 x eps_d (same convention as the yaw-rate compensation above), so the
     // error rate is eps_dot_nr - psi_dot e3 x eps_d; that term is scaled by ff.
@@ -328,8 +331,7 @@ const Setpoint& FollowController::step(const TargetInput& target, const Attitude
 
   // Target ground velocity (heading law input): v_t = v_c + R_n^v h (eps_dot^v + psi_dot e3 x eps^v).
   Eigen::Vector2f rate_nr = eps_dot_v;  // LOS rate in a non-yawing frame
-  if (p_.position.rate_source == LosRateSource::kTrack && !p_.position.compensate_yaw_rate)
-    rate_nr += geo_.yaw_rate_rps * Eigen::Vector2f(-eps_v.y(), eps_v.x());
+  if (!rate_non_yawing) rate_nr += geo_.yaw_rate_rps * Eigen::Vector2f(-eps_v.y(), eps_v.x());
   Eigen::Vector3f vt = vc + geo_.r_nv * (h * Eigen::Vector3f(rate_nr.x(), rate_nr.y(), 0.0f));
   vt.z() = 0.0f;
   HeadingOutput ho;

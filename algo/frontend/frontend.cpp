@@ -127,23 +127,23 @@ FrontendStatus Frontend::finish(FrontendStatus s, FrameMotion& m, MeasurementSca
   return s;
 }
 
-void Frontend::ground_check(std::span<const Eigen::Vector2d> prev, std::span<const Eigen::Vector2d> cur, bool have_rot,
-                            const Eigen::Matrix3d& R_att, const Attitude& att_prev, const FrontendContext& ctx,
-                            double dt_s, const Eigen::Matrix3d& Rbc, FrontendDebug* debug) {
+void Frontend::ground_check(std::span<const Eigen::Vector2d> prev, std::span<const Eigen::Vector2d> cur,
+                            const MotionContext& mc, const Eigen::Matrix3d& Rbc, FrontendDebug* debug) {
   if (debug) {
     debug->ground_pred_valid = false;
     debug->ground_consistent = debug->ground_agree = 0;
     debug->ground_refit = false;
   }
-  if (!p_.ground_check || !have_rot || !att_prev.valid || !att_prev.q_nb.coeffs().allFinite() ||
-      !(std::abs(att_prev.q_nb.norm() - 1.f) < 0.01f) || !ctx.height.valid || !std::isfinite(ctx.height.height_m) ||
-      !ctx.velocity_valid || !ctx.velocity_ned_mps.allFinite() || !(dt_s > 0))
+  // Needs the measured attitude pair (mc.normal is the attitude's here: the coarse prior is set later), the velocity and the height.
+  if (!p_.ground_check || !mc.rotation_valid || !mc.normal_valid || !mc.velocity_valid ||
+      !mc.height_valid || !(mc.dt_s > 0))
     return;
-  const Eigen::Matrix3d Rp = att_prev.q_nb.normalized().toRotationMatrix().cast<double>();
-  const double h = static_cast<double>(ctx.height.height_m) * Rp(2, 2);  // slant range along body z -> vertical
+  const Eigen::Vector3d& n = mc.ground_normal_cam;
+  // Slant range along body z -> vertical height: times cos(tilt) = down . body z (camera frame).
+  const double h = mc.height_m * n.dot(Rbc.transpose() * Eigen::Vector3d::UnitZ());
   if (!(h > 1.0)) return;
-  const Eigen::Vector3d n = (Rbc.transpose() * Rp.transpose() * Eigen::Vector3d::UnitZ()).normalized();
-  const Eigen::Vector3d c = Rbc.transpose() * Rp.transpose() * ctx.velocity_ned_mps.cast<double>() * dt_s;
+  const Eigen::Vector3d c = mc.velocity_cam_mps * mc.dt_s;
+  const Eigen::Matrix3d& R_att = mc.R_prior;
   const Eigen::Matrix3d Hp = predict_ground_homography(R_att, c, n, h);
   if (!Hp.allFinite()) return;
   const double tau = p_.ground_check_px * p_.homography.threshold / std::max(1e-9, p_.homography_threshold_px);
@@ -154,7 +154,6 @@ void Frontend::ground_check(std::span<const Eigen::Vector2d> prev, std::span<con
     if (hres_.inlier[i]) ++agree;
     sub_prev_[m] = prev[i];
     sub_cur_[m] = cur[i];
-    sub_idx_[m] = static_cast<std::uint16_t>(i);
     ++m;
   }
   if (debug) {
@@ -181,7 +180,6 @@ void Frontend::ground_check(std::span<const Eigen::Vector2d> prev, std::span<con
   hres_.H = hsub_.H;
   hres_.num_inliers = ni;
   hres_.inlier_rms = ni > 0 ? std::sqrt(ss / static_cast<double>(ni)) : 0.0;
-  ++ground_refits_;
   if (debug) debug->ground_refit = true;
 }
 
@@ -261,25 +259,8 @@ FrontendStatus Frontend::process(const cv::Mat& grey, std::int64_t t_ns, const F
   if (!hres_.H.allFinite()) return finish(FrontendStatus::kNonFinite, motion_out, scan_out, debug, t0);
   if (static_cast<double>(hres_.num_inliers) < p_.min_inlier_fraction * static_cast<double>(nc_))
     return finish(FrontendStatus::kHomographyFailed, motion_out, scan_out, debug, t0);
+  // The vehicle's motion as the classifier (and the ground check) sees it.
   const Eigen::Matrix3d Rbc = p_.q_body_cam.normalized().toRotationMatrix().cast<double>();
-  ground_check(prev, cur, have_rot, R_att, att_prev, ctx, dt_s, Rbc, debug);
-
-  // 4. Essential matrix on every correspondence (the classifier takes E only for the same
-  //    spans as H).
-  const EssentialResult* e = nullptr;
-  if (p_.use_essential) {
-    const GeometryStatus es = estimate_essential(prev, cur, p_.essential, eres_);
-    if (es == GeometryStatus::kOk && eres_.E.allFinite()) {
-      e = &eres_;
-    } else if (p_.require_essential) {
-      timings_.essential_ns = now() - t3;
-      return finish(FrontendStatus::kEssentialFailed, motion_out, scan_out, debug, t0);
-    }
-  }
-  const std::int64_t t4 = now();
-  timings_.essential_ns = t4 - t3;
-
-  // 5. Moving / non-moving classification.
   MotionContext mc;
   if (ctx.height.valid && std::isfinite(ctx.height.height_m) && ctx.height.height_m > 0) {
     mc.height_m = ctx.height.height_m;
@@ -299,6 +280,24 @@ FrontendStatus Frontend::process(const cv::Mat& grey, std::int64_t t_ns, const F
       mc.velocity_valid = true;
     }
   }
+  ground_check(prev, cur, mc, Rbc, debug);
+
+  // 4. Essential matrix on every correspondence (the classifier takes E only for the same
+  //    spans as H).
+  const EssentialResult* e = nullptr;
+  if (p_.use_essential) {
+    const GeometryStatus es = estimate_essential(prev, cur, p_.essential, eres_);
+    if (es == GeometryStatus::kOk && eres_.E.allFinite()) {
+      e = &eres_;
+    } else if (p_.require_essential) {
+      timings_.essential_ns = now() - t3;
+      return finish(FrontendStatus::kEssentialFailed, motion_out, scan_out, debug, t0);
+    }
+  }
+  const std::int64_t t4 = now();
+  timings_.essential_ns = t4 - t3;
+
+  // 5. Moving / non-moving classification (mc: built above, from the attitude pair).
   // No attitude: a coarse "down" prior (previous frames' plane normal, else the mount's nominal).
   const Eigen::Vector3d nominal_down = (Rbc.transpose() * Eigen::Vector3d::UnitZ()).normalized();
   constexpr double kDegToRad = 3.14159265358979323846 / 180.0;

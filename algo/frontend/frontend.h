@@ -186,15 +186,13 @@ class Frontend {
   MotionLabel label(std::size_t i) const { return labels_[i]; }
   const MultiViewStats& multi_view_stats() const { return mv_stats_; }
   std::size_t correspondence_index(std::size_t i) const { return idx_[i]; }  // into tracker()
-  std::uint64_t ground_refits() const { return ground_refits_; }  // H re-estimated by the ground check
 
  private:
   std::int64_t now() const { return p_.now_ns ? p_.now_ns() : 0; }
   FrontendStatus finish(FrontendStatus s, FrameMotion& m, MeasurementScan& scan, FrontendDebug* dbg, std::int64_t t0);
   bool attitude_rotation(const Attitude& a, Eigen::Matrix3d& R_prev_to_cur) const;
-  void ground_check(std::span<const Eigen::Vector2d> prev, std::span<const Eigen::Vector2d> cur, bool have_rot,
-                    const Eigen::Matrix3d& R_att, const Attitude& att_prev, const FrontendContext& ctx, double dt_s,
-                    const Eigen::Matrix3d& Rbc, FrontendDebug* debug);
+  void ground_check(std::span<const Eigen::Vector2d> prev, std::span<const Eigen::Vector2d> cur,
+                    const MotionContext& mc, const Eigen::Matrix3d& Rbc, FrontendDebug* debug);
 
   FrontendParams p_{};
   CameraModel cam_{};
@@ -222,10 +220,8 @@ class Frontend {
   HomographyResult hres_{};
   HomographyResult hsub_{};  // ground check: H on the ground-consistent subset
   std::array<Eigen::Vector2d, kMaxFeatures> sub_prev_{}, sub_cur_{};
-  std::array<std::uint16_t, kMaxFeatures> sub_idx_{};
   EssentialResult eres_{};
   FrontendTimings timings_{};
-  std::uint64_t ground_refits_ = 0;
 };
 
 }  // namespace kestrel::algo

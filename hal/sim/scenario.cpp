@@ -32,15 +32,16 @@ bool check_keys(Ctx& c, const cv::FileNode& n, const std::string& path, std::ini
   const std::vector<std::string> keys = n.keys();
   for (std::size_t i = 0; i < keys.size(); ++i) {
     const std::string& k = keys[i];
+    const std::string where = path.empty() ? k : path + "." + k;
     // cv::FileStorage keeps both entries of a repeated key and a lookup returns one: name it.
     for (std::size_t j = 0; j < i; ++j)
-      if (keys[j] == k) c.err(path.empty() ? k : path + "." + k, "given more than once");
+      if (keys[j] == k) c.err(where, "given more than once");
     bool ok = false;
     for (const char* a : allowed) ok = ok || k == a;
     if (!ok) {
       std::string list;
       for (const char* a : allowed) list += std::string(list.empty() ? "" : ", ") + a;
-      c.err(path.empty() ? k : path + "." + k, "unknown key (allowed: " + list + ")");
+      c.err(where, "unknown key (allowed: " + list + ")");
     }
   }
   return true;
