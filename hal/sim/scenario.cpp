@@ -1,6 +1,7 @@
 #include "hal/sim/scenario.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <initializer_list>
@@ -522,6 +523,40 @@ void parse(Ctx& c, const cv::FileNode& root, Scenario& s) {
   }
 }
 
+// The textured ground is finite (world.ground_size_m, centred on the origin). Beyond it the
+// camera sees the sky grey: no corners, so a target there (or the ground ahead of it that the
+// camera looks at) is no longer a tracking problem but a world artefact. Found when the
+// followed car of the 150 m line scenarios drove off the 200 m ground at ~41 s: every loss
+// after that was the world's edge. Each target must stay kGroundMarginM inside the edge for the
+// whole run (the camera, 45 deg down at 15 m, sees about 25 m beyond the point it looks at), and
+// the vehicle must start over the ground.
+constexpr double kGroundMarginM = 30.0;
+
+void check_ground_coverage(World& probe, const Scenario& sc, const std::string& path, std::vector<std::string>& errors) {
+  const double half = 0.5 * sc.sim.world.ground_size_m;
+  const std::size_t n = probe.target_count();
+  std::array<double, kMaxTargets> worst{};
+  constexpr double kDt = 0.1;
+  const int steps = static_cast<int>(std::ceil(sc.duration_s / kDt));
+  for (int k = 0; k <= steps; ++k) {
+    if (k > 0) probe.step(k * kDt, kDt);
+    for (std::size_t i = 0; i < n; ++i) worst[i] = std::max(worst[i], probe.target(i).pos_ne.cwiseAbs().maxCoeff());
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    if (worst[i] <= half - kGroundMarginM) continue;
+    char buf[320];
+    std::snprintf(buf, sizeof buf,
+                  ": targets[%zu] ('%s'): reaches %.1f m from the origin (N or E) within duration_s; the textured "
+                  "ground ends at %.1f m and a target must stay %.0f m inside it: enlarge world.ground_size_m or "
+                  "move the route",
+                  i, sc.sim.world.targets[i].name.data(), worst[i], half, kGroundMarginM);
+    errors.push_back(path + buf);
+  }
+  const Eigen::Vector3d& v = sc.sim.start_pos_ned;
+  if (std::max(std::abs(v.x()), std::abs(v.y())) > half)
+    errors.push_back(path + ": vehicle: starts outside the textured ground (world.ground_size_m)");
+}
+
 }  // namespace
 
 bool load_scenario(const std::string& name_or_file, const std::string& scenario_dir, Scenario& out,
@@ -574,7 +609,11 @@ bool load_scenario(const std::string& name_or_file, const std::string& scenario_
     wc->ground_size_m = 40;  // cheap texture; only the routes are checked here
     wc->texel_m = 0.5;
     const WorldStatus st = probe->build(*wc);
-    if (st != WorldStatus::kOk) errors.push_back(path + ": targets: a route is degenerate (repeated waypoint, < 2 points) or too long");
+    if (st != WorldStatus::kOk) {
+      errors.push_back(path + ": targets: a route is degenerate (repeated waypoint, < 2 points) or too long");
+    } else {
+      check_ground_coverage(*probe, out, path, errors);
+    }
   }
   return errors.empty();
 }

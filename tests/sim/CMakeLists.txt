@@ -56,12 +56,13 @@ set_tests_properties(sim_determinism PROPERTIES LABELS sim TIMEOUT 300)
 #   the desired point one height ahead swings with the heading).
 kestrel_sim_test(sim_square square 40 acquired==true time_lost_s<=0 app.final_state==follow
                  follow_error_rms<=0.2 follow_error_max<=0.5 yaw_error_rms<=0.2 followed_id_switches<=0)
-# straight_past_structure 35 s (issue 9, target: tracked throughout): lost 0.0-0.3 s [0.07], follows
-#   at the end. ID switches of the track nearest the followed target (tracker IDs): 0-1 before
-#   coasting, [4] with it (REGRESSION, threshold raised from 1 to 4 and reported: while the
-#   followed track coasts the tracker starts a new track on the target; target 0).
-kestrel_sim_test(sim_straight_past_structure straight_past_structure 35 acquired==true time_lost_s<=0.5
-                 followed_id_switches<=2 follow_error_rms<=0.2 app.final_state==follow)
+# straight_past_structure, full 45 s (issue 9: tracked throughout). Before the three line
+#   scenarios were moved 50 m south (2026-12-16, third session), their car drove off the 200 m
+#   textured ground at ~41 s and every late loss (0.1-1.2 s, 1-6 ID switches) was the world's
+#   edge, not the classifier; scenario files are now checked for that at load time. Since:
+#   seeds 8 (default)/1/2/3: lost 0 s, 0 ID switches, follow RMS 0.078/0.087/0.083/0.080.
+kestrel_sim_test(sim_straight_past_structure straight_past_structure 45 acquired==true time_lost_s<=0
+                 followed_id_switches<=0 follow_error_rms<=0.12 app.final_state==follow)
 # stop_and_go 40 s: a stopped target is not "moving" (lost at each stop, by design), then
 #   re-acquired: 9-15 re-acquisitions, lost 5.4-5.7 s [coasting: 2 re-acquisitions, lost 4.1 s]
 #   (target <= 8 s: met), RMS 0.27-0.28 [0.28] (target 0.12: gap).

@@ -331,3 +331,41 @@ TEST_CASE("scenario file: unknown and repeated keys are errors naming them", "[s
   CHECK(has("wobble: unknown key"));
   std::remove(path.c_str());
 }
+
+TEST_CASE("scenario file: a target that drives off the textured ground is an error naming it", "[sim][scenario]") {
+  const std::string path = std::string(std::getenv("TMPDIR") ? std::getenv("TMPDIR") : "/tmp") + "/kestrel_edge_scenario.yaml";
+  auto write = [&](const char* size_m) {
+    std::FILE* f = std::fopen(path.c_str(), "w");
+    REQUIRE(f != nullptr);
+    std::fprintf(f,
+                 "%%YAML:1.0\n---\nname: edge\nduration_s: 45\nseed: 1\nworld: { ground_size_m: 200 }\n"
+                 "targets:\n  - name: car\n    followed: 1\n    route: { kind: line, center_n_m: 0, center_e_m: 0, "
+                 "size_m: %s, heading_deg: 0, speed_m_s: 3, start_s: 8, loop: 0 }\n",
+                 size_m);
+    std::fclose(f);
+  };
+  auto has = [](const std::vector<std::string>& errs, const std::string& s) {
+    for (const auto& e : errs)
+      if (e.find(s) != std::string::npos) return true;
+    return false;
+  };
+  {
+    // 37 s at 3 m/s (from rest): the car ends 109 m north, past the 200 m ground's edge (100 m).
+    write("150");
+    Scenario sc;
+    std::vector<std::string> errs;
+    CHECK_FALSE(load_scenario(path, "/nonexistent", sc, errs));
+    INFO((errs.empty() ? std::string("no error") : errs.front()));
+    CHECK(has(errs, "targets[0] ('car'): reaches 109.2 m"));
+    CHECK(has(errs, "ground ends at 100.0 m"));
+  }
+  {
+    // A 60 m line ends 60 m north: inside the 70 m limit (100 m edge - 30 m view margin).
+    write("60");
+    Scenario sc;
+    std::vector<std::string> errs;
+    CHECK(load_scenario(path, "/nonexistent", sc, errs));
+    CHECK(errs.empty());
+  }
+  std::remove(path.c_str());
+}

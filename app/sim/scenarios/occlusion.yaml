@@ -12,13 +12,13 @@ settle_s: 8
 height_sp_m: 15
 world:
   structures:
-    - { kind: tree, north_m: 30, east_m: 1.5, height_m: 3.5, canopy_radius_m: 3.2 }
-    - { kind: tree, north_m: 52, east_m: -1.5, height_m: 3.5, canopy_radius_m: 3.0 }
-    - { kind: tree, north_m: 75, east_m: 1.0, height_m: 3.5, canopy_radius_m: 3.4 }
+    - { kind: tree, north_m: -20, east_m: 1.5, height_m: 3.5, canopy_radius_m: 3.2 }
+    - { kind: tree, north_m: 2, east_m: -1.5, height_m: 3.5, canopy_radius_m: 3.0 }
+    - { kind: tree, north_m: 25, east_m: 1.0, height_m: 3.5, canopy_radius_m: 3.4 }
 targets:
   - name: car
     followed: 1
-    route: { kind: line, center_n_m: 0, center_e_m: 0, size_m: 150, heading_deg: 0, speed_m_s: 3, start_s: 8, loop: 0 }
-vehicle: { start_n_m: -15, start_e_m: 0, height_m: 15 }
+    route: { kind: line, center_n_m: -50, center_e_m: 0, size_m: 150, heading_deg: 0, speed_m_s: 3, start_s: 8, loop: 0 }
+vehicle: { start_n_m: -65, start_e_m: 0, height_m: 15 }
 fcu: { start_follow_s: 3 }
 pass: { max_lost_s: 6, follow_max_max: 0.6, max_heap_after_init: 0 }
