@@ -14,6 +14,7 @@
 // (monomial 1) is 1, hold (x, y, z) of each solution in entries 6, 7, 8.
 #include "algo/geometry/essential.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -184,7 +185,7 @@ void essential_refine(std::span<const Vec2> prev, std::span<const Vec2> cur, con
         cost = c;
         lambda = std::fmax(lambda * 0.1, 1e-9);
         improved = true;
-        if (rel < 1e-10) return;
+        if (rel < 1e-6) return;
       } else {
         lambda *= 10;
       }
@@ -317,6 +318,29 @@ int essential_from_5(const Vec2* p, const Vec2* c, std::array<Mat3, 10>& Es) {
   return n;
 }
 
+namespace {
+// Correspondences (mask may be null: all) triangulated in front of both cameras by (R, t).
+std::size_t count_in_front(const Mat3& R, const Vec3& t, std::span<const Vec2> prev, std::span<const Vec2> cur,
+                           const std::uint8_t* mask) {
+  std::size_t good = 0;
+  for (std::size_t i = 0; i < prev.size(); ++i) {
+    if (mask && !mask[i]) continue;
+    // Z1 R x1 + t = Z2 x2, least squares in (Z1, Z2).
+    const Vec3 a = R * Vec3(prev[i].x(), prev[i].y(), 1.0);
+    const Vec3 b(cur[i].x(), cur[i].y(), 1.0);
+    const double aa = a.dot(a), ab = a.dot(b), bb = b.dot(b);
+    const double at = a.dot(t), bt = b.dot(t);
+    const double det = aa * bb - ab * ab;
+    if (!(std::fabs(det) > 1e-14)) continue;
+    // [aa -ab; -ab bb] [Z1; Z2] = [-at; bt]
+    const double z1 = (-at * bb + ab * bt) / det;
+    const double z2 = (aa * bt - ab * at) / det;
+    if (z1 > 0 && z2 > 0) ++good;
+  }
+  return good;
+}
+}  // namespace
+
 std::size_t decompose_essential(const Mat3& E, std::span<const Vec2> prev, std::span<const Vec2> cur,
                                 const std::uint8_t* mask, Mat3& R, Vec3& t) {
   R.setIdentity();
@@ -336,21 +360,7 @@ std::size_t decompose_essential(const Mat3& E, std::span<const Vec2> prev, std::
   std::size_t best = 0;
   int best_k = -1;
   for (int k = 0; k < 4; ++k) {
-    std::size_t good = 0;
-    for (std::size_t i = 0; i < prev.size(); ++i) {
-      if (mask && !mask[i]) continue;
-      // Z1 R x1 + t = Z2 x2, least squares in (Z1, Z2).
-      const Vec3 a = Rs[k] * Vec3(prev[i].x(), prev[i].y(), 1.0);
-      const Vec3 b(cur[i].x(), cur[i].y(), 1.0);
-      const double aa = a.dot(a), ab = a.dot(b), bb = b.dot(b);
-      const double at = a.dot(ts[k]), bt = b.dot(ts[k]);
-      const double det = aa * bb - ab * ab;
-      if (!(std::fabs(det) > 1e-14)) continue;
-      // [aa -ab; -ab bb] [Z1; Z2] = [-at; bt]
-      const double z1 = (-at * bb + ab * bt) / det;
-      const double z2 = (aa * bt - ab * at) / det;
-      if (z1 > 0 && z2 > 0) ++good;
-    }
+    const std::size_t good = count_in_front(Rs[k], ts[k], prev, cur, mask);
     if (good > best) {
       best = good;
       best_k = k;
@@ -381,6 +391,7 @@ GeometryStatus estimate_essential(std::span<const Vec2> prev, std::span<const Ve
     }
   const double thr2 = params.threshold * params.threshold;
   const std::size_t min_in = ransac_min_inliers(params, n, 5);
+  std::array<std::uint8_t, kMaxCorrespondences> scratch_mask;
   Prng rng(params.seed);
   Mat3 best_E = Mat3::Zero();
   Score best;
@@ -435,27 +446,39 @@ GeometryStatus estimate_essential(std::span<const Vec2> prev, std::span<const Ve
     out.iterations = it;
     return out.status;
   }
-  score_model(best_E, prev, cur, thr2, std::numeric_limits<double>::infinity(), out.inlier.data());
+  Score fin = score_model(best_E, prev, cur, thr2, std::numeric_limits<double>::infinity(), out.inlier.data());
   Mat3 R;
   Vec3 t;
   std::size_t front = decompose_essential(best_E, prev, cur, out.inlier.data(), R, t);
   if (params.local_optimization && front > 0) {
+    bool refined = false;
     for (int round = 0; round < 2; ++round) {
       Mat3 Rr = R;
       Vec3 tr = t;
       essential_refine(prev, cur, out.inlier.data(), Rr, tr, 8);
       const Mat3 Er = skew(tr) * Rr;
-      const Score s = score_model(Er, prev, cur, thr2, std::numeric_limits<double>::infinity(), nullptr);
-      if (!(s.cost < best.cost) || !Er.allFinite()) break;
+      if (!Er.allFinite()) break;
+      // One pass scores the refit and writes its mask into the scratch; kept only if better.
+      const Score s = score_model(Er, prev, cur, thr2, std::numeric_limits<double>::infinity(), scratch_mask.data());
+      if (!(s.cost < best.cost)) break;
+      std::size_t changed = 0;
+      for (std::size_t i = 0; i < n; ++i) changed += out.inlier[i] != scratch_mask[i];
       best = s;
+      fin = s;
       best_E = Er;
       R = Rr;
       t = tr;
-      score_model(best_E, prev, cur, thr2, std::numeric_limits<double>::infinity(), out.inlier.data());
+      refined = true;
+      std::copy(scratch_mask.begin(), scratch_mask.begin() + static_cast<std::ptrdiff_t>(n), out.inlier.begin());
+      if (changed == 0) break;  // same inliers: another round would refit the same set
     }
-    front = decompose_essential(best_E, prev, cur, out.inlier.data(), R, t);
+    // The refined (R, t) is the decomposition of best_E = [t]x R that the refinement followed;
+    // its cheirality count decides (the full 4-candidate test only if it fails).
+    if (refined) {
+      front = count_in_front(R, t, prev, cur, out.inlier.data());
+      if (2 * front <= fin.inliers) front = decompose_essential(best_E, prev, cur, out.inlier.data(), R, t);
+    }
   }
-  const Score fin = score_model(best_E, prev, cur, thr2, std::numeric_limits<double>::infinity(), out.inlier.data());
   if (fin.inliers < min_in || !best_E.allFinite()) {
     fail(out, GeometryStatus::kNoConsensus);
     out.iterations = it;
