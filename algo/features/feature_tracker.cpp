@@ -125,13 +125,54 @@ inline void sample_row(const std::uint8_t* r0, const std::uint8_t* r1, const Bil
                                         (1 << (7 - kFrac))) >> (8 - kFrac));
 }
 
+// rows x w bilinear samples whose top-left source pixel is src (row pitch stride) -> out (row
+// pitch w). Reads source rows 0..rows, columns 0..w. For w <= 15 (little endian) each source row
+// is loaded once as 16 bytes and widened to its pixels 0..15 and 1..16 (two vectors each), used
+// as the bottom row of one output row and the top row of the next: the same lanes as sample_row,
+// about half the loads. This path writes up to 16 - w values past the end of each output row
+// (the next row overwrites them; out needs 16 - w values of slack after rows * w).
+inline void sample_block(const std::uint8_t* src, std::ptrdiff_t stride, const Bilinear& b, int w, int rows,
+                         std::int16_t* out) {
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
+  if (w >= 8 && w <= 15) {
+    const u8x16 z = {};
+    u16x8 a0, a1, c0, c1;  // source row: pixels 0..7, 8..15 (a) and 1..8, 9..16 (c)
+    auto widen = [&](const std::uint8_t* r, u16x8& lo, u16x8& hi, u16x8& slo, u16x8& shi) {
+      u8x16 v;
+      std::memcpy(&v, r, sizeof v);
+      const u8x16 sv = __builtin_shufflevector(v, z, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16);
+      lo = reinterpret_cast<u16x8>(__builtin_shufflevector(v, z, 0, 16, 1, 17, 2, 18, 3, 19, 4, 20, 5, 21, 6, 22, 7, 23));
+      hi = reinterpret_cast<u16x8>(__builtin_shufflevector(v, z, 8, 24, 9, 25, 10, 26, 11, 27, 12, 28, 13, 29, 14, 30, 15, 31));
+      slo = reinterpret_cast<u16x8>(__builtin_shufflevector(sv, z, 0, 16, 1, 17, 2, 18, 3, 19, 4, 20, 5, 21, 6, 22, 7, 23));
+      shi = reinterpret_cast<u16x8>(__builtin_shufflevector(sv, z, 8, 24, 9, 25, 10, 26, 11, 27, 12, 28, 13, 29, 14, 30, 15, 31));
+    };
+    widen(src, a0, a1, c0, c1);
+    const std::uint16_t rnd = static_cast<std::uint16_t>(1 << (7 - kFrac));
+    for (int j = 0; j < rows; ++j) {
+      u16x8 b0, b1, d0, d1;
+      widen(src + (j + 1) * stride, b0, b1, d0, d1);
+      const u16x8 v0 = a0 * b.w00 + c0 * b.w01 + b0 * b.w10 + d0 * b.w11;
+      const u16x8 v1 = a1 * b.w00 + c1 * b.w01 + b1 * b.w10 + d1 * b.w11;
+      store_i16x8(out + j * w, reinterpret_cast<i16x8>((v0 + rnd) >> (8 - kFrac)));
+      store_i16x8(out + j * w + 8, reinterpret_cast<i16x8>((v1 + rnd) >> (8 - kFrac)));
+      a0 = b0;
+      a1 = b1;
+      c0 = d0;
+      c1 = d1;
+    }
+    return;
+  }
+#endif
+  for (int j = 0; j < rows; ++j) {
+    const std::uint8_t* r0 = src + j * stride;
+    sample_row(r0, r0 + stride, b, w, out + j * w);
+  }
+}
+
 // n x n window of level L at b -> flat out[n * n], zero-padded to a multiple of 8.
 inline void sample_window(const FeatureTracker::Level& L, const Bilinear& b, int n, std::int16_t* out) {
-  for (int j = 0; j < n; ++j) {
-    const std::uint8_t* r0 = L.data + static_cast<std::ptrdiff_t>(b.iy + j) * L.stride + b.ix;
-    sample_row(r0, r0 + L.stride, b, n, out + j * n);
-  }
-  store_i16x8(out + n * n, i16x8{});  // zero padding up to the next multiple of 8
+  sample_block(L.data + static_cast<std::ptrdiff_t>(b.iy) * L.stride + b.ix, L.stride, b, n, n, out);
+  store_i16x8(out + n * n, i16x8{});  // zero padding up to the next multiple of 8 (after sample_block's slack)
 }
 
 // Scharr / 32 in gradient units from kFrac values, exact floor((raw + 8) / 16) without int16
@@ -359,7 +400,7 @@ void FeatureTracker::build_pyramid(const cv::Mat& grey, int which) {
 bool FeatureTracker::track_point(int a, int b, const Eigen::Vector2f& p, Eigen::Vector2f& q, int levels) const {
   const int n = p_.lk_window, r = n / 2, m = n + 2;
   const int nn = n * n, nnp = (nn + 7) & ~7;
-  alignas(16) std::int16_t tmpl[kMaxTemplate * kMaxTemplate];
+  alignas(16) std::int16_t tmpl[kMaxTemplate * kMaxTemplate + 16];  // + 16: sample_block's slack
   alignas(16) std::int16_t T[kMaxWindowPadded], Ix[kMaxWindowPadded], Iy[kMaxWindowPadded], J[kMaxWindowPadded];
   const int L = levels > 0 ? std::min(levels, p_.pyramid_levels) : p_.pyramid_levels;
   float scale = 1.f / static_cast<float>(1 << (L - 1));
@@ -375,10 +416,7 @@ bool FeatureTracker::track_point(int a, int b, const Eigen::Vector2f& p, Eigen::
     const Eigen::Vector2f pl = p * scale;
     const Bilinear bt = bilinear_at(pl.x() - static_cast<float>(r + 1), pl.y() - static_cast<float>(r + 1));
     if (!window_inside(I0, pad_, bt.ix, bt.iy, m)) return false;
-    for (int j = 0; j < m; ++j) {
-      const std::uint8_t* r0 = I0.data + static_cast<std::ptrdiff_t>(bt.iy + j) * I0.stride + bt.ix;
-      sample_row(r0, r0 + I0.stride, bt, m, tmpl + j * m);
-    }
+    sample_block(I0.data + static_cast<std::ptrdiff_t>(bt.iy) * I0.stride + bt.ix, I0.stride, bt, m, m, tmpl);
     template_gradients(tmpl, n, T, Ix, Iy);
     std::int64_t i11, i12, i22;
     structure_sums(Ix, Iy, nnp, i11, i12, i22);
