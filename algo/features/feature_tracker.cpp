@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
 
 #include <Eigen/LU>
 
@@ -314,9 +315,10 @@ FeatureStatus FeatureTracker::init(const FeatureTrackerParams& p) {
   cell_h_ = (p.height + p.grid_rows - 1) / p.grid_rows;
   const int cells = p.grid_cols * p.grid_rows;
   cell_cap_ = (p.target_features + cells - 1) / cells;
-  // Detection scratch: 3 gradient-product planes of (cell+2)^2, one response plane and 3 column-sum rows.
+  // Detection scratch: 3 gradient-product planes of (cell+2)^2, one response plane (with its frame) and 3 column-sum rows.
   const std::size_t plane = static_cast<std::size_t>(cell_w_ + 2) * (cell_h_ + 2);
   scratch_.assign(4 * plane + 3 * static_cast<std::size_t>(cell_w_ + 2), 0.f);
+  flags_.assign(static_cast<std::size_t>(cell_w_), 0);
   cand_.assign(static_cast<std::size_t>(cell_w_) * cell_h_, Candidate{0, 0, 0});
   row16_.assign(static_cast<std::size_t>(p.width + 2 * pad_ + 4), 0);
   cell_sleep_.fill(0);
@@ -570,70 +572,83 @@ int FeatureTracker::detect_in_cell(int c, int need, float min_d2) {
   if (x1 <= x0 || y1 <= y0) return 0;
   const int rw = x1 - x0, rh = y1 - y0;
   const int gw = rw + 2, gh = rh + 2;
+  const std::size_t plane = static_cast<std::size_t>(cell_w_ + 2) * static_cast<std::size_t>(cell_h_ + 2);
   float* gxx = scratch_.data();
-  float* gxy = gxx + gw * gh;
-  float* gyy = gxy + gw * gh;
-  float* resp = gyy + gw * gh;
-  // Gradients (central differences, grey/px) on the region grown by one pixel.
+  float* gxy = gxx + plane;
+  float* gyy = gxy + plane;
+  // Responses with a one-pixel frame of -inf (pitch rw + 2): the frame never blocks a maximum,
+  // exactly as the neighbours outside the region are skipped.
+  float* resp = gyy + plane;
+  const int rp = rw + 2;
+  float* vxx = resp + plane;
+  float* vxy = vxx + gw;
+  float* vyy = vxy + gw;
+  // Gradients (central differences, grey/px) on the region grown by one pixel. Loops are plain
+  // per-row SIMD loops (restrict pointers); every lane computes what the scalar code computes.
   for (int j = 0; j < gh; ++j) {
     const std::uint8_t* rr = L0.data + static_cast<std::ptrdiff_t>(y0 - 1 + j) * L0.stride + (x0 - 1);
     const std::uint8_t* ru = rr - L0.stride;
     const std::uint8_t* rd = rr + L0.stride;
+    float* __restrict pxx = gxx + j * gw;
+    float* __restrict pxy = gxy + j * gw;
+    float* __restrict pyy = gyy + j * gw;
+#pragma omp simd
     for (int i = 0; i < gw; ++i) {
       const float ix = 0.5f * (static_cast<float>(rr[i + 1]) - static_cast<float>(rr[i - 1]));
       const float iy = 0.5f * (static_cast<float>(rd[i]) - static_cast<float>(ru[i]));
-      gxx[j * gw + i] = ix * ix;
-      gxy[j * gw + i] = ix * iy;
-      gyy[j * gw + i] = iy * iy;
+      pxx[i] = ix * ix;
+      pxy[i] = ix * iy;
+      pyy[i] = iy * iy;
     }
   }
   // 3x3 mean structure tensor -> min eigenvalue: column sums of three rows, then row sums (the
   // products are multiples of 1/4 below 2^15, so every float sum is exact in any order).
-  float* vxx = resp + rw * rh;
-  float* vxy = vxx + gw;
-  float* vyy = vxy + gw;
+  constexpr float kNegInf = -std::numeric_limits<float>::infinity();
+  std::fill(resp, resp + rp, kNegInf);
+  std::fill(resp + static_cast<std::ptrdiff_t>(rh + 1) * rp, resp + static_cast<std::ptrdiff_t>(rh + 2) * rp, kNegInf);
   for (int j = 0; j < rh; ++j) {
-    const float* a0 = gxx + j * gw;
-    const float* b0 = gxy + j * gw;
-    const float* c0 = gyy + j * gw;
+    const float* __restrict a0 = gxx + j * gw;
+    const float* __restrict b0 = gxy + j * gw;
+    const float* __restrict c0 = gyy + j * gw;
+    float* __restrict sxx = vxx;
+    float* __restrict sxy = vxy;
+    float* __restrict syy = vyy;
+#pragma omp simd
     for (int i = 0; i < gw; ++i) {
-      vxx[i] = a0[i] + a0[i + gw] + a0[i + 2 * gw];
-      vxy[i] = b0[i] + b0[i + gw] + b0[i + 2 * gw];
-      vyy[i] = c0[i] + c0[i + gw] + c0[i + 2 * gw];
+      sxx[i] = a0[i] + a0[i + gw] + a0[i + 2 * gw];
+      sxy[i] = b0[i] + b0[i + gw] + b0[i + 2 * gw];
+      syy[i] = c0[i] + c0[i + gw] + c0[i + 2 * gw];
     }
-    float* out = resp + j * rw;
+    float* __restrict out = resp + (j + 1) * rp + 1;
+    out[-1] = kNegInf;
+    out[rw] = kNegInf;
+#pragma omp simd
     for (int i = 0; i < rw; ++i) {
-      const float sa = (vxx[i] + vxx[i + 1] + vxx[i + 2]) * (1.f / 9.f);
-      const float sb = (vxy[i] + vxy[i + 1] + vxy[i + 2]) * (1.f / 9.f);
-      const float sc = (vyy[i] + vyy[i + 1] + vyy[i + 2]) * (1.f / 9.f);
+      const float sa = (sxx[i] + sxx[i + 1] + sxx[i + 2]) * (1.f / 9.f);
+      const float sb = (sxy[i] + sxy[i + 1] + sxy[i + 2]) * (1.f / 9.f);
+      const float sc = (syy[i] + syy[i + 1] + syy[i + 2]) * (1.f / 9.f);
       const float h = 0.5f * (sa - sc);
       out[i] = 0.5f * (sa + sc) - std::sqrt(h * h + sb * sb);
     }
   }
-  // 3x3 non-maximum suppression (inside the region) above the threshold.
+  // 3x3 non-maximum suppression above the threshold, strict towards the earlier neighbours (row
+  // above, left) so that a plateau yields one maximum: flags per row (SIMD), then the candidates.
   std::size_t nc = 0;
+  std::uint8_t* __restrict flag = flags_.data();
   for (int j = 0; j < rh; ++j) {
+    const float* __restrict up = resp + j * rp + 1;
+    const float* __restrict mid = up + rp;
+    const float* __restrict dn = mid + rp;
+#pragma omp simd
     for (int i = 0; i < rw; ++i) {
-      const float v = resp[j * rw + i];
-      if (!(v >= thr)) continue;
-      bool is_max = true;
-      for (int dj = -1; dj <= 1 && is_max; ++dj) {
-        const int jj = j + dj;
-        if (jj < 0 || jj >= rh) continue;
-        for (int di = -1; di <= 1; ++di) {
-          const int ii = i + di;
-          if ((di == 0 && dj == 0) || ii < 0 || ii >= rw) continue;
-          const float u = resp[jj * rw + ii];
-          // Strict on one side so a plateau yields one maximum.
-          if (u > v || (u == v && (dj < 0 || (dj == 0 && di < 0)))) {
-            is_max = false;
-            break;
-          }
-        }
-      }
-      if (is_max && nc < cand_.size())
-        cand_[nc++] = Candidate{v, static_cast<std::int16_t>(x0 + i), static_cast<std::int16_t>(y0 + j)};
+      const float v = mid[i];
+      const bool m = (v >= thr) & (v > up[i - 1]) & (v > up[i]) & (v > up[i + 1]) & (v > mid[i - 1]) &
+                     (v >= mid[i + 1]) & (v >= dn[i - 1]) & (v >= dn[i]) & (v >= dn[i + 1]);
+      flag[i] = m ? 1 : 0;
     }
+    for (int i = 0; i < rw; ++i)
+      if (flag[i] && nc < cand_.size())
+        cand_[nc++] = Candidate{mid[i], static_cast<std::int16_t>(x0 + i), static_cast<std::int16_t>(y0 + j)};
   }
   std::sort(cand_.begin(), cand_.begin() + static_cast<std::ptrdiff_t>(nc),
             [](const Candidate& u, const Candidate& v) { return u.score > v.score || (u.score == v.score && (u.y < v.y || (u.y == v.y && u.x < v.x))); });

@@ -202,6 +202,7 @@ class FeatureTracker {
     std::int16_t x, y;
   };
   std::vector<Candidate> cand_;  // capacity fixed at init (cell area); never grown
+  std::vector<std::uint8_t> flags_;  // non-maximum suppression flags of one cell row, sized at init
   std::vector<std::uint16_t> row16_;  // pyramid decimation row (width + pad), sized at init
 };
 
