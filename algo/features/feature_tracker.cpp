@@ -392,7 +392,21 @@ void FeatureTracker::build_pyramid(const cv::Mat& grey, int which) {
       const std::uint8_t* r2 = r1 + s.stride;
       for (int x = 0; x < sw; ++x) row[x] = static_cast<std::uint16_t>(r0[x] + 2 * r1[x] + r2[x]);
       std::uint8_t* o = d.data + static_cast<std::ptrdiff_t>(y) * d.stride;
-      for (int x = 0; x < d.w; ++x)
+      int x = 0;
+      // 8 outputs per step: even / odd source columns split by shuffles (reads row[2x .. 2x + 16]).
+      for (; x + 8 <= d.w; x += 8) {
+        u16x8 a, b;
+        std::memcpy(&a, row + 2 * x, sizeof a);
+        std::memcpy(&b, row + 2 * x + 8, sizeof b);
+        const u16x8 even = __builtin_shufflevector(a, b, 0, 2, 4, 6, 8, 10, 12, 14);
+        const u16x8 odd = __builtin_shufflevector(a, b, 1, 3, 5, 7, 9, 11, 13, 15);
+        const u16x8 last = {row[2 * x + 16], 0, 0, 0, 0, 0, 0, 0};
+        const u16x8 next = __builtin_shufflevector(even, last, 1, 2, 3, 4, 5, 6, 7, 8);
+        const u16x8 v = (even + odd * static_cast<std::uint16_t>(2) + next + static_cast<std::uint16_t>(8)) >> 4;
+        const u8x8 v8 = __builtin_convertvector(v, u8x8);
+        std::memcpy(o + x, &v8, sizeof v8);
+      }
+      for (; x < d.w; ++x)
         o[x] = static_cast<std::uint8_t>((row[2 * x] + 2 * row[2 * x + 1] + row[2 * x + 2] + 8) >> 4);
     }
     replicate_border(d, pad_);
