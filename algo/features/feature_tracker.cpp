@@ -323,6 +323,13 @@ FeatureStatus FeatureTracker::init(const FeatureTrackerParams& p) {
   row16_.assign(static_cast<std::size_t>(p.width + 2 * pad_ + 4), 0);
   cell_sleep_.fill(0);
   cell_boost_.fill(0);
+  for (std::size_t i = 0; i < kMaxFeatures; ++i) slot_[i] = static_cast<std::uint16_t>(i);
+  tmpl_valid_.fill(0);
+  // Template cache for every feature the tracker can hold (target + boost extras).
+  tmpl_slots_ = static_cast<std::size_t>(std::min(static_cast<int>(kMaxFeatures), p.target_features + p.boost_extra_features));
+  tmpl_len_ = static_cast<std::size_t>(((p.lk_window * p.lk_window + 7) & ~7) + 8);
+  tmpl_store_.assign(tmpl_slots_ * 3 * tmpl_len_, 0);
+  tmpl_sums_.assign(tmpl_slots_ * 3, 0);
   n_ = 0;
   have_prev_ = false;
   cur_ = 0;
@@ -413,7 +420,13 @@ void FeatureTracker::build_pyramid(const cv::Mat& grey, int which) {
   }
 }
 
-bool FeatureTracker::track_point(int a, int b, const Eigen::Vector2f& p, Eigen::Vector2f& q, int levels) const {
+FeatureTracker::Tmpl FeatureTracker::tmpl_of_slot(std::uint16_t s) {
+  std::int16_t* base = tmpl_store_.data() + static_cast<std::size_t>(s) * 3 * tmpl_len_;
+  return Tmpl{base, base + tmpl_len_, base + 2 * tmpl_len_, tmpl_sums_.data() + static_cast<std::size_t>(s) * 3};
+}
+
+bool FeatureTracker::track_point(int a, int b, const Eigen::Vector2f& p, Eigen::Vector2f& q, int levels,
+                                 const Tmpl* tmpl_in, const Tmpl* tmpl_out) const {
   const int n = p_.lk_window, r = n / 2, m = n + 2;
   const int nn = n * n, nnp = (nn + 7) & ~7;
   alignas(16) std::int16_t tmpl[kMaxTemplate * kMaxTemplate + 16];  // + 16: sample_block's slack
@@ -430,12 +443,36 @@ bool FeatureTracker::track_point(int a, int b, const Eigen::Vector2f& p, Eigen::
     const Level& I0 = pyr_[a][l];
     const Level& I1 = pyr_[b][l];
     const Eigen::Vector2f pl = p * scale;
-    const Bilinear bt = bilinear_at(pl.x() - static_cast<float>(r + 1), pl.y() - static_cast<float>(r + 1));
-    if (!window_inside(I0, pad_, bt.ix, bt.iy, m)) return false;
-    sample_block(I0.data + static_cast<std::ptrdiff_t>(bt.iy) * I0.stride + bt.ix, I0.stride, bt, m, m, tmpl);
-    template_gradients(tmpl, n, T, Ix, Iy);
+    const std::int16_t *pT = T, *pIx = Ix, *pIy = Iy;
     std::int64_t i11, i12, i22;
-    structure_sums(Ix, Iy, nnp, i11, i12, i22);
+    if (l == 0 && tmpl_in) {  // computed by the previous frame's backward track at this very position
+      pT = tmpl_in->T;
+      pIx = tmpl_in->Ix;
+      pIy = tmpl_in->Iy;
+      i11 = tmpl_in->sums[0];
+      i12 = tmpl_in->sums[1];
+      i22 = tmpl_in->sums[2];
+    } else {
+      const Bilinear bt = bilinear_at(pl.x() - static_cast<float>(r + 1), pl.y() - static_cast<float>(r + 1));
+      if (!window_inside(I0, pad_, bt.ix, bt.iy, m)) return false;
+      sample_block(I0.data + static_cast<std::ptrdiff_t>(bt.iy) * I0.stride + bt.ix, I0.stride, bt, m, m, tmpl);
+      std::int16_t *oT = T, *oIx = Ix, *oIy = Iy;
+      if (l == 0 && tmpl_out) {
+        oT = tmpl_out->T;
+        oIx = tmpl_out->Ix;
+        oIy = tmpl_out->Iy;
+      }
+      template_gradients(tmpl, n, oT, oIx, oIy);
+      structure_sums(oIx, oIy, nnp, i11, i12, i22);
+      if (l == 0 && tmpl_out) {
+        tmpl_out->sums[0] = i11;
+        tmpl_out->sums[1] = i12;
+        tmpl_out->sums[2] = i22;
+      }
+      pT = oT;
+      pIx = oIx;
+      pIy = oIy;
+    }
     // In units^2; the Gauss-Newton step below is unit-free up to the factor kGradPerUnit / kGreyPerUnit.
     const double d11 = static_cast<double>(i11), d12 = static_cast<double>(i12), d22 = static_cast<double>(i22);
     const double ddet = d11 * d22 - d12 * d12;
@@ -458,9 +495,9 @@ bool FeatureTracker::track_point(int a, int b, const Eigen::Vector2f& p, Eigen::
       sample_window(I1, bj, n, J);
       std::int64_t ib1, ib2;
       if (l == 0)
-        mismatch_sums<true>(J, T, Ix, Iy, nnp, ib1, ib2, sabs);  // the residual test needs sum |e| at level 0 only
+        mismatch_sums<true>(J, pT, pIx, pIy, nnp, ib1, ib2, sabs);  // the residual test needs sum |e| at level 0 only
       else
-        mismatch_sums<false>(J, T, Ix, Iy, nnp, ib1, ib2, sabs);
+        mismatch_sums<false>(J, pT, pIx, pIy, nnp, ib1, ib2, sabs);
       const float b1 = static_cast<float>(ib1), b2 = static_cast<float>(ib2);
       const Eigen::Vector2f delta(-(a22 * b1 - a12 * b2) * inv_det, -(a11 * b2 - a12 * b1) * inv_det);
       if (!finite2(delta)) return false;
@@ -540,14 +577,18 @@ int FeatureTracker::thinning_victim(int c) const {
 }
 
 void FeatureTracker::compact_dropped() {
-  std::size_t w = 0;
+  std::size_t w = 0, nd = 0;
+  std::array<std::uint16_t, kMaxFeatures>& freed = freed_;
   for (std::size_t i = 0; i < n_; ++i) {
     if (drop_[i]) {
       drop_[i] = 0;
+      freed[nd++] = slot_[i];
       continue;
     }
+    slot_[w] = slot_[i];
     feats_[w++] = feats_[i];
   }
+  for (std::size_t k = 0; k < nd; ++k) slot_[w + k] = freed[k];  // slot_ stays a permutation
   n_ = w;
 }
 
@@ -680,6 +721,7 @@ int FeatureTracker::detect_in_cell(int c, int need, float min_d2) {
     next_[n_] = head_[fc];
     head_[fc] = static_cast<std::int16_t>(n_);
     drop_[n_] = 0;
+    tmpl_valid_[slot_[n_]] = 0;
     ++cell_count_[fc];
     ++n_;
     ++accepted;
@@ -823,7 +865,10 @@ FeatureStatus FeatureTracker::process(const cv::Mat& grey, const Eigen::Matrix3f
           if (finite2(g)) q = g;
         }
       }
-      bool ok = track_point(prev, cur_, p, q);
+      const std::uint16_t sl = slot_[i];
+      const bool cached = sl < tmpl_slots_ && tmpl_valid_[sl];
+      const Tmpl tc = cached ? tmpl_of_slot(sl) : Tmpl{};
+      bool ok = track_point(prev, cur_, p, q, 0, cached ? &tc : nullptr);
       ok = ok && q.x() >= lo && q.y() >= lo && q.x() <= hx && q.y() <= hy;
       fwd_[i] = q;
       fwd_ok_[i] = ok ? 1 : 0;
@@ -874,20 +919,27 @@ FeatureStatus FeatureTracker::process(const cv::Mat& grey, const Eigen::Matrix3f
           }
         }
         Eigen::Vector2f back = p;
-        const bool okb = track_point(cur_, prev, q, back, levels);
+        const std::uint16_t sl = slot_[i];
+        const Tmpl tc = sl < tmpl_slots_ ? tmpl_of_slot(sl) : Tmpl{};
+        const bool okb = track_point(cur_, prev, q, back, levels, nullptr, sl < tmpl_slots_ ? &tc : nullptr);
         if (!okb || (back - p).squaredNorm() > fb2) {
           fwd_ok_[i] = 0;
           ++stats_.lost_fb;
         }
       }
     }
-    // 3. Compaction.
-    std::size_t w = 0;
+    // 3. Compaction. A kept feature's slot holds its level-0 template at cur_px (written by its
+    //    backward track) when the forward-backward check ran; a failed feature's slot is freed.
+    std::size_t w = 0, nd = 0;
+    std::array<std::uint16_t, kMaxFeatures>& freed = freed_;
     for (std::size_t i = 0; i < n_; ++i) {
       if (!fwd_ok_[i]) {
         ++stats_.lost;
+        freed[nd++] = slot_[i];
         continue;
       }
+      tmpl_valid_[slot_[i]] = p_.forward_backward ? 1 : 0;
+      slot_[w] = slot_[i];
       const Eigen::Vector2f p = feats_[i].cur_px;
       TrackedFeature& f = feats_[w++];
       f.id = feats_[i].id;
@@ -895,6 +947,7 @@ FeatureStatus FeatureTracker::process(const cv::Mat& grey, const Eigen::Matrix3f
       f.prev_px = p;
       f.cur_px = fwd_[i];
     }
+    for (std::size_t k = 0; k < nd; ++k) slot_[w + k] = freed[k];
     n_ = w;
     stats_.tracked = static_cast<int>(w);
   }

@@ -19,7 +19,9 @@
 // LK detail: templates and window samples use bilinear interpolation with one weight set per
 // window (the fractional offset is the same for every window pixel); template gradients are
 // Scharr derivatives of the interpolated template; Gauss-Newton with OpenCV's oscillation
-// halving. Fixed-point window arithmetic as in OpenCV's LK: 8-bit weights (sum 256) on 8-bit
+// halving. A kept feature's level-0 template (sampled by its backward track at its new position
+// in the current pyramid) is cached per feature and reused, unchanged, by the next frame's forward
+// track (same pyramid, same position). Fixed-point window arithmetic as in OpenCV's LK: 8-bit weights (sum 256) on 8-bit
 // pixels in uint16 lanes, samples with 4 fractional bits, gradients in 1/32 grey/px, products
 // summed in int32 (chunks proven overflow-free) then int64; the 2x2 solve is in float/double.
 // Portable vector extensions (SSE2 on x86-64, NEON on ARM), bit-identical scalar fallback.
@@ -156,7 +158,17 @@ class FeatureTracker {
   // Coarse-to-fine LK of one point: template from pyramid a at p (level-0 px), searched in
   // pyramid b starting at guess q (level-0 px). Returns false on failure.
   // levels <= 0: all pyramid levels; else only the finest `levels` (the guess q is already close).
-  bool track_point(int a, int b, const Eigen::Vector2f& p, Eigen::Vector2f& q, int levels = 0) const;
+  // tmpl_in: level-0 template (T, Ix, Iy and structure sums) already computed at p from pyramid
+  // a (used instead of sampling it again); tmpl_out: where to write this call's level-0 template.
+  struct Tmpl {
+    std::int16_t* T;
+    std::int16_t* Ix;
+    std::int16_t* Iy;
+    std::int64_t* sums;  // i11, i12, i22
+  };
+  bool track_point(int a, int b, const Eigen::Vector2f& p, Eigen::Vector2f& q, int levels = 0,
+                   const Tmpl* tmpl_in = nullptr, const Tmpl* tmpl_out = nullptr) const;
+  Tmpl tmpl_of_slot(std::uint16_t s);
   void replenish();
   void link_cells();
   void prune_excess();
@@ -194,6 +206,18 @@ class FeatureTracker {
   // Tracking scratch: forward results and their status (0 lost, 1 tracked) before compaction.
   std::array<Eigen::Vector2f, kMaxFeatures> fwd_{};
   std::array<std::uint8_t, kMaxFeatures> fwd_ok_{};
+  // Level-0 template cache. The backward track of a kept feature sampled its level-0 template at
+  // its new position q in the current pyramid; next frame, that pyramid is the previous one and q
+  // the feature's position, so the forward track's level-0 template is the same one (same pixels,
+  // same position, same weights): it is kept per feature instead of being sampled again.
+  // Feature i owns slot_[i]; slot_ stays a permutation of 0..kMaxFeatures-1 (compactions move the
+  // slots of dropped features behind the kept ones). Slots >= tmpl_slots_ are never cached.
+  std::array<std::uint16_t, kMaxFeatures> slot_{};
+  std::array<std::uint8_t, kMaxFeatures> tmpl_valid_{};  // per slot
+  std::size_t tmpl_slots_ = 0, tmpl_len_ = 0;             // slots, int16 per plane
+  std::vector<std::int16_t> tmpl_store_;                  // tmpl_slots_ x 3 planes of tmpl_len_
+  std::vector<std::int64_t> tmpl_sums_;                   // tmpl_slots_ x 3
+  std::array<std::uint16_t, kMaxFeatures> freed_{};       // compaction scratch (freed slots)
 
   // Detection scratch (one cell): gradient products and responses.
   std::vector<float> scratch_;
