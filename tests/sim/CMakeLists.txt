@@ -83,7 +83,8 @@ kestrel_sim_test(sim_crossing crossing 25 acquired==true)
 #   look-at gave 0.1 s lost over 70 s but no course alignment; not enabled, it hurt other runs).
 kestrel_sim_test(sim_figure8 figure8 25 acquired==true)
 # (crossing and occlusion were moved 50 m south with straight_past_structure; full length since,
-#   default seeds: crossing lost 0.03 s, 2 followed ID switches; occlusion lost 22.4 s: after
+#   default seeds: crossing lost 0.03 s, 2 followed ID switches (2.20 s, 4 after the H/E
+#   refinement change of the same day: seeds 1/2/3 0.03/0.47/3.70 s); occlusion lost 22.4 s: after
 #   the first canopy the vehicle holds while the car drives on, and full acceleration after the
 #   re-acquisition pitches the far car out of the top of the image, see the closing note.)
 # occlusion 30 s: lost under the trees, re-acquired late or not (lost 9.5 s [8.2], target 6 s): gap.
