@@ -188,6 +188,9 @@ const Setpoint& FollowController::step(const TargetInput& target, const Attitude
   bool coasting = false;
   st_.coasting = false;
   Eigen::Vector2f eps_v = Eigen::Vector2f::Zero(), eps_dot_v = Eigen::Vector2f::Zero();
+  // The tracker's (ground-relative) velocity in the virtual plane, for seeding the observer.
+  Eigen::Vector2f track_rate_v = Eigen::Vector2f::Zero();
+  bool track_rate_ok = false;
   if (fault == SetpointReason::kFollowing) {
     if (tr == nullptr) {
       fault = SetpointReason::kTargetLost;
@@ -213,9 +216,15 @@ const Setpoint& FollowController::step(const TargetInput& target, const Attitude
               VirtualFrameStatus::kOk ||
           !(eps_v.norm() <= p_.position.eps_v_max)) {
         fault = SetpointReason::kTargetBelowHorizon;
-      } else if (p_.position.compensate_yaw_rate) {
-        // Rate in a non-yawing frame: eps_dot^v + psi_dot e3 x eps^v.
-        eps_dot_v += geo_.yaw_rate_rps * Eigen::Vector2f(-eps_v.y(), eps_v.x());
+      } else {
+        if (p_.position.compensate_yaw_rate) {
+          // Rate in a non-yawing frame: eps_dot^v + psi_dot e3 x eps^v.
+          eps_dot_v += geo_.yaw_rate_rps * Eigen::Vector2f(-eps_v.y(), eps_v.x());
+        }
+        Eigen::Vector2f ev0;
+        track_rate_ok = los_virtual(geo_.r_vc, Eigen::Vector3f::Zero(), eps_c, tr->vel, ev0, track_rate_v,
+                                    p_.position.min_depth) == VirtualFrameStatus::kOk &&
+                        track_rate_v.allFinite();
       }
     }
   }
@@ -230,7 +239,12 @@ const Setpoint& FollowController::step(const TargetInput& target, const Attitude
     const Eigen::Vector3f rel3 = h * (geo_.r_nv * Eigen::Vector3f(eps_v.x(), eps_v.y(), 1.0f));
     const Eigen::Vector2f rel = rel3.head<2>();
     const bool same = fd_have_ && fd_id_ == tr->id && t_ns > fd_t_ && age_s(t_ns, fd_t_) <= p_.dt_max_s;
-    if (same) {
+    const bool hold_fd = p_.position.fd_hold_coasting && coasting && fd_vt_ok_ && fd_have_ && fd_id_ == tr->id;
+    if (hold_fd) {
+      // A coasting track is a prediction, not a measurement: its position drifts with the
+      // vehicle's own rotation (kestrel-sim stop_and_go: a stopped car's coasted track gave
+      // 6.8 m/s). Hold the estimate; the observer resumes on the next measured position.
+    } else if (same) {
       const float hdt = age_s(t_ns, fd_t_);
       const Eigen::Vector2f vt_raw = vc.head<2>() + (rel - fd_rel_) / hdt;
       if (fd_vt_ok_) {
@@ -240,12 +254,26 @@ const Setpoint& FollowController::step(const TargetInput& target, const Attitude
         fd_vt_ok_ = true;
       }
     } else if (!(fd_have_ && fd_id_ == tr->id && t_ns == fd_t_)) {
+      // New episode: the seed (follow_params.h, fd_seed); kDifference starts from the first
+      // one-frame difference on the next step.
       fd_vt_ok_ = false;
+      if (p_.position.fd_seed == FdSeed::kVehicle) {
+        fd_vt_ = vc.head<2>();
+        fd_vt_ok_ = vc.head<2>().allFinite();
+      } else if (p_.position.fd_seed == FdSeed::kTrack && track_rate_ok) {
+        const Eigen::Vector3f vg = h * (geo_.r_nv * Eigen::Vector3f(track_rate_v.x(), track_rate_v.y(), 0.0f));
+        if (vg.head<2>().norm() <= p_.position.fd_seed_max_mps) {
+          fd_vt_ = vg.head<2>();
+          fd_vt_ok_ = true;
+        }
+      }
     }
-    fd_have_ = true;
-    fd_id_ = tr->id;
-    fd_rel_ = rel;
-    fd_t_ = t_ns;
+    if (!hold_fd) {
+      fd_have_ = true;
+      fd_id_ = tr->id;
+      fd_rel_ = rel;
+      fd_t_ = t_ns;
+    }
     const Eigen::Vector2f dv = fd_vt_ok_ ? Eigen::Vector2f(fd_vt_ - vc.head<2>()) : Eigen::Vector2f::Zero();
     const Eigen::Vector3f dv_v = geo_.r_nv.transpose() * Eigen::Vector3f(dv.x(), dv.y(), 0.0f);
     eps_dot_v = dv_v.head<2>() / h;

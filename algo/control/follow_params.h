@@ -22,6 +22,7 @@ enum class OutputMode : std::uint8_t { kAccel = 0, kVelocity };  // follow-mode 
 enum class YawOutput : std::uint8_t { kYawRate = 0, kYaw, kBoth };
 
 // How eps_dot^c enters eq. (14).
+enum class FdSeed : std::uint8_t { kDifference, kTrack, kVehicle };
 enum class LosRateSource : std::uint8_t {
   kTrack = 0,      // TrackReport::vel, the tracker's estimate of d eps^c / dt (paper)
   kFiniteDiff,     // target-velocity observer: finite difference of the NED relative position
@@ -50,6 +51,21 @@ struct PositionParams {
   float min_depth = 0.05f;      // smallest accepted e3' R_c^v eps^c in eq. (13)
   LosRateSource rate_source = LosRateSource::kTrack;
   float fd_tau_s = 0.3f;        // kFiniteDiff: low-pass time constant of the target velocity
+  // kFiniteDiff: where the observer starts when following starts (engage, re-acquisition, new
+  // track). kDifference: the first one-frame difference of the relative position, whose noise
+  // is the per-frame centroid noise times the frame rate (~0.015 x 15 m x 30 Hz ~ 7 m/s); it
+  // then decays with fd_tau_s, so the first ~0.5 s chased a phantom target velocity of up to
+  // 3-5 m/s (kestrel-sim figure8: the vehicle flew away from the target at engage). kTrack: the
+  // tracker's velocity (ground-relative: the tracker transfers by the homography) mapped to the
+  // ground at the measured height. kVehicle: zero relative velocity (the target moves with the
+  // vehicle), the observer converges from there with fd_tau_s.
+  FdSeed fd_seed = FdSeed::kTrack;
+  // kFiniteDiff: a coasting track's position is a prediction (it drifts with the vehicle's own
+  // rotation: kestrel-sim stop_and_go, a stopped car's coasted track read 6.8 m/s). true: the
+  // observer holds its estimate while the followed track coasts and resumes on the next
+  // measured position; false: coasted positions are differentiated like measured ones.
+  bool fd_hold_coasting = true;
+  float fd_seed_max_mps = 15.0f;  // a larger seed (a bad track velocity) is not used
   // Theorem 2 assumes a non-rotating virtual frame, but it turns with the vehicle's yaw; eq. (14)
   // then contains the apparent LOS motion -psi_dot e3 x eps^v. true: use
   // eps_dot^v + psi_dot e3 x eps^v (the rate in a non-yawing frame) in eq. (15); false: eq. (14)

@@ -157,6 +157,8 @@ void read_control(Section s, algo::FollowParams& p, bool& auto_engage) {
   s.num("closing_speed_max_mps", p.position.closing_speed_max_mps, 0.1, 30);
   s.num("eps_d_rotation_ff", p.position.eps_d_rotation_ff, 0, 1);
   s.num("fd_tau_s", p.position.fd_tau_s, 0.01, 5);
+  s.flag("fd_hold_coasting", p.position.fd_hold_coasting);
+  if (int i = s.choice("fd_seed", {"difference", "track", "vehicle"}); i >= 0) p.position.fd_seed = static_cast<algo::FdSeed>(i);
   s.flag("range_tilt_compensate", p.height.tilt_compensate);
   s.num("height_min_m", p.position.height_min_m, 0.1, 100);
   s.num("height_sp_m", p.height.height_sp_m, 0.5, 120);

@@ -69,6 +69,13 @@ control:
   eps_d_rotation_ff: 0.5
   # finite_diff los_rate only: low-pass time constant of the target-velocity observer, s
   fd_tau_s: 0.3
+  # finite_diff only: the observer's start when following starts: track (the tracker's
+  # ground-relative velocity) | vehicle (zero relative velocity) | difference (the first
+  # one-frame difference: ~7 m/s of noise at 15 m, 30 Hz)
+  fd_seed: track
+  # finite_diff only: hold the estimate while the followed track coasts (a prediction is not
+  # a measurement)
+  fd_hold_coasting: true
   height_min_m: 1.0
   # height hold above ground (rangefinder)
   height_sp_m: 10.0

@@ -137,6 +137,93 @@ TEST_CASE("finite-difference LOS rate source also converges") {
   CHECK(worst < 0.02f);
 }
 
+// One step with the given track report (no vision model), then advance the simulation.
+const Setpoint& step_with(FollowController& c, FollowSim& sim, const TrackReport& tr) {
+  TargetInput ti{&tr, sim.t_ns};
+  const VelocitySample vs = sim.velocity();
+  const Setpoint& sp = c.step(ti, sim.attitude(), sim.height(), &vs, sim.t_ns);
+  sim.advance(sp, kDt);
+  return sp;
+}
+
+TEST_CASE("finite-difference observer starts from the tracker's velocity, not a one-frame difference") {
+  // Hovering vehicle, target at 2.2 m/s; the second measurement carries 0.01 (normalized,
+  // ~0.2 m) of centroid noise, a typical per-frame figure. The relative-velocity estimate the
+  // position law uses (|eps_dot^v| h) is compared with the truth.
+  for (const FdSeed seed : {FdSeed::kDifference, FdSeed::kTrack, FdSeed::kVehicle}) {
+    FollowParams p;
+    p.position.rate_source = LosRateSource::kFiniteDiff;
+    p.position.fd_seed = seed;
+    FollowController c;
+    REQUIRE(c.init(p) == ControlStatus::kOk);
+    FollowSim sim;
+    sim.settle();
+    sim.place_target(p.position.eps_d_v);
+    sim.vt = Eigen::Vector3f(2.0f, 1.0f, 0);
+    const float truth = sim.vt.norm();
+    const float h = -sim.p.z();
+    c.engage(sim.t_ns);
+    TrackReport tr;
+    REQUIRE(sim.track(tr));
+    step_with(c, sim, tr);
+    REQUIRE(c.state() == FollowState::kFollow);
+    const float first = c.status().eps_dot_v.norm() * h;
+    REQUIRE(sim.track(tr));
+    tr.pos.x() += 0.01f;
+    step_with(c, sim, tr);
+    const float second = c.status().eps_dot_v.norm() * h;
+    INFO("seed " << static_cast<int>(seed) << ": |v_rel| first " << first << " second " << second << " truth " << truth);
+    if (seed == FdSeed::kTrack) {
+      CHECK(std::fabs(first - truth) < 0.1f * truth);
+      CHECK(std::fabs(second - truth) < 0.5f);
+    } else if (seed == FdSeed::kVehicle) {
+      CHECK(first < 0.01f);               // zero relative velocity ...
+      CHECK(second < 0.5f * truth);       // ... converging with fd_tau_s, no phantom
+    } else {
+      CHECK(first < 0.01f);               // no estimate yet
+      CHECK(std::fabs(second - truth) > 2.0f);  // the one-frame difference: noise x 30 Hz
+    }
+  }
+}
+
+TEST_CASE("finite-difference observer holds its estimate while the followed track coasts") {
+  for (const bool hold : {true, false}) {
+    FollowParams p;
+    p.position.rate_source = LosRateSource::kFiniteDiff;
+    p.position.fd_hold_coasting = hold;
+    FollowController c;
+    REQUIRE(c.init(p) == ControlStatus::kOk);
+    FollowSim sim;
+    sim.settle();
+    sim.place_target(p.position.eps_d_v);
+    sim.vt = Eigen::Vector3f(2.0f, 0, 0);
+    sim.v = sim.vt;
+    c.engage(sim.t_ns);
+    for (int i = 0; i < 4 * 30; ++i) cycle(c, sim);
+    REQUIRE(c.state() == FollowState::kFollow);
+    const Eigen::Vector2f before = c.status().eps_dot_v;
+    // The track coasts (no measurement, 0.1-0.4 s old) and its prediction drifts sideways in
+    // the image by 0.01 per frame, as a coasted track does while the vehicle rotates.
+    float worst = 0;
+    for (int i = 0; i < 8; ++i) {
+      TrackReport tr;
+      REQUIRE(sim.track(tr));
+      tr.good = false;
+      tr.since_update_s = 0.1f + 0.033f * static_cast<float>(i);
+      tr.pos.x() += 0.01f * static_cast<float>(i + 1);
+      step_with(c, sim, tr);
+      REQUIRE(c.state() == FollowState::kFollow);
+      REQUIRE(c.status().coasting);
+      worst = std::fmax(worst, (c.status().eps_dot_v - before).norm());
+    }
+    INFO("hold " << hold << ": largest change of eps_dot^v while coasting " << worst);
+    if (hold)
+      CHECK(worst < 0.03f);  // only the vehicle's own velocity change
+    else
+      CHECK(worst > 0.1f);
+  }
+}
+
 TEST_CASE("heading: after the target turns 90 deg the yaw error is < 0.05 rad within 3 s; limits hold") {
   for (int dir = -1; dir <= 1; dir += 2) {
     FollowParams p;

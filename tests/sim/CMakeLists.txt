@@ -51,6 +51,17 @@ set_tests_properties(sim_determinism PROPERTIES LABELS sim TIMEOUT 300)
 #   fast {13.1, hold}. The older ranges below are kept for the history; the square and
 #   straight_past_structure limits are tightened to these runs with margin.
 #
+# Since the target-velocity observer changes of 2026-12-17 (control.fd_seed track: start from the
+#   tracker's ground-relative velocity, not a one-frame difference; control.fd_hold_coasting:
+#   coasted positions are not differentiated), shortened runs, default seeds {lost s / follow
+#   RMS / followed ID switches}: square {0 / 0.119 / 0}, straight_past_structure {0 / 0.081 / 0},
+#   crossing {0.03 / 0.107 / 2}, gusts {1.50 / 0.203 / 2}, stop_and_go {6.87, lost at the end},
+#   fault_camera {0.93 / 0.145, follows}, fault_link {4.40, follows}, fault_sensors {2.20,
+#   follows}, figure8 {2.33, follows}, occlusion {7.67, lost at the end}, fast {13.6, hold}.
+#   Full length over 5-7 seeds per scenario (the closing note of that day has the table): every
+#   crossing seed 0.03 s lost (was 0.03-3.70), every fault_camera seed <= 1.1 s (was 0.6-29.3),
+#   figure8 1.7-4.2 s on 5 of 6 seeds (was 1.4-59), but one figure8 seed 54 s and square seeds
+#   3/6/7 lose 1.4/1.1/3.6 s: the limits below hold the default seeds to these figures.
 # square 40 s (two corners): never lost; yaw RMS 0.145-0.154 rad (target 0.15); follow error
 #   RMS 0.254 / max 0.52 (targets 0.05 / 0.25: NOT met; dominated by the 90-deg corners, where
 #   the desired point one height ahead swings with the heading).
@@ -59,8 +70,9 @@ set_tests_properties(sim_determinism PROPERTIES LABELS sim TIMEOUT 300)
 #   seed from 0 s to one frame (0.033 s) without a track on the car while the follow state stays
 #   `follow`: the closed loop amplifies any numerical change. Full length, 8 seeds, this build:
 #   lost 0.13/0/1.77/0/0/0/0/0 s, followed ID switches 2/0/4/0/0/0/0/0.
-kestrel_sim_test(sim_square square 40 acquired==true time_lost_s<=0.1 app.final_state==follow
-                 follow_error_rms<=0.2 follow_error_max<=0.5 yaw_error_rms<=0.2 followed_id_switches<=0)
+# 2026-12-17: back to time_lost_s<=0 (the observer seed removed that hand-over), and tighter.
+kestrel_sim_test(sim_square square 40 acquired==true time_lost_s<=0 app.final_state==follow
+                 follow_error_rms<=0.15 follow_error_max<=0.35 yaw_error_rms<=0.2 followed_id_switches<=0)
 # straight_past_structure, full 45 s (issue 9: tracked throughout). Before the three line
 #   scenarios were moved 50 m south (2026-12-16, third session), their car drove off the 200 m
 #   textured ground at ~41 s and every late loss (0.1-1.2 s, 1-6 ID switches) was the world's
@@ -77,11 +89,16 @@ kestrel_sim_test(sim_stop_and_go stop_and_go 40 acquired==true time_lost_s<=8 ap
 kestrel_sim_test(sim_gusts gusts 30 acquired==true time_lost_s<=2 app.final_state==follow)
 # crossing 25 s: the distractor steals the track: lost 3.8-11.6 s [10.7], 4-5 ID switches [4]
 #   (targets 1 s, 0): gap; asserts acquisition only.
-kestrel_sim_test(sim_crossing crossing 25 acquired==true)
+# 2026-12-17: crossing's own criteria on lost time and RMS are met (1 s, 0.1 at full length;
+#   0.03 s / 0.086 RMS on seeds 1-5); its 0 ID switches is not (2 on every seed).
+kestrel_sim_test(sim_crossing crossing 25 acquired==true time_lost_s<=0.5 follow_error_rms<=0.15
+                 app.final_state==follow)
 # figure8 25 s: lost 14-20 s [14.1] (target 0.5 s): gap; asserts acquisition only. The target
 #   leaves the 70-deg field of view sideways in the turns (see control.yaw_los_weight: pure
 #   look-at gave 0.1 s lost over 70 s but no course alignment; not enabled, it hurt other runs).
-kestrel_sim_test(sim_figure8 figure8 25 acquired==true)
+# 2026-12-17: the default seed follows with 2.3 s lost (target 0.5 s): gap, but no longer lost
+#   for good (it was 14-20 s; a phantom target velocity at engage flew the vehicle away).
+kestrel_sim_test(sim_figure8 figure8 25 acquired==true time_lost_s<=4 app.final_state==follow)
 # (crossing and occlusion were moved 50 m south with straight_past_structure; full length since,
 #   default seeds: crossing lost 0.03 s, 2 followed ID switches (2.20 s, 4 after the H/E
 #   refinement change of the same day: seeds 1/2/3 0.03/0.47/3.70 s); occlusion lost 22.4 s: after
@@ -94,7 +111,9 @@ kestrel_sim_test(sim_fast fast 25 acquired==true)
 # Faults: the safe behaviour (hold on the fault, resume after it) and no crash.
 # fault_camera 42 s (drops 15-20 s, stall 25-26.5 s, exposure 35-41 s): holds and re-acquires
 #   (14-18 re-acquisitions [16]; lost 1.0-11.8 s [5.7], target 4 s).
-kestrel_sim_test(sim_fault_camera fault_camera 42 acquired==true app.losses>=1 app.reacquisitions>=1)
+# 2026-12-17: the scenario's own max_lost 4 s is met (0.93 s; <= 1.1 s full length, 5 seeds).
+kestrel_sim_test(sim_fault_camera fault_camera 42 acquired==true app.losses>=1 app.reacquisitions>=1
+                 time_lost_s<=4 app.final_state==follow)
 # fault_link 45 s (UART loss/corruption 12-20 s, heartbeat loss 30-34 s, re-engage at 36 s): the
 #   FCU loss disengages (reported), the re-engage command is handled; whether the target is
 #   re-acquired by 45 s varies (follow / acquire at the end [hold, lost 11.8 s]): gap.

@@ -29,6 +29,16 @@ control:
   # fd_tau 0.3 -> follow RMS 0.17/0.14/0.19, lost 0.83/0.07/0.67 s; 0.5 -> 0.141/0.129/0.163,
   # lost 0.07/0/0.03 s, no ID switch; 0.7 -> 0.131/0.123/0.157, one run with 2 ID switches.
   fd_tau_s: 0.5
+  # The observer's start and its coasting (firmware defaults, listed for the record): fd_seed
+  # track starts it from the tracker's ground-relative velocity (the first one-frame difference
+  # read 3-7 m/s of phantom target velocity at engage: figure8 flew away from the car and lost
+  # it for good, 52.7 s); fd_hold_coasting holds it while the followed track coasts (a stopped
+  # car's coasted track read 6.8 m/s). Full length, 5-7 seeds per scenario, against the
+  # previous start (difference, coasted positions differentiated): lost s summed over 39 runs
+  # (10 scenarios; occlusion, ~22 s on every seed either way, left out)
+  # 197 against 217; square seed 1 0 s / RMS 0.116 / yaw 0.145 against 0.13 s / 0.137 / 0.154.
+  fd_seed: track
+  fd_hold_coasting: true
   # Slower heading alignment: turning the vehicle at 1 rad/s onto a 90-deg corner swings the
   # target out of the 70-deg field of view before the position law has moved the vehicle
   # (lost at every corner). 0.3 rad/s with k_yaw 0.8: never lost in square.
