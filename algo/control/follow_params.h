@@ -43,6 +43,13 @@ struct PositionParams {
   // Saturation in cascade form (see position_controller.h): the closing-speed demand
   // h * k1 k2/(k1+k2) |eps - eps_d| is limited to this, so a saturated loop does not overshoot.
   float closing_speed_max_mps = 3.0f;
+  // Beyond the paper: feedforward of the vehicle's aerodynamic drag, a_ff = (c_lin + c_quad |v|) v
+  // at the measured ground velocity v. An acceleration setpoint (PX4 offboard, type_mask 3135)
+  // is turned into a thrust direction with no drag term, so at a steady 3 m/s the vehicle lags
+  // the target by drag / (k1 k2) (0.6 m/s^2 on the sim's 1.5 kg vehicle: 0.27 m). Identify the
+  // coefficients from a log (accel setpoint vs measured acceleration at steady speeds); 0: off.
+  float drag_ff_lin_per_s = 0.0f;
+  float drag_ff_quad_per_m = 0.0f;
   // Velocity output: v_sp = v + tau * a, so that an autopilot whose horizontal velocity loop
   // has time constant tau (PX4: 1/MPC_XY_VEL_P_ACC ~ 0.55 s) produces the acceleration a.
   float autopilot_vel_tau_s = 0.5f;

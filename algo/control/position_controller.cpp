@@ -46,11 +46,14 @@ void PositionController::step(const Eigen::Vector2f& eps_v, const Eigen::Vector2
   out.a_v = position_law_limited(eps_v, eps_dot_v, p_.eps_d_v, lambda, p_.k1, p_.k2, p_.closing_speed_max_mps);
   if (a_ff_v.allFinite()) out.a_v += a_ff_v;
   const Eigen::Vector3f a_n = r_nv * Eigen::Vector3f(out.a_v.x(), out.a_v.y(), 0.0f);
-  bool sat = false;
-  Eigen::Vector2f a = clamp_norm(a_n.head<2>(), p_.accel_max_mps2, sat);
-  // Velocity limit.
   const Eigen::Vector2f v = (vel_meas_ned != nullptr) ? Eigen::Vector2f(vel_meas_ned->head<2>())
                                                       : Eigen::Vector2f(v_int_.head<2>());
+  Eigen::Vector2f a_cmd = a_n.head<2>();
+  if (vel_meas_ned != nullptr && v.allFinite())  // drag feedforward (follow_params.h)
+    a_cmd += (p_.drag_ff_lin_per_s + p_.drag_ff_quad_per_m * v.norm()) * v;
+  bool sat = false;
+  Eigen::Vector2f a = clamp_norm(a_cmd, p_.accel_max_mps2, sat);
+  // Velocity limit.
   const float s = v.norm();
   out.vel_limited = false;
   if (s > 1e-3f && s >= 0.98f * p_.vel_max_mps) {

@@ -155,6 +155,8 @@ void read_control(Section s, algo::FollowParams& p, bool& auto_engage) {
   s.num("accel_max_mps2", p.position.accel_max_mps2, 0.1, 20);
   s.num("vel_max_mps", p.position.vel_max_mps, 0.1, 30);
   s.num("closing_speed_max_mps", p.position.closing_speed_max_mps, 0.1, 30);
+  s.num("drag_ff_lin_per_s", p.position.drag_ff_lin_per_s, 0, 5);
+  s.num("drag_ff_quad_per_m", p.position.drag_ff_quad_per_m, 0, 5);
   s.num("eps_d_rotation_ff", p.position.eps_d_rotation_ff, 0, 1);
   s.num("fd_tau_s", p.position.fd_tau_s, 0.01, 5);
   s.flag("fd_hold_coasting", p.position.fd_hold_coasting);

@@ -18,6 +18,7 @@ struct FollowSim {
   // Vehicle.
   Eigen::Vector3f p = Eigen::Vector3f(0, 0, -10), v = Eigen::Vector3f::Zero();
   Eigen::Vector3f a = Eigen::Vector3f::Zero();  // actual acceleration (lagged)
+  float drag_per_s = 0.0f;  // linear aerodynamic drag the autopilot does not compensate
   float yaw = 0, yaw_rate = 0;
   Eigen::Matrix3f r_nb = Eigen::Matrix3f::Identity();
   Eigen::Vector3f omega_b = Eigen::Vector3f::Zero();
@@ -109,7 +110,7 @@ struct FollowSim {
       }
       if (a_cmd.norm() > a_lim) a_cmd *= a_lim / a_cmd.norm();
       a += (h / (tau_a + h)) * (a_cmd - a);
-      v += a * h;
+      v += (a - drag_per_s * v) * h;
       p += v * h;
       if (sp.yaw_rate_valid)
         yaw_rate = sp.yaw_rate_rps;

@@ -224,6 +224,32 @@ TEST_CASE("finite-difference observer holds its estimate while the followed trac
   }
 }
 
+TEST_CASE("drag feedforward removes the steady trailing error of an uncompensated drag") {
+  // Vehicle with 0.2 /s of linear drag (acceleration setpoints ignore it, as PX4's do), target
+  // at a steady 3 m/s: the law trails by drag v / (k1 k2) = 0.27 m, 0.027 of the normalized
+  // plane at 10 m; with the matching feedforward the offset goes.
+  float err[2] = {0, 0};
+  for (int ff = 0; ff < 2; ++ff) {
+    FollowParams p;
+    p.position.drag_ff_lin_per_s = ff ? 0.2f : 0.0f;
+    FollowController c;
+    REQUIRE(c.init(p) == ControlStatus::kOk);
+    FollowSim sim;
+    sim.drag_per_s = 0.2f;
+    sim.settle();
+    sim.place_target(p.position.eps_d_v);
+    sim.vt = Eigen::Vector3f(3.0f, 0, 0);
+    sim.v = sim.vt;
+    c.engage(sim.t_ns);
+    for (int i = 0; i < 20 * 30; ++i) cycle(c, sim);
+    REQUIRE(c.state() == FollowState::kFollow);
+    err[ff] = (sim.true_eps_v() - p.position.eps_d_v).norm();
+  }
+  INFO("steady error without " << err[0] << ", with feedforward " << err[1]);
+  CHECK(err[0] > 0.02f);
+  CHECK(err[1] < 0.005f);
+}
+
 TEST_CASE("heading: after the target turns 90 deg the yaw error is < 0.05 rad within 3 s; limits hold") {
   for (int dir = -1; dir <= 1; dir += 2) {
     FollowParams p;

@@ -62,6 +62,11 @@ set_tests_properties(sim_determinism PROPERTIES LABELS sim TIMEOUT 300)
 #   crossing seed 0.03 s lost (was 0.03-3.70), every fault_camera seed <= 1.1 s (was 0.6-29.3),
 #   figure8 1.7-4.2 s on 5 of 6 seeds (was 1.4-59), but one figure8 seed 54 s and square seeds
 #   3/6/7 lose 1.4/1.1/3.6 s: the limits below hold the default seeds to these figures.
+#   With the sim's drag feedforward (control.drag_ff_*, same day): square {0 / 0.115 / 0},
+#   straight_past_structure {0 / 0.068 / 0}, crossing {0.03 / 0.091 / 2}, gusts {0.67 / 0.149 /
+#   2}, stop_and_go {4.90, follows at the end}, fault_camera {1.53, follows}, fault_link {3.93,
+#   follows}, fault_sensors {2.23, follows}, figure8 {1.73, follows}, occlusion {6.93, lost at
+#   the end}, fast {14.1, hold}; square full length, seeds 1-7: lost 0/0/0.17/0.03/0/0.77/0 s.
 # square 40 s (two corners): never lost; yaw RMS 0.145-0.154 rad (target 0.15); follow error
 #   RMS 0.254 / max 0.52 (targets 0.05 / 0.25: NOT met; dominated by the 90-deg corners, where
 #   the desired point one height ahead swings with the heading).

@@ -39,6 +39,14 @@ control:
   # 197 against 217; square seed 1 0 s / RMS 0.116 / yaw 0.145 against 0.13 s / 0.137 / 0.154.
   fd_seed: track
   fd_hold_coasting: true
+  # Drag feedforward (follow_params.h) with the sim vehicle's own coefficients (hal/sim/vehicle.h:
+  # drag 0.15 N/(m/s) + 0.05 N/(m/s)^2 on 1.5 kg). Without it the vehicle trails the car on
+  # every straight. Full length, square seeds 1-7: follow RMS 0.111/0.106/0.121/0.107/0.104/
+  # 0.120/0.110 against 0.116/0.113/0.173/0.115/0.121/0.134/0.346, lost 0.97 s against 7.07 s
+  # in all; 20 runs of 10 scenarios: lost 58.8 s against 113.6 s (stop_and_go seed 3: 24.0
+  # against 12.8 s, the one clear loss).
+  drag_ff_lin_per_s: 0.1
+  drag_ff_quad_per_m: 0.033
   # Slower heading alignment: turning the vehicle at 1 rad/s onto a 90-deg corner swings the
   # target out of the 70-deg field of view before the position law has moved the vehicle
   # (lost at every corner). 0.3 rad/s with k_yaw 0.8: never lost in square.
