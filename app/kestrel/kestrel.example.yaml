@@ -64,6 +64,10 @@ control:
   accel_max_mps2: 3.0
   vel_max_mps: 8.0
   closing_speed_max_mps: 3.0
+  # drag feedforward a = (lin + quad |v|) v, 1/s and 1/m (acceleration setpoints carry no
+  # drag term); identify from a log: accel setpoint vs measured accel at steady speeds. 0: off
+  drag_ff_lin_per_s: 0.0
+  drag_ff_quad_per_m: 0.0
   # beyond the paper: feedforward (0..1) of the desired line of sight turning with the
   # vehicle's yaw (algo/control/follow_params.h); 0: eq. (15) as printed
   eps_d_rotation_ff: 0.5
