@@ -21,8 +21,9 @@ namespace kestrel::algo {
 enum class OutputMode : std::uint8_t { kAccel = 0, kVelocity };  // follow-mode setpoint kind
 enum class YawOutput : std::uint8_t { kYawRate = 0, kYaw, kBoth };
 
-// How eps_dot^c enters eq. (14).
+// Where the kFiniteDiff target-velocity observer starts (PositionParams::fd_seed).
 enum class FdSeed : std::uint8_t { kDifference, kTrack, kVehicle };
+// How eps_dot^c enters eq. (14).
 enum class LosRateSource : std::uint8_t {
   kTrack = 0,      // TrackReport::vel, the tracker's estimate of d eps^c / dt (paper)
   kFiniteDiff,     // target-velocity observer: finite difference of the NED relative position
