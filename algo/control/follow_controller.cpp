@@ -188,9 +188,7 @@ const Setpoint& FollowController::step(const TargetInput& target, const Attitude
   bool coasting = false;
   st_.coasting = false;
   Eigen::Vector2f eps_v = Eigen::Vector2f::Zero(), eps_dot_v = Eigen::Vector2f::Zero();
-  // The tracker's (ground-relative) velocity in the virtual plane, for seeding the observer.
-  Eigen::Vector2f track_rate_v = Eigen::Vector2f::Zero();
-  bool track_rate_ok = false;
+  Eigen::Vector2f eps_c = Eigen::Vector2f::Zero();  // the target's LOS now, camera frame
   if (fault == SetpointReason::kFollowing) {
     if (tr == nullptr) {
       fault = SetpointReason::kTargetLost;
@@ -209,22 +207,16 @@ const Setpoint& FollowController::step(const TargetInput& target, const Attitude
         st_.coast_age_s = tr->since_update_s + std::fmax(0.0f, age_s(t_ns, target.t_ns));
       }
       const float ta = std::fmax(0.0f, age_s(t_ns, target.t_ns));
-      const Eigen::Vector2f eps_c = tr->pos + tr->vel * ta;  // propagate to now
+      eps_c = tr->pos + tr->vel * ta;  // propagate to now
       Eigen::Vector2f rate_c = tr->vel;
       if (p_.position.rate_source == LosRateSource::kFiniteDiff) rate_c.setZero();
       if (los_virtual(geo_.r_vc, geo_.omega_cv_c, eps_c, rate_c, eps_v, eps_dot_v, p_.position.min_depth) !=
               VirtualFrameStatus::kOk ||
           !(eps_v.norm() <= p_.position.eps_v_max)) {
         fault = SetpointReason::kTargetBelowHorizon;
-      } else {
-        if (p_.position.compensate_yaw_rate) {
-          // Rate in a non-yawing frame: eps_dot^v + psi_dot e3 x eps^v.
-          eps_dot_v += geo_.yaw_rate_rps * Eigen::Vector2f(-eps_v.y(), eps_v.x());
-        }
-        Eigen::Vector2f ev0;
-        track_rate_ok = los_virtual(geo_.r_vc, Eigen::Vector3f::Zero(), eps_c, tr->vel, ev0, track_rate_v,
-                                    p_.position.min_depth) == VirtualFrameStatus::kOk &&
-                        track_rate_v.allFinite();
+      } else if (p_.position.compensate_yaw_rate) {
+        // Rate in a non-yawing frame: eps_dot^v + psi_dot e3 x eps^v.
+        eps_dot_v += geo_.yaw_rate_rps * Eigen::Vector2f(-eps_v.y(), eps_v.x());
       }
     }
   }
@@ -260,9 +252,13 @@ const Setpoint& FollowController::step(const TargetInput& target, const Attitude
       if (p_.position.fd_seed == FdSeed::kVehicle) {
         fd_vt_ = vc.head<2>();
         fd_vt_ok_ = vc.head<2>().allFinite();
-      } else if (p_.position.fd_seed == FdSeed::kTrack && track_rate_ok) {
-        const Eigen::Vector3f vg = h * (geo_.r_nv * Eigen::Vector3f(track_rate_v.x(), track_rate_v.y(), 0.0f));
-        if (vg.head<2>().norm() <= p_.position.fd_seed_max_mps) {
+      } else if (p_.position.fd_seed == FdSeed::kTrack) {
+        // The tracker's (ground-relative) velocity in the virtual plane, camera rotation zero.
+        Eigen::Vector2f ev0 = Eigen::Vector2f::Zero(), rate_v = Eigen::Vector2f::Zero();
+        const bool ok = los_virtual(geo_.r_vc, Eigen::Vector3f::Zero(), eps_c, tr->vel, ev0, rate_v,
+                                    p_.position.min_depth) == VirtualFrameStatus::kOk;
+        const Eigen::Vector3f vg = h * (geo_.r_nv * Eigen::Vector3f(rate_v.x(), rate_v.y(), 0.0f));
+        if (ok && vg.allFinite() && vg.head<2>().norm() <= p_.position.fd_seed_max_mps) {
           fd_vt_ = vg.head<2>();
           fd_vt_ok_ = true;
         }
