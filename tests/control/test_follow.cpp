@@ -51,6 +51,26 @@ const Setpoint& cycle(FollowController& c, FollowSim& sim, bool with_vel = true,
   return sp;
 }
 
+// One step with the given track report (no vision model), then advance the simulation.
+const Setpoint& step_with(FollowController& c, FollowSim& sim, const TrackReport& tr) {
+  TargetInput ti{&tr, sim.t_ns};
+  const VelocitySample vs = sim.velocity();
+  const Setpoint& sp = c.step(ti, sim.attitude(), sim.height(), &vs, sim.t_ns);
+  sim.advance(sp, kDt);
+  return sp;
+}
+
+// Vehicle settled in hover, the target on eps_d moving at vt (the vehicle flying with it when
+// `with_target`), following engaged. FollowSim settings (drag, limits) are set before.
+void start_on_target(FollowController& c, FollowSim& sim, const FollowParams& p, const Eigen::Vector3f& vt,
+                     bool with_target) {
+  sim.settle();
+  sim.place_target(p.position.eps_d_v);
+  sim.vt = vt;
+  if (with_target) sim.v = sim.vt;
+  c.engage(sim.t_ns);
+}
+
 }  // namespace
 
 TEST_CASE("closed loop: eps^v converges to eps_d within 10 s for k1, k2 in the documented range") {
@@ -137,15 +157,6 @@ TEST_CASE("finite-difference LOS rate source also converges") {
   CHECK(worst < 0.02f);
 }
 
-// One step with the given track report (no vision model), then advance the simulation.
-const Setpoint& step_with(FollowController& c, FollowSim& sim, const TrackReport& tr) {
-  TargetInput ti{&tr, sim.t_ns};
-  const VelocitySample vs = sim.velocity();
-  const Setpoint& sp = c.step(ti, sim.attitude(), sim.height(), &vs, sim.t_ns);
-  sim.advance(sp, kDt);
-  return sp;
-}
-
 TEST_CASE("finite-difference observer starts from the tracker's velocity, not a one-frame difference") {
   // Hovering vehicle, target at 2.2 m/s; the second measurement carries 0.01 (normalized,
   // ~0.2 m) of centroid noise, a typical per-frame figure. The relative-velocity estimate the
@@ -157,12 +168,9 @@ TEST_CASE("finite-difference observer starts from the tracker's velocity, not a 
     FollowController c;
     REQUIRE(c.init(p) == ControlStatus::kOk);
     FollowSim sim;
-    sim.settle();
-    sim.place_target(p.position.eps_d_v);
-    sim.vt = Eigen::Vector3f(2.0f, 1.0f, 0);
+    start_on_target(c, sim, p, Eigen::Vector3f(2.0f, 1.0f, 0), false);
     const float truth = sim.vt.norm();
     const float h = -sim.p.z();
-    c.engage(sim.t_ns);
     TrackReport tr;
     REQUIRE(sim.track(tr));
     step_with(c, sim, tr);
@@ -194,11 +202,7 @@ TEST_CASE("finite-difference observer holds its estimate while the followed trac
     FollowController c;
     REQUIRE(c.init(p) == ControlStatus::kOk);
     FollowSim sim;
-    sim.settle();
-    sim.place_target(p.position.eps_d_v);
-    sim.vt = Eigen::Vector3f(2.0f, 0, 0);
-    sim.v = sim.vt;
-    c.engage(sim.t_ns);
+    start_on_target(c, sim, p, Eigen::Vector3f(2.0f, 0, 0), true);
     for (int i = 0; i < 4 * 30; ++i) cycle(c, sim);
     REQUIRE(c.state() == FollowState::kFollow);
     const Eigen::Vector2f before = c.status().eps_dot_v;
@@ -236,11 +240,7 @@ TEST_CASE("drag feedforward removes the steady trailing error of an uncompensate
     REQUIRE(c.init(p) == ControlStatus::kOk);
     FollowSim sim;
     sim.drag_per_s = 0.2f;
-    sim.settle();
-    sim.place_target(p.position.eps_d_v);
-    sim.vt = Eigen::Vector3f(3.0f, 0, 0);
-    sim.v = sim.vt;
-    c.engage(sim.t_ns);
+    start_on_target(c, sim, p, Eigen::Vector3f(3.0f, 0, 0), true);
     for (int i = 0; i < 20 * 30; ++i) cycle(c, sim);
     REQUIRE(c.state() == FollowState::kFollow);
     err[ff] = (sim.true_eps_v() - p.position.eps_d_v).norm();
@@ -256,11 +256,7 @@ TEST_CASE("heading: after the target turns 90 deg the yaw error is < 0.05 rad wi
     FollowController c;
     REQUIRE(c.init(p) == ControlStatus::kOk);
     FollowSim sim;
-    sim.settle();
-    sim.place_target(p.position.eps_d_v);
-    sim.vt = Eigen::Vector3f(3.0f, 0, 0);  // north
-    sim.v = sim.vt;
-    c.engage(sim.t_ns);
+    start_on_target(c, sim, p, Eigen::Vector3f(3.0f, 0, 0), true);  // north
     Limits lim;
     for (int i = 0; i < 8 * 30; ++i) lim.add(cycle(c, sim));
     REQUIRE(std::fabs(wrap_pi(sim.yaw - 0.0f)) < 0.05f);
@@ -486,10 +482,7 @@ TEST_CASE("NaN / inf / garbage inputs: every setpoint is finite and within limit
   FollowController c;
   REQUIRE(c.init(p) == ControlStatus::kOk);
   FollowSim sim;
-  sim.settle();
-  sim.place_target(p.position.eps_d_v);
-  sim.vt = Eigen::Vector3f(1, 1, 0);
-  c.engage(sim.t_ns);
+  start_on_target(c, sim, p, Eigen::Vector3f(1, 1, 0), false);
   std::mt19937 rng(4242);
   std::uniform_int_distribution<int> pick(0, 9);
   const float bad_values[] = {NAN, INFINITY, -INFINITY, 1e30f, -1e30f, 0.0f};
@@ -738,11 +731,7 @@ TEST_CASE("rotating eps_d feedforward: the LOS error through a 90-deg turn shrin
     REQUIRE(c.init(p) == ControlStatus::kOk);
     FollowSim sim;
     sim.a_lim = 20.0f;
-    sim.settle();
-    sim.place_target(p.position.eps_d_v);
-    sim.vt = Eigen::Vector3f(3.0f, 0, 0);
-    sim.v = sim.vt;
-    c.engage(sim.t_ns);
+    start_on_target(c, sim, p, Eigen::Vector3f(3.0f, 0, 0), true);
     for (int i = 0; i < 8 * 30; ++i) cycle(c, sim);
     sim.vt = Eigen::Vector3f(0, 3.0f * static_cast<float>(dir), 0);
     float worst = 0;
