@@ -62,7 +62,8 @@ ControlStatus FollowController::init(const FollowParams& p) {
                   p.heading.k_yaw > 0 && pp.eps_d_rotation_ff >= 0 && pp.eps_d_rotation_ff <= 1 && p.heading.los_weight >= 0 && p.heading.los_weight <= 1 && p.heading.vel_tau_s >= 0 && p.height.accel.out_max > 0 &&
                   p.height.vel.out_max > 0 && p.attitude_max_age_s > 0 && p.height_max_age_s > 0 &&
                   p.target_max_age_s > 0 && p.dt_max_s > 0 && p.lost_timeout_s >= 0 && p.coast_s >= 0 && std::isfinite(p.coast_s) &&
-                  p.acquire_timeout_s >= 0;
+                  p.acquire_timeout_s >= 0 && pp.fd_tau_s > 0 && pp.fd_omega_rps > 0 && pp.fd_zeta > 0 &&
+                  std::isfinite(pp.fd_omega_rps) && std::isfinite(pp.fd_zeta);
   Eigen::Matrix3f r_hv;
   if (!ok || virtual_from_mount(p.mount_r_cb, r_hv) != VirtualFrameStatus::kOk) {
     init_ = false;
@@ -232,6 +233,7 @@ const Setpoint& FollowController::step(const TargetInput& target, const Attitude
     const Eigen::Vector2f rel = rel3.head<2>();
     const bool same = fd_have_ && fd_id_ == tr->id && t_ns > fd_t_ && age_s(t_ns, fd_t_) <= p_.dt_max_s;
     const bool hold_fd = p_.position.fd_hold_coasting && coasting && fd_vt_ok_ && fd_have_ && fd_id_ == tr->id;
+    bool ab_step = false;
     if (hold_fd) {
       // A coasting track is a prediction, not a measurement: its position drifts with the
       // vehicle's own rotation (kestrel-sim stop_and_go: a stopped car's coasted track gave
@@ -239,7 +241,17 @@ const Setpoint& FollowController::step(const TargetInput& target, const Attitude
     } else if (same) {
       const float hdt = age_s(t_ns, fd_t_);
       const Eigen::Vector2f vt_raw = vc.head<2>() + (rel - fd_rel_) / hdt;
-      if (fd_vt_ok_) {
+      if (fd_vt_ok_ && p_.position.fd_filter == FdFilter::kAlphaBeta) {
+        // Predict with the vehicle velocity as known input, correct by the innovation.
+        const float w = p_.position.fd_omega_rps;
+        const float ga = std::fmin(1.0f, 2.0f * p_.position.fd_zeta * w * hdt);
+        const float gb = std::fmin(1.0f, w * w * hdt * hdt);
+        const Eigen::Vector2f pred = fd_rel_f_ + (fd_vt_ - vc.head<2>()) * hdt;
+        const Eigen::Vector2f r = rel - pred;
+        fd_rel_f_ = pred + ga * r;
+        fd_vt_ += (gb / hdt) * r;
+        ab_step = true;
+      } else if (fd_vt_ok_) {
         fd_vt_ += (hdt / (p_.position.fd_tau_s + hdt)) * (vt_raw - fd_vt_);
       } else {
         fd_vt_ = vt_raw;
@@ -264,6 +276,7 @@ const Setpoint& FollowController::step(const TargetInput& target, const Attitude
         }
       }
     }
+    if (!hold_fd && !ab_step) fd_rel_f_ = rel;  // the alpha-beta filter starts on the measurement
     if (!hold_fd) {
       fd_have_ = true;
       fd_id_ = tr->id;
@@ -273,6 +286,11 @@ const Setpoint& FollowController::step(const TargetInput& target, const Attitude
     const Eigen::Vector2f dv = fd_vt_ok_ ? Eigen::Vector2f(fd_vt_ - vc.head<2>()) : Eigen::Vector2f::Zero();
     const Eigen::Vector3f dv_v = geo_.r_nv.transpose() * Eigen::Vector3f(dv.x(), dv.y(), 0.0f);
     eps_dot_v = dv_v.head<2>() / h;
+    if (ab_step && p_.position.fd_filter_position && fd_rel_f_.allFinite()) {
+      // The inverse of rel = h R_n^v (eps^v, 1) (R_n^v turns about the vertical only).
+      const Eigen::Vector3f ef = geo_.r_nv.transpose() * Eigen::Vector3f(fd_rel_f_.x(), fd_rel_f_.y(), h);
+      eps_v = ef.head<2>() / h;
+    }
   }
   st_.eps_v = eps_v;
   st_.eps_dot_v = eps_dot_v;

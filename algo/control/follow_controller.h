@@ -101,6 +101,7 @@ class FollowController {
   std::uint32_t fd_id_ = 0;
   Eigen::Vector2f fd_rel_ = Eigen::Vector2f::Zero();  // NED relative position, m
   Eigen::Vector2f fd_vt_ = Eigen::Vector2f::Zero();   // filtered target velocity, m/s
+  Eigen::Vector2f fd_rel_f_ = Eigen::Vector2f::Zero();  // kAlphaBeta: filtered relative position
   std::int64_t fd_t_ = 0;
   bool fd_have_ = false;
   bool fd_vt_ok_ = false;

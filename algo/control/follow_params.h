@@ -23,6 +23,8 @@ enum class YawOutput : std::uint8_t { kYawRate = 0, kYaw, kBoth };
 
 // Where the kFiniteDiff target-velocity observer starts (PositionParams::fd_seed).
 enum class FdSeed : std::uint8_t { kDifference, kTrack, kVehicle };
+// The kFiniteDiff target-velocity observer's filter (PositionParams::fd_filter).
+enum class FdFilter : std::uint8_t { kLowPass, kAlphaBeta };
 // How eps_dot^c enters eq. (14).
 enum class LosRateSource : std::uint8_t {
   kTrack = 0,      // TrackReport::vel, the tracker's estimate of d eps^c / dt (paper)
@@ -58,7 +60,25 @@ struct PositionParams {
   float eps_v_max = 4.0f;       // |eps^v| above this (target near the horizon): hold
   float min_depth = 0.05f;      // smallest accepted e3' R_c^v eps^c in eq. (13)
   LosRateSource rate_source = LosRateSource::kTrack;
-  float fd_tau_s = 0.3f;        // kFiniteDiff: low-pass time constant of the target velocity
+  float fd_tau_s = 0.3f;        // kFiniteDiff, kLowPass: low-pass time constant of the target velocity
+  // kFiniteDiff: the observer's filter. kLowPass: a first-order low-pass (fd_tau_s) of the
+  // one-frame difference. That difference carries the per-frame centroid noise times the frame
+  // rate, and a first-order low-pass of a differentiated white noise is flat at high frequency:
+  // the estimate moves by fd_tau-independent ~dt/(tau+dt) x 11 m/s per frame at 15 m, and
+  // (k1+k2) times that reached the acceleration setpoint (kestrel-sim square: a jumped by a
+  // median 0.56 m/s^2 per frame and the body rates were above 1 rad/s a third of the time).
+  // kAlphaBeta: a second-order (alpha-beta, steady-state constant-velocity Kalman) filter of the
+  // relative position with the vehicle velocity as known input: predict rel += (v_t - v_c) dt,
+  // correct rel by 2 zeta w dt and v_t by w^2 dt of the innovation, w = fd_omega_rps,
+  // zeta = fd_zeta. Its velocity estimate rolls off the position noise as 1/f; a target
+  // accelerating at a is followed with a velocity lag of 2 zeta a / w.
+  FdFilter fd_filter = FdFilter::kLowPass;
+  float fd_omega_rps = 2.0f;
+  float fd_zeta = 0.7f;
+  // kAlphaBeta: true: eqs. (15)-(19) use the filtered relative position (as eps^v) instead of
+  // the measured one; the k1 k2 term then no longer passes the centroid noise straight to the
+  // setpoint. The filter follows a constant relative velocity without lag.
+  bool fd_filter_position = false;
   // kFiniteDiff: where the observer starts when following starts (engage, re-acquisition, new
   // track). kDifference: the first one-frame difference of the relative position, whose noise
   // is the per-frame centroid noise times the frame rate (~0.015 x 15 m x 30 Hz ~ 7 m/s); it

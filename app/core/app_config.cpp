@@ -160,6 +160,10 @@ void read_control(Section s, algo::FollowParams& p, bool& auto_engage) {
   s.num("eps_d_rotation_ff", p.position.eps_d_rotation_ff, 0, 1);
   s.num("fd_tau_s", p.position.fd_tau_s, 0.01, 5);
   s.flag("fd_hold_coasting", p.position.fd_hold_coasting);
+  if (int i = s.choice("fd_filter", {"lowpass", "alpha_beta"}); i >= 0) p.position.fd_filter = static_cast<algo::FdFilter>(i);
+  s.num("fd_omega_rps", p.position.fd_omega_rps, 0.1, 20);
+  s.num("fd_zeta", p.position.fd_zeta, 0.1, 3);
+  s.flag("fd_filter_position", p.position.fd_filter_position);
   if (int i = s.choice("fd_seed", {"difference", "track", "vehicle"}); i >= 0) p.position.fd_seed = static_cast<algo::FdSeed>(i);
   s.flag("range_tilt_compensate", p.height.tilt_compensate);
   s.num("height_min_m", p.position.height_min_m, 0.1, 100);

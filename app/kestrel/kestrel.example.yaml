@@ -80,6 +80,16 @@ control:
   # finite_diff only: hold the estimate while the followed track coasts (a prediction is not
   # a measurement)
   fd_hold_coasting: true
+  # finite_diff only: the observer's filter. lowpass: first-order low-pass of the one-frame
+  # difference (fd_tau_s). alpha_beta: second-order filter of the relative position, natural
+  # frequency fd_omega_rps, damping fd_zeta; its velocity estimate rolls the centroid noise
+  # off (tests/control: 3x smaller frame-to-frame setpoint steps, 16x with fd_filter_position),
+  # and a target accelerating at a is followed with a velocity lag of 2 zeta a / omega.
+  fd_filter: lowpass
+  fd_omega_rps: 2.0
+  fd_zeta: 0.7
+  # alpha_beta only: the position law uses the filtered relative position as eps^v
+  fd_filter_position: false
   height_min_m: 1.0
   # height hold above ground (rangefinder)
   height_sp_m: 10.0

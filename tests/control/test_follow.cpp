@@ -228,6 +228,74 @@ TEST_CASE("finite-difference observer holds its estimate while the followed trac
   }
 }
 
+TEST_CASE("alpha-beta observer: smaller setpoint steps on a noisy centroid, same steady error, tracks a velocity step") {
+  // Target at a steady 3 m/s followed from behind; every measurement carries 0.01 (normalized)
+  // of Gaussian centroid noise. The first-order low-pass (fd_tau 0.5 s) passes dt/(tau+dt) of
+  // each one-frame difference (noise x 30 Hz) to the velocity estimate, and (k1+k2) h times
+  // that to the acceleration setpoint; the alpha-beta filter rolls that noise off.
+  struct Run {
+    float step_rms = 0, mean_err = 0, vel_err_after_step = 0;
+  };
+  auto run = [](FdFilter f, bool filter_position) {
+    FollowParams p;
+    p.position.rate_source = LosRateSource::kFiniteDiff;
+    p.position.fd_tau_s = 0.5f;
+    p.position.fd_filter = f;
+    p.position.fd_omega_rps = 2.0f;
+    p.position.fd_filter_position = filter_position;
+    FollowController c;
+    REQUIRE(c.init(p) == ControlStatus::kOk);
+    FollowSim sim;
+    start_on_target(c, sim, p, Eigen::Vector3f(3.0f, 0, 0), true);
+    std::mt19937 rng(5);
+    std::normal_distribution<float> noise(0.0f, 0.01f);
+    Run r;
+    Eigen::Vector2f a_prev = Eigen::Vector2f::Zero(), err_sum = Eigen::Vector2f::Zero();
+    Eigen::Vector2f dv_sum = Eigen::Vector2f::Zero();
+    double sq = 0;
+    int n = 0, n_dv = 0;
+    for (int i = 0; i < 25 * 30; ++i) {
+      if (i == 15 * 30) sim.vt = Eigen::Vector3f(3.0f, 1.5f, 0);  // the target turns and speeds up
+      TrackReport tr;
+      REQUIRE(sim.track(tr));
+      tr.pos += Eigen::Vector2f(noise(rng), noise(rng));
+      const Eigen::Vector2f a = step_with(c, sim, tr).accel_ned.head<2>();
+      REQUIRE(c.state() == FollowState::kFollow);
+      if (i >= 5 * 30 && i < 15 * 30) {
+        sq += (a - a_prev).squaredNorm();
+        ++n;
+        err_sum += sim.true_eps_v() - p.position.eps_d_v;
+      }
+      a_prev = a;
+      if (i >= 23 * 30) {
+        // 8-10 s after the step: the estimated relative velocity (virtual frame, h eps_dot^v)
+        // against the truth, averaged over the noise.
+        const Eigen::Vector3f dvn = sim.vt - sim.v;
+        const Eigen::Vector3f xv(-std::sin(sim.yaw), std::cos(sim.yaw), 0), yv(-std::cos(sim.yaw), -std::sin(sim.yaw), 0);
+        dv_sum += c.status().eps_dot_v * -sim.p.z() - Eigen::Vector2f(xv.dot(dvn), yv.dot(dvn));
+        ++n_dv;
+      }
+    }
+    r.step_rms = static_cast<float>(std::sqrt(sq / n));
+    r.mean_err = (err_sum / static_cast<float>(n)).norm();
+    r.vel_err_after_step = (dv_sum / static_cast<float>(n_dv)).norm();
+    return r;
+  };
+  const Run lp = run(FdFilter::kLowPass, false);
+  const Run ab = run(FdFilter::kAlphaBeta, false);
+  const Run abp = run(FdFilter::kAlphaBeta, true);
+  INFO("per-frame setpoint step RMS (m/s^2): low-pass " << lp.step_rms << ", alpha-beta " << ab.step_rms
+       << ", alpha-beta + position " << abp.step_rms << "; mean error " << lp.mean_err << " / " << ab.mean_err
+       << " / " << abp.mean_err << "; mean relative-velocity error 8-10 s after the step " << lp.vel_err_after_step << " / "
+       << ab.vel_err_after_step << " / " << abp.vel_err_after_step);
+  CHECK(ab.step_rms < 0.5f * lp.step_rms);
+  CHECK(abp.step_rms < 0.5f * ab.step_rms);
+  for (const Run& r : {lp, ab, abp}) {
+    CHECK(r.mean_err < 0.01f);
+    CHECK(r.vel_err_after_step < 0.2f);
+  }
+}
+
 TEST_CASE("drag feedforward removes the steady trailing error of an uncompensated drag") {
   // Vehicle with 0.2 /s of linear drag (acceleration setpoints ignore it, as PX4's do), target
   // at a steady 3 m/s: the law trails by drag v / (k1 k2) = 0.27 m, 0.027 of the normalized
@@ -532,6 +600,15 @@ TEST_CASE("init rejects bad parameters") {
   CHECK(c.init(p) == ControlStatus::kInvalidArgument);
   p = FollowParams{};
   p.mount_r_cb(0, 0) = 3.0f;
+  CHECK(c.init(p) == ControlStatus::kInvalidArgument);
+  p = FollowParams{};
+  p.position.fd_omega_rps = 0.0f;
+  CHECK(c.init(p) == ControlStatus::kInvalidArgument);
+  p = FollowParams{};
+  p.position.fd_zeta = NAN;
+  CHECK(c.init(p) == ControlStatus::kInvalidArgument);
+  p = FollowParams{};
+  p.position.fd_tau_s = -1.0f;
   CHECK(c.init(p) == ControlStatus::kInvalidArgument);
   // An uninitialised controller still answers with a finite hold.
   const Setpoint& s = c.step({}, Attitude{}, HeightSample{}, nullptr, 0);

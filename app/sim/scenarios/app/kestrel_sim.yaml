@@ -29,6 +29,13 @@ control:
   # fd_tau 0.3 -> follow RMS 0.17/0.14/0.19, lost 0.83/0.07/0.67 s; 0.5 -> 0.141/0.129/0.163,
   # lost 0.07/0/0.03 s, no ID switch; 0.7 -> 0.131/0.123/0.157, one run with 2 ID switches.
   fd_tau_s: 0.5
+  # The low-pass observer passes dt/(tau+dt) of each one-frame difference (centroid noise x
+  # 30 Hz) on, so the acceleration setpoint steps by a median 0.56 m/s^2 per frame and the body
+  # rates exceed 1 rad/s for 32 % of the follow time (square seed 1, from KESTREL_SIM_TRACE).
+  # fd_filter alpha_beta (fd_omega_rps 2, fd_filter_position true) cuts that to 0.18 m/s^2 and
+  # 2.4 %, same follow RMS (0.110), but yaw RMS 0.171 (the slower velocity estimate turns the
+  # heading later) and, over 29 full-length runs (9 scenarios x 3 seeds), 270.8 s lost against
+  # 245.5 s (omega 3: 305.8 s, omega 4: 257.4 s). Not used here; kept for real airframes.
   # The observer's start and its coasting (firmware defaults, listed for the record): fd_seed
   # track starts it from the tracker's ground-relative velocity (the first one-frame difference
   # read 3-7 m/s of phantom target velocity at engage: figure8 flew away from the car and lost
