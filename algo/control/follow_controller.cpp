@@ -250,11 +250,14 @@ const Setpoint& FollowController::step(const TargetInput& target, const Attitude
         const Eigen::Vector2f r = rel - pred;
         fd_rel_f_ = pred + ga * r;
         fd_vt_ += (gb / hdt) * r;
+        fd_vt_lp_ += (hdt / (p_.position.fd_tau_s + hdt)) * (vt_raw - fd_vt_lp_);
         ab_step = true;
       } else if (fd_vt_ok_) {
         fd_vt_ += (hdt / (p_.position.fd_tau_s + hdt)) * (vt_raw - fd_vt_);
+        fd_vt_lp_ = fd_vt_;
       } else {
         fd_vt_ = vt_raw;
+        fd_vt_lp_ = fd_vt_;
         fd_vt_ok_ = true;
       }
     } else if (!(fd_have_ && fd_id_ == tr->id && t_ns == fd_t_)) {
@@ -263,6 +266,7 @@ const Setpoint& FollowController::step(const TargetInput& target, const Attitude
       fd_vt_ok_ = false;
       if (p_.position.fd_seed == FdSeed::kVehicle) {
         fd_vt_ = vc.head<2>();
+        fd_vt_lp_ = fd_vt_;
         fd_vt_ok_ = vc.head<2>().allFinite();
       } else if (p_.position.fd_seed == FdSeed::kTrack) {
         // The tracker's (ground-relative) velocity in the virtual plane, camera rotation zero.
@@ -272,6 +276,7 @@ const Setpoint& FollowController::step(const TargetInput& target, const Attitude
         const Eigen::Vector3f vg = h * (geo_.r_nv * Eigen::Vector3f(rate_v.x(), rate_v.y(), 0.0f));
         if (ok && vg.allFinite() && vg.head<2>().norm() <= p_.position.fd_seed_max_mps) {
           fd_vt_ = vg.head<2>();
+          fd_vt_lp_ = fd_vt_;
           fd_vt_ok_ = true;
         }
       }
@@ -375,6 +380,9 @@ const Setpoint& FollowController::step(const TargetInput& target, const Attitude
   Eigen::Vector2f rate_nr = eps_dot_v;  // LOS rate in a non-yawing frame
   if (!rate_non_yawing) rate_nr += geo_.yaw_rate_rps * Eigen::Vector2f(-eps_v.y(), eps_v.x());
   Eigen::Vector3f vt = vc + geo_.r_nv * (h * Eigen::Vector3f(rate_nr.x(), rate_nr.y(), 0.0f));
+  if (p_.position.rate_source == LosRateSource::kFiniteDiff && p_.position.fd_filter == FdFilter::kAlphaBeta &&
+      fd_vt_ok_ && fd_vt_lp_.allFinite())
+    vt.head<2>() = fd_vt_lp_;  // the heading law keeps the (faster) low-pass estimate
   vt.z() = 0.0f;
   HeadingOutput ho;
   const Eigen::Vector3f los_n = geo_.r_nv * Eigen::Vector3f(eps_v.x(), eps_v.y(), 1.0f);

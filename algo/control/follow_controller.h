@@ -102,6 +102,7 @@ class FollowController {
   Eigen::Vector2f fd_rel_ = Eigen::Vector2f::Zero();  // NED relative position, m
   Eigen::Vector2f fd_vt_ = Eigen::Vector2f::Zero();   // filtered target velocity, m/s
   Eigen::Vector2f fd_rel_f_ = Eigen::Vector2f::Zero();  // kAlphaBeta: filtered relative position
+  Eigen::Vector2f fd_vt_lp_ = Eigen::Vector2f::Zero();  // the low-pass estimate (heading law)
   std::int64_t fd_t_ = 0;
   bool fd_have_ = false;
   bool fd_vt_ok_ = false;

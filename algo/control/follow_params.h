@@ -71,7 +71,9 @@ struct PositionParams {
   // relative position with the vehicle velocity as known input: predict rel += (v_t - v_c) dt,
   // correct rel by 2 zeta w dt and v_t by w^2 dt of the innovation, w = fd_omega_rps,
   // zeta = fd_zeta. Its velocity estimate rolls off the position noise as 1/f; a target
-  // accelerating at a is followed with a velocity lag of 2 zeta a / w.
+  // accelerating at a is followed with a velocity lag of 2 zeta a / w. The heading law is
+  // given the low-pass estimate (fd_tau_s), updated beside it: in kestrel-sim it turned the
+  // vehicle onto the target's course better (see app/sim/scenarios/app/kestrel_sim.yaml).
   FdFilter fd_filter = FdFilter::kLowPass;
   float fd_omega_rps = 2.0f;
   float fd_zeta = 0.7f;

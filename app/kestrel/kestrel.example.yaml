@@ -84,7 +84,8 @@ control:
   # difference (fd_tau_s). alpha_beta: second-order filter of the relative position, natural
   # frequency fd_omega_rps, damping fd_zeta; its velocity estimate rolls the centroid noise
   # off (tests/control: 3x smaller frame-to-frame setpoint steps, 16x with fd_filter_position),
-  # and a target accelerating at a is followed with a velocity lag of 2 zeta a / omega.
+  # and a target accelerating at a is followed with a velocity lag of 2 zeta a / omega. The
+  # heading law keeps the low-pass estimate (fd_tau_s) in both modes.
   fd_filter: lowpass
   fd_omega_rps: 2.0
   fd_zeta: 0.7

@@ -296,6 +296,45 @@ TEST_CASE("alpha-beta observer: smaller setpoint steps on a noisy centroid, same
   }
 }
 
+TEST_CASE("alpha-beta observer: the heading law is given the low-pass estimate, updated beside it") {
+  // The same noisy measurements (open loop: both controllers see the inputs of the first one's
+  // closed loop) into a low-pass and an alpha-beta controller: the position laws differ, the
+  // heading laws' target-velocity input is the same low-pass estimate. (kestrel-sim, 29 runs:
+  // heading on the alpha-beta estimate, mean yaw RMS 0.280 rad; on the low-pass one 0.204; see
+  // app/sim/scenarios/app/kestrel_sim.yaml.)
+  FollowParams pl, pa;
+  pl.position.rate_source = pa.position.rate_source = LosRateSource::kFiniteDiff;
+  pl.position.fd_tau_s = pa.position.fd_tau_s = 0.5f;
+  pa.position.fd_filter = FdFilter::kAlphaBeta;
+  pa.position.fd_filter_position = true;
+  FollowController cl, ca;
+  REQUIRE(cl.init(pl) == ControlStatus::kOk);
+  REQUIRE(ca.init(pa) == ControlStatus::kOk);
+  FollowSim sim;
+  start_on_target(cl, sim, pl, Eigen::Vector3f(3.0f, 1.0f, 0), true);
+  ca.engage(sim.t_ns);
+  std::mt19937 rng(11);
+  std::normal_distribution<float> noise(0.0f, 0.01f);
+  float a_diff = 0, v_diff = 0;
+  for (int i = 0; i < 10 * 30; ++i) {
+    if (i == 5 * 30) sim.vt = Eigen::Vector3f(1.0f, 3.0f, 0);
+    TrackReport tr;
+    REQUIRE(sim.track(tr));
+    tr.pos += Eigen::Vector2f(noise(rng), noise(rng));
+    const TargetInput ti{&tr, sim.t_ns};
+    const VelocitySample vs = sim.velocity();
+    const Setpoint& sa = ca.step(ti, sim.attitude(), sim.height(), &vs, sim.t_ns);
+    const Setpoint& sl = cl.step(ti, sim.attitude(), sim.height(), &vs, sim.t_ns);
+    REQUIRE(ca.state() == FollowState::kFollow);
+    a_diff = std::fmax(a_diff, (sa.accel_ned - sl.accel_ned).norm());
+    v_diff = std::fmax(v_diff, (ca.status().v_target_ned - cl.status().v_target_ned).norm());
+    sim.advance(sl, kDt);
+  }
+  INFO("largest setpoint difference " << a_diff << " m/s^2, heading input difference " << v_diff << " m/s");
+  CHECK(a_diff > 0.5f);    // the position laws differ (the filters do) ...
+  CHECK(v_diff < 1e-4f);   // ... the heading laws see the same estimate
+}
+
 TEST_CASE("drag feedforward removes the steady trailing error of an uncompensated drag") {
   // Vehicle with 0.2 /s of linear drag (acceleration setpoints ignore it, as PX4's do), target
   // at a steady 3 m/s: the law trails by drag v / (k1 k2) = 0.27 m, 0.027 of the normalized

@@ -30,12 +30,20 @@ control:
   # lost 0.07/0/0.03 s, no ID switch; 0.7 -> 0.131/0.123/0.157, one run with 2 ID switches.
   fd_tau_s: 0.5
   # The low-pass observer passes dt/(tau+dt) of each one-frame difference (centroid noise x
-  # 30 Hz) on, so the acceleration setpoint steps by a median 0.56 m/s^2 per frame and the body
-  # rates exceed 1 rad/s for 32 % of the follow time (square seed 1, from KESTREL_SIM_TRACE).
-  # fd_filter alpha_beta (fd_omega_rps 2, fd_filter_position true) cuts that to 0.18 m/s^2 and
-  # 2.4 %, same follow RMS (0.110), but yaw RMS 0.171 (the slower velocity estimate turns the
-  # heading later) and, over 29 full-length runs (9 scenarios x 3 seeds), 270.8 s lost against
-  # 245.5 s (omega 3: 305.8 s, omega 4: 257.4 s). Not used here; kept for real airframes.
+  # 30 Hz) on, so the acceleration setpoint stepped by a median 0.56 m/s^2 per frame and the
+  # body rates exceeded 1 rad/s for 32 % of the follow time (square seed 1, KESTREL_SIM_TRACE).
+  # The alpha-beta filter on the relative position (follow_params.h), with the position law on
+  # the filtered position: 0.18 m/s^2 and 2.4 %. The heading law keeps the low-pass estimate
+  # (on the alpha-beta one: yaw RMS 0.171 on square seed 1, mean 0.280 over 29 runs).
+  # Full length, square seeds 1-7: follow RMS 0.106/0.106/0.109/0.106/0.106/0.109/0.130 against
+  # 0.111/0.106/0.121/0.107/0.104/0.120/0.110 (lowpass), yaw RMS 0.145/0.146/0.140/0.145/0.143/
+  # 0.147/0.156 against 0.150/0.147/0.147/0.149/0.145/0.154/0.148; lost s summed over 45 runs
+  # (9 scenarios, 3-7 seeds each): 311.3 against 310.4 (omega 3 and 4 on the first 29 runs:
+  # 305.8 and 257.4 against 245.5, with more setpoint noise). The closed loop is chaotic: single
+  # runs flip both ways (fault_camera seed 4 19.4 -> 1.9 s, stop_and_go seed 5 16.0 -> 45.0 s).
+  fd_filter: alpha_beta
+  fd_omega_rps: 2.0
+  fd_filter_position: true
   # The observer's start and its coasting (firmware defaults, listed for the record): fd_seed
   # track starts it from the tracker's ground-relative velocity (the first one-frame difference
   # read 3-7 m/s of phantom target velocity at engage: figure8 flew away from the car and lost
