@@ -382,7 +382,7 @@ const Setpoint& FollowController::step(const TargetInput& target, const Attitude
   Eigen::Vector3f vt = vc + geo_.r_nv * (h * Eigen::Vector3f(rate_nr.x(), rate_nr.y(), 0.0f));
   if (p_.position.rate_source == LosRateSource::kFiniteDiff && p_.position.fd_filter == FdFilter::kAlphaBeta &&
       fd_vt_ok_ && fd_vt_lp_.allFinite())
-    vt.head<2>() = fd_vt_lp_;  // the heading law keeps the (faster) low-pass estimate
+    vt.head<2>() = fd_vt_lp_;  // the heading law keeps the low-pass estimate (follow_params.h)
   vt.z() = 0.0f;
   HeadingOutput ho;
   const Eigen::Vector3f los_n = geo_.r_nv * Eigen::Vector3f(eps_v.x(), eps_v.y(), 1.0f);

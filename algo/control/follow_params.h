@@ -64,7 +64,7 @@ struct PositionParams {
   // kFiniteDiff: the observer's filter. kLowPass: a first-order low-pass (fd_tau_s) of the
   // one-frame difference. That difference carries the per-frame centroid noise times the frame
   // rate, and a first-order low-pass of a differentiated white noise is flat at high frequency:
-  // the estimate moves by fd_tau-independent ~dt/(tau+dt) x 11 m/s per frame at 15 m, and
+  // the estimate moves by ~dt/(tau+dt) x 11 m/s per frame at 15 m (0.7 m/s at 0.5 s), and
   // (k1+k2) times that reached the acceleration setpoint (kestrel-sim square: a jumped by a
   // median 0.56 m/s^2 per frame and the body rates were above 1 rad/s a third of the time).
   // kAlphaBeta: a second-order (alpha-beta, steady-state constant-velocity Kalman) filter of the
@@ -72,8 +72,9 @@ struct PositionParams {
   // correct rel by 2 zeta w dt and v_t by w^2 dt of the innovation, w = fd_omega_rps,
   // zeta = fd_zeta. Its velocity estimate rolls off the position noise as 1/f; a target
   // accelerating at a is followed with a velocity lag of 2 zeta a / w. The heading law is
-  // given the low-pass estimate (fd_tau_s), updated beside it: in kestrel-sim it turned the
-  // vehicle onto the target's course better (see app/sim/scenarios/app/kestrel_sim.yaml).
+  // given the low-pass estimate (fd_tau_s), updated beside it. That choice is empirical: in
+  // kestrel-sim the yaw error was smaller with it (app/sim/scenarios/app/kestrel_sim.yaml),
+  // while tests/control's noise-free turn and noisy straight showed no lag or noise reason.
   FdFilter fd_filter = FdFilter::kLowPass;
   float fd_omega_rps = 2.0f;
   float fd_zeta = 0.7f;
