@@ -83,7 +83,7 @@ control:
   # finite_diff only: the observer's filter. lowpass: first-order low-pass of the one-frame
   # difference (fd_tau_s). alpha_beta: second-order filter of the relative position, natural
   # frequency fd_omega_rps, damping fd_zeta; its velocity estimate rolls the centroid noise
-  # off (tests/control: 3x smaller frame-to-frame setpoint steps, 16x with fd_filter_position),
+  # off (tests/control: 2.6x smaller frame-to-frame setpoint steps, 6.7x with fd_filter_position),
   # and a target accelerating at a is followed with a velocity lag of 2 zeta a / omega. The
   # heading law keeps the low-pass estimate (fd_tau_s) in both modes.
   fd_filter: lowpass

@@ -78,7 +78,9 @@ struct FollowSim {
     at.valid = true;
     return at;
   }
-  algo::HeightSample height() const { return {-p.z(), t_ns, true}; }
+  // What a body-fixed downward rangefinder reads: the slant range along body z (the controller
+  // multiplies it by cos(roll) cos(pitch) = R_nb(2,2), HeightParams::tilt_compensate).
+  algo::HeightSample height() const { return {-p.z() / std::fmax(0.1f, r_nb(2, 2)), t_ns, true}; }
   algo::VelocitySample velocity() const { return {v, t_ns, true}; }
 
   // True normalized image position and rate of the target.
