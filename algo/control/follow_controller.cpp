@@ -241,20 +241,22 @@ const Setpoint& FollowController::step(const TargetInput& target, const Attitude
     } else if (same) {
       const float hdt = age_s(t_ns, fd_t_);
       const Eigen::Vector2f vt_raw = vc.head<2>() + (rel - fd_rel_) / hdt;
-      if (fd_vt_ok_ && p_.position.fd_filter == FdFilter::kAlphaBeta) {
-        // Predict with the vehicle velocity as known input, correct by the innovation.
-        const float w = p_.position.fd_omega_rps;
-        const float ga = std::fmin(1.0f, 2.0f * p_.position.fd_zeta * w * hdt);
-        const float gb = std::fmin(1.0f, w * w * hdt * hdt);
-        const Eigen::Vector2f pred = fd_rel_f_ + (fd_vt_ - vc.head<2>()) * hdt;
-        const Eigen::Vector2f r = rel - pred;
-        fd_rel_f_ = pred + ga * r;
-        fd_vt_ += (gb / hdt) * r;
+      if (fd_vt_ok_) {
+        // The low-pass estimate: the observer in kLowPass, the heading law's input in both.
         fd_vt_lp_ += (hdt / (p_.position.fd_tau_s + hdt)) * (vt_raw - fd_vt_lp_);
-        ab_step = true;
-      } else if (fd_vt_ok_) {
-        fd_vt_ += (hdt / (p_.position.fd_tau_s + hdt)) * (vt_raw - fd_vt_);
-        fd_vt_lp_ = fd_vt_;
+        if (p_.position.fd_filter == FdFilter::kAlphaBeta) {
+          // Predict with the vehicle velocity as known input, correct by the innovation.
+          const float w = p_.position.fd_omega_rps;
+          const float ga = std::fmin(1.0f, 2.0f * p_.position.fd_zeta * w * hdt);
+          const float gb = std::fmin(1.0f, w * w * hdt * hdt);
+          const Eigen::Vector2f pred = fd_rel_f_ + (fd_vt_ - vc.head<2>()) * hdt;
+          const Eigen::Vector2f r = rel - pred;
+          fd_rel_f_ = pred + ga * r;
+          fd_vt_ += (gb / hdt) * r;
+          ab_step = true;
+        } else {
+          fd_vt_ = fd_vt_lp_;
+        }
       } else {
         fd_vt_ = vt_raw;
         fd_vt_lp_ = fd_vt_;
@@ -266,7 +268,6 @@ const Setpoint& FollowController::step(const TargetInput& target, const Attitude
       fd_vt_ok_ = false;
       if (p_.position.fd_seed == FdSeed::kVehicle) {
         fd_vt_ = vc.head<2>();
-        fd_vt_lp_ = fd_vt_;
         fd_vt_ok_ = vc.head<2>().allFinite();
       } else if (p_.position.fd_seed == FdSeed::kTrack) {
         // The tracker's (ground-relative) velocity in the virtual plane, camera rotation zero.
@@ -276,13 +277,13 @@ const Setpoint& FollowController::step(const TargetInput& target, const Attitude
         const Eigen::Vector3f vg = h * (geo_.r_nv * Eigen::Vector3f(rate_v.x(), rate_v.y(), 0.0f));
         if (ok && vg.allFinite() && vg.head<2>().norm() <= p_.position.fd_seed_max_mps) {
           fd_vt_ = vg.head<2>();
-          fd_vt_lp_ = fd_vt_;
           fd_vt_ok_ = true;
         }
       }
+      fd_vt_lp_ = fd_vt_;  // both estimates start from the seed
     }
-    if (!hold_fd && !ab_step) fd_rel_f_ = rel;  // the alpha-beta filter starts on the measurement
     if (!hold_fd) {
+      if (!ab_step) fd_rel_f_ = rel;  // the alpha-beta filter starts on the measurement
       fd_have_ = true;
       fd_id_ = tr->id;
       fd_rel_ = rel;

@@ -55,19 +55,30 @@ struct FollowSim {
     return r;
   }
 
+  // Virtual frame of the 45-deg forward mount: x = vehicle right, y = vehicle back (level).
+  void virtual_axes(Eigen::Vector3f& xv, Eigen::Vector3f& yv) const {
+    xv = Eigen::Vector3f(-std::sin(yaw), std::cos(yaw), 0);
+    yv = Eigen::Vector3f(-std::cos(yaw), -std::sin(yaw), 0);
+  }
+  // The horizontal part of a NED vector in the virtual frame.
+  Eigen::Vector2f to_virtual(const Eigen::Vector3f& d) const {
+    Eigen::Vector3f xv, yv;
+    virtual_axes(xv, yv);
+    return Eigen::Vector2f(xv.dot(d), yv.dot(d));
+  }
+
   // Place the target so that the true virtual LOS is eps_v (vehicle level at this yaw).
   void place_target(const Eigen::Vector2f& eps_v) {
     const float h = -p.z();
-    // Virtual frame of the 45-deg forward mount: x = vehicle right, y = vehicle back (level).
-    const Eigen::Vector3f xv(-std::sin(yaw), std::cos(yaw), 0), yv(-std::cos(yaw), -std::sin(yaw), 0);
+    Eigen::Vector3f xv, yv;
+    virtual_axes(xv, yv);
     pt = p + h * (eps_v.x() * xv + eps_v.y() * yv + Eigen::Vector3f(0, 0, 1));
     pt.z() = 0;
   }
 
   Eigen::Vector2f true_eps_v() const {
     const Eigen::Vector3f d = pt - p;
-    const Eigen::Vector3f xv(-std::sin(yaw), std::cos(yaw), 0), yv(-std::cos(yaw), -std::sin(yaw), 0);
-    return Eigen::Vector2f(xv.dot(d), yv.dot(d)) / d.z();
+    return to_virtual(d) / d.z();
   }
 
   algo::Attitude attitude() const {

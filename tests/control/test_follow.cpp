@@ -270,9 +270,7 @@ TEST_CASE("alpha-beta observer: smaller setpoint steps on a noisy centroid, same
       if (i >= 23 * 30) {
         // 8-10 s after the step: the estimated relative velocity (virtual frame, h eps_dot^v)
         // against the truth, averaged over the noise.
-        const Eigen::Vector3f dvn = sim.vt - sim.v;
-        const Eigen::Vector3f xv(-std::sin(sim.yaw), std::cos(sim.yaw), 0), yv(-std::cos(sim.yaw), -std::sin(sim.yaw), 0);
-        dv_sum += c.status().eps_dot_v * -sim.p.z() - Eigen::Vector2f(xv.dot(dvn), yv.dot(dvn));
+        dv_sum += c.status().eps_dot_v * -sim.p.z() - sim.to_virtual(sim.vt - sim.v);
         ++n_dv;
       }
     }
