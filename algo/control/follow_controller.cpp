@@ -63,7 +63,9 @@ ControlStatus FollowController::init(const FollowParams& p) {
                   p.height.vel.out_max > 0 && p.attitude_max_age_s > 0 && p.height_max_age_s > 0 &&
                   p.target_max_age_s > 0 && p.dt_max_s > 0 && p.lost_timeout_s >= 0 && p.coast_s >= 0 && std::isfinite(p.coast_s) &&
                   p.acquire_timeout_s >= 0 && pp.fd_tau_s > 0 && pp.fd_omega_rps > 0 && pp.fd_zeta > 0 &&
-                  std::isfinite(pp.fd_omega_rps) && std::isfinite(pp.fd_zeta);
+                  std::isfinite(pp.fd_omega_rps) && std::isfinite(pp.fd_zeta) &&
+                  (!p.view.keep_in_view || (p.view.margin >= 0 && std::isfinite(p.view.y_top) &&
+                                            p.view.y_top < 0 && p.view.y_top + p.view.margin < 0));
   Eigen::Matrix3f r_hv;
   if (!ok || virtual_from_mount(p.mount_r_cb, r_hv) != VirtualFrameStatus::kOk) {
     init_ = false;
@@ -373,9 +375,14 @@ const Setpoint& FollowController::step(const TargetInput& target, const Attitude
     rate_err -= (ff * w) * Eigen::Vector2f(-ed.y(), ed.x());
     a_ff = (h * w * w) * ed;  // centripetal part: exact, not scaled
   }
-  pos_.step(eps_v, rate_err, lambda, geo_.r_nv, vmeas, dt, po, a_ff);
+  // Keep-in-view limit on the measured line of sight (not the filtered eps^v the law may use).
+  const ViewLimiter view(p_.view, geo_.r_nv * (geo_.r_vc * Eigen::Vector3f(eps_c.x(), eps_c.y(), 1.0f)), geo_.yaw_rad,
+                         p_.mount_r_cb);
+  pos_.step(eps_v, rate_err, lambda, geo_.r_nv, vmeas, dt, po, a_ff, p_.view.keep_in_view ? &view : nullptr);
   st_.accel_saturated = po.accel_saturated;
   st_.vel_limited = po.vel_limited;
+  st_.view_limited = po.view_limited;
+  if (po.view_limited) ++st_.view_limited_cycles;
 
   // Target ground velocity (heading law input): v_t = v_c + R_n^v h (eps_dot^v + psi_dot e3 x eps^v).
   Eigen::Vector2f rate_nr = eps_dot_v;  // LOS rate in a non-yawing frame

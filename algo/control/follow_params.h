@@ -14,6 +14,7 @@
 
 #include <Eigen/Core>
 
+#include "algo/control/view_limit.h"
 #include "algo/control/virtual_frame.h"
 
 namespace kestrel::algo {
@@ -165,6 +166,9 @@ struct FollowParams {
   PositionParams position;
   HeadingParams heading;
   HeightParams height;
+  // Keep-in-view limit on the horizontal acceleration (view_limit.h); the image rectangle is
+  // set by the application from the calibration.
+  ViewParams view;
   Eigen::Matrix3f mount_r_cb = camera_mount_pitched_down(0.78539816f);  // body -> camera
   OutputMode output = OutputMode::kAccel;
   YawOutput yaw_output = YawOutput::kYawRate;

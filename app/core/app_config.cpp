@@ -164,6 +164,8 @@ void read_control(Section s, algo::FollowParams& p, bool& auto_engage) {
   s.num("fd_omega_rps", p.position.fd_omega_rps, 0.1, 20);
   s.num("fd_zeta", p.position.fd_zeta, 0.1, 3);
   s.flag("fd_filter_position", p.position.fd_filter_position);
+  s.flag("keep_in_view", p.view.keep_in_view);
+  s.num("view_margin", p.view.margin, 0, 0.5);
   if (int i = s.choice("fd_seed", {"difference", "track", "vehicle"}); i >= 0) p.position.fd_seed = static_cast<algo::FdSeed>(i);
   s.flag("range_tilt_compensate", p.height.tilt_compensate);
   s.num("height_min_m", p.position.height_min_m, 0.1, 100);

@@ -103,6 +103,8 @@ class Application {
   const algo::FrontendDebug& frontend_debug() const { return debug_; }
   const algo::Setpoint& setpoint() const { return follow_.setpoint(); }
   const algo::FollowStatus& follow_status() const { return follow_.status(); }
+  // The controller's parameters as init() gave them (control.* plus what the calibration sets).
+  const algo::FollowParams& follow_params() const { return follow_.params(); }
   const hal::mavlink::FcuProtocol& fcu() const { return fcu_; }
   const AppCounters& counters() const { return counters_; }
   const hal::FrameView& last_frame() const { return frame_.view(); }

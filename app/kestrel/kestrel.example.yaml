@@ -64,6 +64,14 @@ control:
   accel_max_mps2: 3.0
   vel_max_mps: 8.0
   closing_speed_max_mps: 3.0
+  # beyond the paper: scale the horizontal acceleration down so that the tilt it takes does not
+  # lift the target above the image's top edge minus view_margin (normalized; the edge comes
+  # from the calibration). A body-fixed camera pitches with the vehicle: chasing a target that
+  # accelerates away pitches it out of the top of the image (algo/control/view_limit.h). Only
+  # the top edge: braking is never limited. Off by default; kestrel-sim fast with a 45-deg
+  # camera kept the car in view 13.6 s instead of 4 s, but could not keep up either way
+  keep_in_view: false
+  view_margin: 0.1
   # drag feedforward a = (lin + quad |v|) v, 1/s and 1/m (acceleration setpoints carry no
   # drag term); identify from a log: accel setpoint vs measured accel at steady speeds. 0: off
   drag_ff_lin_per_s: 0.0

@@ -10,6 +10,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "algo/camera/camera_model.h"
 #include "app/core/application.h"
 #include "hal/mavlink/frame.h"
 #include "hal/mavlink/messages.h"
@@ -179,4 +180,45 @@ TEST_CASE("init refuses a camera whose size differs from the configuration") {
   std::string err;
   REQUIRE_FALSE(a.init(err));
   REQUIRE(err.find("320x240") != std::string::npos);
+}
+
+TEST_CASE("control.keep_in_view: the top image edge comes from the calibration; an unusable one is refused") {
+  rt::VirtualClock clock;
+  test::RigCamera cam(clock, 640, 480, /*target=*/false);
+  app::AppHal h;
+  h.camera = &cam;
+  h.clock = &clock;
+  app::AppConfig cfg;
+  cfg.control.view.keep_in_view = true;
+  cfg.intrinsics_override = true;
+  cfg.intrinsics = algo::intrinsics_from_hfov(640, 480, 70.0);
+  {
+    app::Application a(cfg, h);
+    std::string err;
+    REQUIRE(a.init(err));
+    CHECK(a.follow_params().view.y_top == Approx(-cfg.intrinsics.cy / cfg.intrinsics.fy).epsilon(1e-5));
+  }
+  {
+    // Barrel distortion pulls the border's corners in: the top edge is its lowest point, the
+    // middle of the top border, further out than a pinhole's.
+    app::AppConfig c2 = cfg;
+    c2.intrinsics.dist = {-0.25, 0.05, 0, 0, 0};
+    app::Application a(c2, h);
+    std::string err;
+    REQUIRE(a.init(err));
+    algo::CameraModel m;
+    REQUIRE(m.init(c2.intrinsics) == algo::CameraStatus::kOk);
+    Eigen::Vector2d mid;
+    REQUIRE(m.unproject({319.5, 0.0}, mid) == algo::CameraStatus::kOk);
+    CHECK(a.follow_params().view.y_top == Approx(mid.y()).margin(1e-4));
+    CHECK(a.follow_params().view.y_top < -cfg.intrinsics.cy / cfg.intrinsics.fy);
+  }
+  {
+    app::AppConfig c3 = cfg;
+    c3.intrinsics.cy = -20.0;  // principal point above the image: no top edge above the axis
+    app::Application a(c3, h);
+    std::string err;
+    REQUIRE_FALSE(a.init(err));
+    CHECK(err.find("keep_in_view") != std::string::npos);
+  }
 }

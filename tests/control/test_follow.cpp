@@ -647,6 +647,17 @@ TEST_CASE("init rejects bad parameters") {
   p = FollowParams{};
   p.position.fd_tau_s = -1.0f;
   CHECK(c.init(p) == ControlStatus::kInvalidArgument);
+  p = FollowParams{};
+  p.view.keep_in_view = true;
+  CHECK(c.init(p) == ControlStatus::kOk);
+  p.view.margin = 0.6f;  // leaves no image
+  CHECK(c.init(p) == ControlStatus::kInvalidArgument);
+  p.view.margin = NAN;
+  CHECK(c.init(p) == ControlStatus::kInvalidArgument);
+  p.view.keep_in_view = false;  // off: the edge and margin are not used
+  CHECK(c.init(p) == ControlStatus::kOk);
+  p.position.k1 = -1.0f;  // (leaves the controller uninitialised for the check below)
+  CHECK(c.init(p) == ControlStatus::kInvalidArgument);
   // An uninitialised controller still answers with a finite hold.
   const Setpoint& s = c.step({}, Attitude{}, HeightSample{}, nullptr, 0);
   CHECK(s.mode == SetpointMode::kHold);

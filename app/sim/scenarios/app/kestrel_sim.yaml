@@ -72,3 +72,8 @@ control:
   # each corner; the firmware default 3 s turned every stop into a permanent hold (re-engage
   # needed). 6 s covers a 4 s stop plus re-acquisition; the setpoint while lost is the same hold.
   lost_timeout_s: 6.0
+  # keep_in_view stays off (firmware default): over 29 runs (10 scenarios, 2-3 seeds, fast at 45
+  # deg) lost s summed 208.1 with it against 222.9 without, all of the gain in fast (38 against
+  # 42 s a run: the car stays in view longer, the vehicle still falls behind); the rest 93.0
+  # against 94.6, chaotic both ways. Guarding the whole image (not only the top edge) refused the
+  # braking at stop_and_go's stops: 256.5.
