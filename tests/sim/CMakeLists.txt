@@ -122,8 +122,10 @@ kestrel_sim_test(sim_figure8 figure8 25 acquired==true time_lost_s<=4 app.final_
 #   re-acquisition pitches the far car out of the top of the image, see the closing note.)
 # occlusion 30 s: lost under the trees, re-acquired late or not (lost 9.5 s [8.2], target 6 s): gap.
 kestrel_sim_test(sim_occlusion occlusion 30 acquired==true app.losses>=1)
-# fast 25 s (8 m/s): lost at the first corner, not re-acquired (lost 15.7-20.7 s [15.3]): gap.
-kestrel_sim_test(sim_fast fast 25 acquired==true)
+# fast 25 s (8 m/s, camera 30 deg down since fast.yaml says why; at 45 deg it was lost at
+# the first corner or while accelerating, 15.7-20.7 s): lost 0 s, follows at the end [0, RMS
+# 0.58]; full length seeds 1/2/3/6 lost 0 s, follow RMS 0.54-0.56 against 0.15: gap (trails 7 m).
+kestrel_sim_test(sim_fast fast 25 acquired==true time_lost_s<=1 app.final_state==follow)
 # Faults: the safe behaviour (hold on the fault, resume after it) and no crash.
 # fault_camera 42 s (drops 15-20 s, stall 25-26.5 s, exposure 35-41 s): holds and re-acquires
 #   (14-18 re-acquisitions [16]; lost 1.0-11.8 s [5.7], target 4 s).
