@@ -61,7 +61,7 @@ ControlStatus FollowController::init(const FollowParams& p) {
                   pp.height_min_m > 0 && pp.closing_speed_max_mps > 0 && pp.drag_ff_lin_per_s >= 0 && pp.drag_ff_quad_per_m >= 0 && pp.autopilot_vel_tau_s >= 0 && pp.eps_v_max > 0 && p.heading.yaw_rate_max_rps > 0 &&
                   p.heading.k_yaw > 0 && pp.eps_d_rotation_ff >= 0 && pp.eps_d_rotation_ff <= 1 && p.heading.los_weight >= 0 && p.heading.los_weight <= 1 && p.heading.vel_tau_s >= 0 && p.height.accel.out_max > 0 &&
                   p.height.vel.out_max > 0 && p.attitude_max_age_s > 0 && p.height_max_age_s > 0 &&
-                  p.target_max_age_s > 0 && p.dt_max_s > 0 && p.lost_timeout_s >= 0 && p.coast_s >= 0 && std::isfinite(p.coast_s) &&
+                  p.target_max_age_s > 0 && p.dt_max_s > 0 && p.lost_timeout_s >= 0 && p.lost_continue_s >= 0 && std::isfinite(p.lost_continue_s) && p.lost_continue_after_s >= 0 && p.coast_s >= 0 && std::isfinite(p.coast_s) &&
                   p.acquire_timeout_s >= 0 && pp.fd_tau_s > 0 && pp.fd_omega_rps > 0 && pp.fd_zeta > 0 &&
                   std::isfinite(pp.fd_omega_rps) && std::isfinite(pp.fd_zeta) &&
                   (!p.view.keep_in_view || (p.view.margin >= 0 && std::isfinite(p.view.y_top) &&
@@ -123,6 +123,17 @@ const Setpoint& FollowController::hold(SetpointReason r, std::int64_t t_ns) {
   sp_.target_id = 0;
   sp_.t_ns = t_ns;
   st_.reason = r;
+  return sp_;
+}
+
+const Setpoint& FollowController::lost_command(SetpointReason r, std::int64_t t_ns) {
+  if (r != SetpointReason::kTargetLost || !continue_ok_ || !(p_.lost_continue_s > 0.0f) ||
+      !(age_s(t_ns, st_.state_since_ns) <= p_.lost_continue_s))
+    return hold(r, t_ns);
+  hold(r, t_ns);  // the hold's fields (yaw, reason), then the velocity
+  sp_.mode = SetpointMode::kVelocity;
+  sp_.vel_ned = Eigen::Vector3f(continue_vel_.x(), continue_vel_.y(), 0.0f);
+  sp_.accel_ned.setZero();
   return sp_;
 }
 
@@ -327,14 +338,14 @@ const Setpoint& FollowController::step(const TargetInput& target, const Attitude
           enter(FollowState::kHold, t_ns);
           return hold(SetpointReason::kLostTimeout, t_ns);
         }
-        return hold(fault, t_ns);
+        return lost_command(fault, t_ns);
       }
       enter(FollowState::kFollow, t_ns);
       break;
     case FollowState::kFollow:
       if (fault != SetpointReason::kFollowing) {
         enter(FollowState::kLost, t_ns);
-        return hold(fault, t_ns);
+        return lost_command(fault, t_ns);
       }
       break;
   }
@@ -347,6 +358,7 @@ const Setpoint& FollowController::step(const TargetInput& target, const Attitude
     height_.reset_integrator();
     yaw_rate_ff_ = 0.0f;
     fresh_entry_ = false;
+    episode_since_ns_ = t_ns;
   }
   st_.target_id = tr->id;
   st_.coasting = coasting;
@@ -396,7 +408,16 @@ const Setpoint& FollowController::step(const TargetInput& target, const Attitude
   const Eigen::Vector3f los_n = geo_.r_nv * Eigen::Vector3f(eps_v.x(), eps_v.y(), 1.0f);
   const float bearing = los_n.head<2>().norm() > 1e-3f ? std::atan2(los_n.y(), los_n.x())
                                                         : std::numeric_limits<float>::quiet_NaN();
-  head_.step(vt, geo_.yaw_rad, dt, ho, bearing);
+  if (coasting && p_.heading.hold_coasting) {
+    // Heading held on a coasting target (follow_params.h): yaw rate 0, the last desired yaw kept.
+    ho.yaw_desired_rad = st_.yaw_desired_rad;
+    ho.yaw_sp_rad = geo_.yaw_rad;
+    ho.yaw_rate_sp_rps = 0.0f;
+    ho.course_valid = st_.course_valid;
+    ho.v_target_ned = st_.v_target_ned;
+  } else {
+    head_.step(vt, geo_.yaw_rad, dt, ho, bearing);
+  }
   st_.yaw_desired_rad = ho.yaw_desired_rad;
   yaw_rate_ff_ = std::isfinite(ho.yaw_rate_sp_rps) ? ho.yaw_rate_sp_rps : 0.0f;
   st_.course_valid = ho.course_valid;
@@ -430,6 +451,15 @@ const Setpoint& FollowController::step(const TargetInput& target, const Attitude
   }
   sp_ = s;
   st_.reason = SetpointReason::kFollowing;
+  // The lost_continue_s velocity: the position law's target velocity (observer) if it has one.
+  {
+    const Eigen::Vector2f vcont = (p_.position.rate_source == LosRateSource::kFiniteDiff && fd_vt_ok_)
+                                      ? fd_vt_
+                                      : Eigen::Vector2f(ho.v_target_ned);
+    continue_ok_ = vcont.allFinite() && vcont.norm() <= p_.position.vel_max_mps &&
+                   age_s(t_ns, episode_since_ns_) >= p_.lost_continue_after_s;
+    continue_vel_ = continue_ok_ ? vcont : Eigen::Vector2f::Zero();
+  }
   return sp_;
 }
 

@@ -136,6 +136,9 @@ struct HeadingParams {
   // stays within los_deadband_rad of the target's bearing (field-of-view keeping).
   float los_weight = 0.0f;
   float los_deadband_rad = 0.0f;
+  // While the followed target is coasting (FollowParams::coast_s), hold the heading (yaw rate
+  // 0) instead of steering on a course estimate the last, thinning measurements may have bent.
+  bool hold_coasting = false;
 };
 
 struct PidGains {
@@ -174,6 +177,16 @@ struct FollowParams {
   YawOutput yaw_output = YawOutput::kYawRate;
   float acquire_timeout_s = 10.0f;   // acquire -> hold
   float lost_timeout_s = 3.0f;       // lost -> hold
+  // Beyond the paper: for the first lost_continue_s of `lost` caused by the target alone (no
+  // selected target, or a coast past coast_s; never an attitude, height or stale-input fault)
+  // the vehicle keeps flying at the target's last estimated ground velocity (velocity setpoint,
+  // yaw rate 0, no climb) instead of stopping, so that a target hidden for a few seconds
+  // (under trees) comes out of cover where the camera looks. 0: hold at once. Only after a
+  // follow episode of at least lost_continue_after_s on the same target (an established track):
+  // kestrel-sim gusts seed 2 followed a false track for a moment before the car moved, lost it
+  // and flew on at its velocity, 20 m away from the car, which it never found (75 s lost).
+  float lost_continue_s = 0.0f;
+  float lost_continue_after_s = 2.0f;
   // Ride-through of brief detection gaps: while following, a selected target that is coasting
   // (TrackReport::good false: the tracker predicts it without measurements, the selector keeps
   // its ID) is followed with the normal law on its predicted eps and rate for as long as its

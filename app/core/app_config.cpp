@@ -175,6 +175,9 @@ void read_control(Section s, algo::FollowParams& p, bool& auto_engage) {
   s.num("k_yaw", p.heading.k_yaw, 0.05, 20);
   s.num("yaw_los_weight", p.heading.los_weight, 0, 1);
   s.num("yaw_los_deadband_rad", p.heading.los_deadband_rad, 0, 3.14);
+  s.flag("yaw_hold_coasting", p.heading.hold_coasting);
+  s.num("lost_continue_s", p.lost_continue_s, 0, 30);
+  s.num("lost_continue_after_s", p.lost_continue_after_s, 0, 60);
   s.num("heading_speed_on_mps", p.heading.speed_on_mps, 0, 20);
   s.num("heading_speed_off_mps", p.heading.speed_off_mps, 0, 20);
   s.num("acquire_timeout_s", p.acquire_timeout_s, 0.1, 3600);

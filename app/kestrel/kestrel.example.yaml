@@ -119,6 +119,16 @@ control:
   lost_timeout_s: 3.0
   # keep following a coasting (predicted, no measurement) target this long before "lost"
   coast_s: 0.7
+  # hold the heading (yaw rate 0) while the followed target coasts, instead of turning on a
+  # course estimate the last, thinning measurements may have bent (a car going under a tree)
+  yaw_hold_coasting: false
+  # beyond the paper: for this long after the target is lost (target faults only; a stale
+  # attitude or rangefinder holds at once) fly on at the target's last estimated ground velocity
+  # (velocity setpoint, yaw rate 0, no climb), then hold; 0: hold at once. For targets that
+  # pass under cover in open terrain; the vehicle flies blind meanwhile
+  lost_continue_s: 0.0
+  # ... only after following the same target this long (not a track followed for a moment)
+  lost_continue_after_s: 2.0
   # older attitude: hold
   attitude_max_age_s: 0.1
   # older rangefinder reading: hold

@@ -876,3 +876,112 @@ TEST_CASE("rotating eps_d feedforward: the LOS error through a 90-deg turn shrin
   }
   }
 }
+
+TEST_CASE("lost_continue_s: a lost target is flown after at its last velocity, then held; other faults hold at once") {
+  for (const bool finite_diff : {false, true}) {
+    FollowParams p;
+    p.lost_continue_s = 2.0f;
+    p.lost_timeout_s = 4.0f;
+    p.height.height_sp_m = 10.0f;
+    if (finite_diff) p.position.rate_source = LosRateSource::kFiniteDiff;
+    FollowController c;
+    REQUIRE(c.init(p) == ControlStatus::kOk);
+    FollowSim sim;
+    start_on_target(c, sim, p, Eigen::Vector3f(3, 1, 0), true);
+    for (int i = 0; i < 150; ++i) REQUIRE(cycle(c, sim).mode == SetpointMode::kAccel);
+    // Hidden: velocity setpoints at the target's velocity for 2 s, yaw rate 0, no climb.
+    int cont = 0, held = 0;
+    for (int i = 0; i < 150; ++i) {
+      const Setpoint& s = cycle(c, sim, true, /*see=*/false);
+      REQUIRE(s.reason == (c.state() == FollowState::kHold ? SetpointReason::kLostTimeout : SetpointReason::kTargetLost));
+      const float t_lost = static_cast<float>(i) * kDt;
+      if (t_lost <= p.lost_continue_s - 1e-3f) {
+        REQUIRE(s.mode == SetpointMode::kVelocity);
+        REQUIRE((s.vel_ned - Eigen::Vector3f(3, 1, 0)).norm() < 0.15f);
+        REQUIRE(s.yaw_rate_rps == 0.0f);
+        ++cont;
+      } else if (t_lost > p.lost_continue_s + 0.05f) {
+        REQUIRE(s.mode == SetpointMode::kHold);
+        REQUIRE(s.vel_ned.isZero());
+        ++held;
+      }
+    }
+    CHECK(cont >= 59);
+    CHECK(held > 80);
+    CHECK(c.state() == FollowState::kHold);  // lost_timeout_s
+    // The vehicle kept flying with the target for those 2 s: it is still near it.
+    CHECK((sim.p - sim.pt).head<2>().norm() < 20.0f);
+  }
+  // Not for faults of the vehicle's own inputs: a stale attitude while following holds at once.
+  FollowParams p;
+  p.lost_continue_s = 2.0f;
+  FollowController c;
+  REQUIRE(c.init(p) == ControlStatus::kOk);
+  FollowSim sim;
+  start_on_target(c, sim, p, Eigen::Vector3f(3, 0, 0), true);
+  for (int i = 0; i < 60; ++i) REQUIRE(cycle(c, sim).mode == SetpointMode::kAccel);
+  TrackReport tr;
+  REQUIRE(sim.track(tr));
+  Attitude old = sim.attitude();
+  old.t_ns -= 500'000'000;
+  const Setpoint& s = c.step({&tr, sim.t_ns}, old, sim.height(), nullptr, sim.t_ns);
+  CHECK(s.mode == SetpointMode::kHold);
+  CHECK(s.reason == SetpointReason::kAttitudeStale);
+  // A follow episode shorter than lost_continue_after_s (2 s): not an established track, hold.
+  {
+    FollowParams ps;
+    ps.lost_continue_s = 2.0f;
+    FollowController cs;
+    REQUIRE(cs.init(ps) == ControlStatus::kOk);
+    FollowSim ss;
+    start_on_target(cs, ss, ps, Eigen::Vector3f(3, 0, 0), true);
+    for (int i = 0; i < 45; ++i) REQUIRE(cycle(cs, ss).mode == SetpointMode::kAccel);  // 1.5 s
+    CHECK(cycle(cs, ss, true, false).mode == SetpointMode::kHold);
+  }
+  // lost_continue_s 0 (the default): hold at once.
+  FollowParams p0;
+  FollowController c0;
+  REQUIRE(c0.init(p0) == ControlStatus::kOk);
+  FollowSim sim0;
+  start_on_target(c0, sim0, p0, Eigen::Vector3f(3, 0, 0), true);
+  for (int i = 0; i < 60; ++i) REQUIRE(cycle(c0, sim0).mode == SetpointMode::kAccel);
+  CHECK(cycle(c0, sim0, true, false).mode == SetpointMode::kHold);
+  p0.lost_continue_s = NAN;
+  CHECK(c0.init(p0) == ControlStatus::kInvalidArgument);
+}
+
+TEST_CASE("heading.hold_coasting: the heading is held while the followed target coasts") {
+  auto run = [](bool hold) {
+    FollowParams p;
+    p.heading.hold_coasting = hold;
+    p.coast_s = 1.0f;
+    FollowController c;
+    REQUIRE(c.init(p) == ControlStatus::kOk);
+    FollowSim sim;
+    start_on_target(c, sim, p, Eigen::Vector3f(3, 0, 0), true);
+    for (int i = 0; i < 90; ++i) REQUIRE(cycle(c, sim).mode == SetpointMode::kAccel);
+    // The target turns 90 deg while the tracker only predicts it (coasting reports).
+    sim.vt = Eigen::Vector3f(0, 3, 0);
+    float max_rate = 0.0f;
+    for (int i = 0; i < 25; ++i) {
+      TrackReport tr;
+      REQUIRE(sim.track(tr));
+      tr.good = false;
+      tr.since_update_s = static_cast<float>(i) * kDt;
+      const Setpoint& sp = step_with(c, sim, tr);
+      REQUIRE(sp.mode == SetpointMode::kAccel);
+      REQUIRE(c.status().coasting);
+      max_rate = std::fmax(max_rate, std::fabs(sp.yaw_rate_rps));
+    }
+    // Measured again: the heading law resumes.
+    float rate_after = 0.0f;
+    for (int i = 0; i < 30; ++i) rate_after = std::fmax(rate_after, std::fabs(cycle(c, sim).yaw_rate_rps));
+    return std::make_pair(max_rate, rate_after);
+  };
+  const auto [held, held_after] = run(true);
+  const auto [free, free_after] = run(false);
+  CHECK(held == 0.0f);
+  CHECK(free > 0.1f);
+  CHECK(held_after > 0.1f);
+  (void)free_after;
+}

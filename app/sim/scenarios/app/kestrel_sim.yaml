@@ -77,3 +77,10 @@ control:
   # 42 s a run: the car stays in view longer, the vehicle still falls behind); the rest 93.0
   # against 94.6, chaotic both ways. Guarding the whole image (not only the top edge) refused the
   # braking at stop_and_go's stops: 256.5.
+  # lost_continue_s and yaw_hold_coasting stay off too. With lost_continue_s 3 (after 4 s of
+  # following) and the heading held while coasting, occlusion rides through its trees (seeds
+  # 5/1/2/3 lost 7.7/11.7/20.3/12.1 s against 23.1/23.4/23.1/22.9) and 29 runs (fast at 30 deg)
+  # lose 112.8 s against 94.6, because stop_and_go seed 3 (the default) flew on past the stopping
+  # car and lost it for good (55.1 against 15.0 s): a stopped target and a hidden one look the
+  # same to the controller. After 2 s instead of 4, gusts seed 2 flew off on a false track
+  # followed before the car moved (never acquired the car).
