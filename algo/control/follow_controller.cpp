@@ -61,7 +61,7 @@ ControlStatus FollowController::init(const FollowParams& p) {
                   pp.height_min_m > 0 && pp.closing_speed_max_mps > 0 && pp.drag_ff_lin_per_s >= 0 && pp.drag_ff_quad_per_m >= 0 && pp.autopilot_vel_tau_s >= 0 && pp.eps_v_max > 0 && p.heading.yaw_rate_max_rps > 0 &&
                   p.heading.k_yaw > 0 && pp.eps_d_rotation_ff >= 0 && pp.eps_d_rotation_ff <= 1 && p.heading.los_weight >= 0 && p.heading.los_weight <= 1 && p.heading.vel_tau_s >= 0 && p.height.accel.out_max > 0 &&
                   p.height.vel.out_max > 0 && p.attitude_max_age_s > 0 && p.height_max_age_s > 0 &&
-                  p.target_max_age_s > 0 && p.dt_max_s > 0 && p.lost_timeout_s >= 0 && p.lost_continue_s >= 0 && std::isfinite(p.lost_continue_s) && p.lost_continue_after_s >= 0 && p.coast_s >= 0 && std::isfinite(p.coast_s) &&
+                  p.target_max_age_s > 0 && p.dt_max_s > 0 && p.lost_timeout_s >= 0 && p.lost_continue_s >= 0 && std::isfinite(p.lost_continue_s) && p.lost_continue_after_s >= 0 && p.lost_continue_decay_s >= 0 && p.coast_s >= 0 && std::isfinite(p.coast_s) &&
                   p.acquire_timeout_s >= 0 && pp.fd_tau_s > 0 && pp.fd_omega_rps > 0 && pp.fd_zeta > 0 &&
                   std::isfinite(pp.fd_omega_rps) && std::isfinite(pp.fd_zeta) &&
                   (!p.view.keep_in_view || (p.view.margin >= 0 && std::isfinite(p.view.y_top) &&
@@ -132,7 +132,8 @@ const Setpoint& FollowController::lost_command(SetpointReason r, std::int64_t t_
     return hold(r, t_ns);
   hold(r, t_ns);  // the hold's fields (yaw, reason), then the velocity
   sp_.mode = SetpointMode::kVelocity;
-  sp_.vel_ned = Eigen::Vector3f(continue_vel_.x(), continue_vel_.y(), 0.0f);
+  const float k = p_.lost_continue_decay_s > 0.0f ? std::exp(-age_s(t_ns, st_.state_since_ns) / p_.lost_continue_decay_s) : 1.0f;
+  sp_.vel_ned = Eigen::Vector3f(k * continue_vel_.x(), k * continue_vel_.y(), 0.0f);
   sp_.accel_ned.setZero();
   return sp_;
 }

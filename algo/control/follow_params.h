@@ -187,6 +187,10 @@ struct FollowParams {
   // and flew on at its velocity, 20 m away from the car, which it never found (75 s lost).
   float lost_continue_s = 0.0f;
   float lost_continue_after_s = 2.0f;
+  // The velocity decays as exp(-t/decay) over those seconds (0: constant): a stopped target is
+  // lost the same way as a hidden one (not "moving"), and a constant velocity flew past the
+  // stopping car in stop_and_go (seed 3: 55.1 s lost against 10.2 with 6 s).
+  float lost_continue_decay_s = 0.0f;
   // Ride-through of brief detection gaps: while following, a selected target that is coasting
   // (TrackReport::good false: the tracker predicts it without measurements, the selector keeps
   // its ID) is followed with the normal law on its predicted eps and rate for as long as its

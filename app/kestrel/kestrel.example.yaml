@@ -129,6 +129,9 @@ control:
   lost_continue_s: 0.0
   # ... only after following the same target this long (not a track followed for a moment)
   lost_continue_after_s: 2.0
+  # ... its velocity decaying as exp(-t / decay) (0: constant); a stopped target is lost like a
+  # hidden one, and a constant velocity flies past it
+  lost_continue_decay_s: 0.0
   # older attitude: hold
   attitude_max_age_s: 0.1
   # older rangefinder reading: hold

@@ -912,6 +912,22 @@ TEST_CASE("lost_continue_s: a lost target is flown after at its last velocity, t
     // The vehicle kept flying with the target for those 2 s: it is still near it.
     CHECK((sim.p - sim.pt).head<2>().norm() < 20.0f);
   }
+  // With lost_continue_decay_s the velocity decays as exp(-t / decay).
+  {
+    FollowParams p;
+    p.lost_continue_s = 2.0f;
+    p.lost_continue_decay_s = 1.0f;
+    FollowController c;
+    REQUIRE(c.init(p) == ControlStatus::kOk);
+    FollowSim sim;
+    start_on_target(c, sim, p, Eigen::Vector3f(3, 0, 0), true);
+    for (int i = 0; i < 150; ++i) REQUIRE(cycle(c, sim).mode == SetpointMode::kAccel);
+    const float v0 = cycle(c, sim, true, false).vel_ned.x();
+    for (int i = 1; i < 30; ++i) (void)cycle(c, sim, true, false);
+    const Setpoint& s = cycle(c, sim, true, false);  // 1 s after the loss
+    REQUIRE(s.mode == SetpointMode::kVelocity);
+    CHECK(s.vel_ned.x() == Approx(v0 * std::exp(-1.0f)).epsilon(0.02));
+  }
   // Not for faults of the vehicle's own inputs: a stale attitude while following holds at once.
   FollowParams p;
   p.lost_continue_s = 2.0f;

@@ -72,6 +72,12 @@ set_tests_properties(sim_determinism PROPERTIES LABELS sim TIMEOUT 300)
 #   gusts {1.20 / 0.206 / 3}, stop_and_go {4.03, follows at the end}, fault_camera {1.17,
 #   follows}, fault_link {3.93, follows}, fault_sensors {2.23, follows}, figure8 {1.70, follows},
 #   occlusion {8.10, lost at the end}, fast {13.2, hold}.
+#   With fast's 30-deg camera and start fix, and the ride-through of a hidden target
+#   (control.lost_continue_s 3, decay 6 s, after 4 s; yaw_hold_coasting; 2026-12-17, third
+#   session): square {0 / 0.117 / 0}, straight_past_structure {0 / 0.064 / 0}, crossing {0.60 /
+#   0.117 / 3}, gusts {0.87 / 0.139 / 2}, stop_and_go {5.20, lost at the end}, fault_camera
+#   {1.40, follows}, fault_link {3.93, follows}, fault_sensors {2.23, follows}, figure8 {0.47,
+#   follows}, occlusion {4.30, lost at the end}, fast {0 / 0.581, follows}.
 # square 40 s (two corners): never lost; yaw RMS 0.145-0.154 rad (target 0.15); follow error
 #   RMS 0.254 / max 0.52 (targets 0.05 / 0.25: NOT met; dominated by the 90-deg corners, where
 #   the desired point one height ahead swings with the heading).
@@ -121,7 +127,10 @@ kestrel_sim_test(sim_figure8 figure8 25 acquired==true time_lost_s<=4 app.final_
 #   the first canopy the vehicle holds while the car drives on, and full acceleration after the
 #   re-acquisition pitches the far car out of the top of the image, see the closing note.)
 # occlusion 30 s: lost under the trees, re-acquired late or not (lost 9.5 s [8.2], target 6 s): gap.
-kestrel_sim_test(sim_occlusion occlusion 30 acquired==true app.losses>=1)
+# Since the sim rides through a hidden target (control.lost_continue_s 3, 2026-12-17, third
+#   session): lost 4.30 s, re-acquired after the first canopy [4.30, 2 losses, 1 re-acquisition];
+#   full length, seeds 1-6, 11.0-18.9 s (was 22.9-23.7): the 6 s criterion is still a gap there.
+kestrel_sim_test(sim_occlusion occlusion 30 acquired==true app.losses>=1 app.reacquisitions>=1 time_lost_s<=6)
 # fast 25 s (8 m/s, camera 30 deg down since fast.yaml says why; at 45 deg it was lost at
 # the first corner or while accelerating, 15.7-20.7 s): lost 0 s, follows at the end [0, RMS
 # 0.58]; full length seeds 1/2/3/6 lost 0 s, follow RMS 0.54-0.56 against 0.15: gap (trails 7 m).

@@ -77,10 +77,17 @@ control:
   # 42 s a run: the car stays in view longer, the vehicle still falls behind); the rest 93.0
   # against 94.6, chaotic both ways. Guarding the whole image (not only the top edge) refused the
   # braking at stop_and_go's stops: 256.5.
-  # lost_continue_s and yaw_hold_coasting stay off too. With lost_continue_s 3 (after 4 s of
-  # following) and the heading held while coasting, occlusion rides through its trees (seeds
-  # 5/1/2/3 lost 7.7/11.7/20.3/12.1 s against 23.1/23.4/23.1/22.9) and 29 runs (fast at 30 deg)
-  # lose 112.8 s against 94.6, because stop_and_go seed 3 (the default) flew on past the stopping
-  # car and lost it for good (55.1 against 15.0 s): a stopped target and a hidden one look the
-  # same to the controller. After 2 s instead of 4, gusts seed 2 flew off on a false track
-  # followed before the car moved (never acquired the car).
+  # Riding through a hidden target (follow_params.h): lost for target reasons after >= 4 s of
+  # following, the vehicle flies on for 3 s at the target's last velocity, decaying with 6 s,
+  # the heading held while the target coasts; then the hold. Lost s, full length (never acquired
+  # counts the whole run): 29 runs (10 scenarios x 2-3 seeds, fast at 30 deg) 61.9 against 94.6;
+  # occlusion seeds 5/1/2/3 13.7/13.0/14.7/11.0 against 23.1/23.4/23.1/22.9; 16 more runs (other
+  # seeds, occlusion 4 and 6 among them) 102.9 against 133.2. stop_and_go stays chaotic (seeds
+  # 3/4/5/6: 10.2/17.8/10.8/28.8 against 15.0/7.9/45.0/15.8). A stopped target is lost the same
+  # way as a hidden one: without the decay seed 3 flew past the stopping car (55.1 s); with 1.5 s
+  # occlusion gained little (83.7 against 92.5 over its 4 seeds). After 2 s of following instead
+  # of 4, gusts seed 2 flew off on a false track followed before the car moved (never acquired).
+  lost_continue_s: 3.0
+  lost_continue_after_s: 4.0
+  lost_continue_decay_s: 6.0
+  yaw_hold_coasting: true
