@@ -127,12 +127,12 @@ const Setpoint& FollowController::hold(SetpointReason r, std::int64_t t_ns) {
 }
 
 const Setpoint& FollowController::lost_command(SetpointReason r, std::int64_t t_ns) {
-  if (r != SetpointReason::kTargetLost || !continue_ok_ || !(p_.lost_continue_s > 0.0f) ||
-      !(age_s(t_ns, st_.state_since_ns) <= p_.lost_continue_s))
+  const float t_lost = age_s(t_ns, st_.state_since_ns);
+  if (r != SetpointReason::kTargetLost || !continue_ok_ || !(p_.lost_continue_s > 0.0f) || !(t_lost <= p_.lost_continue_s))
     return hold(r, t_ns);
   hold(r, t_ns);  // the hold's fields (yaw, reason), then the velocity
   sp_.mode = SetpointMode::kVelocity;
-  const float k = p_.lost_continue_decay_s > 0.0f ? std::exp(-age_s(t_ns, st_.state_since_ns) / p_.lost_continue_decay_s) : 1.0f;
+  const float k = p_.lost_continue_decay_s > 0.0f ? std::exp(-t_lost / p_.lost_continue_decay_s) : 1.0f;
   sp_.vel_ned = Eigen::Vector3f(k * continue_vel_.x(), k * continue_vel_.y(), 0.0f);
   sp_.accel_ned.setZero();
   return sp_;
@@ -388,10 +388,11 @@ const Setpoint& FollowController::step(const TargetInput& target, const Attitude
     rate_err -= (ff * w) * Eigen::Vector2f(-ed.y(), ed.x());
     a_ff = (h * w * w) * ed;  // centripetal part: exact, not scaled
   }
-  // Keep-in-view limit on the measured line of sight (not the filtered eps^v the law may use).
+  // Keep-in-view limit on the measured line of sight (not the filtered eps^v the law may use);
+  // off (view.keep_in_view false) it scales by 1.
   const ViewLimiter view(p_.view, geo_.r_nv * (geo_.r_vc * Eigen::Vector3f(eps_c.x(), eps_c.y(), 1.0f)), geo_.yaw_rad,
                          p_.mount_r_cb);
-  pos_.step(eps_v, rate_err, lambda, geo_.r_nv, vmeas, dt, po, a_ff, p_.view.keep_in_view ? &view : nullptr);
+  pos_.step(eps_v, rate_err, lambda, geo_.r_nv, vmeas, dt, po, a_ff, &view);
   st_.accel_saturated = po.accel_saturated;
   st_.vel_limited = po.vel_limited;
   st_.view_limited = po.view_limited;

@@ -100,10 +100,10 @@ class FollowController {
   std::int64_t t_last_ = 0;
   bool have_t_ = false;
   bool fresh_entry_ = true;  // reset loops on the next follow step
-  float yaw_rate_ff_ = 0.0f;
+  float yaw_rate_ff_ = 0.0f;  // last yaw-rate setpoint: psi_dot of the eps_d rotation feedforward
   Eigen::Vector2f continue_vel_ = Eigen::Vector2f::Zero();  // target ground velocity, last follow step
   bool continue_ok_ = false;
-  std::int64_t episode_since_ns_ = 0;  // start of this follow episode (same target, no long gap)  // last yaw-rate setpoint: psi_dot of the eps_d rotation feedforward
+  std::int64_t episode_since_ns_ = 0;  // start of this follow episode (same target, no long gap)
   // Finite-difference target-velocity observer state (LosRateSource::kFiniteDiff).
   std::uint32_t fd_id_ = 0;
   Eigen::Vector2f fd_rel_ = Eigen::Vector2f::Zero();  // NED relative position, m

@@ -71,6 +71,14 @@ void start_on_target(FollowController& c, FollowSim& sim, const FollowParams& p,
   c.engage(sim.t_ns);
 }
 
+// init, start_on_target with the vehicle flying with the target, then n follow cycles (each one
+// an acceleration setpoint).
+void follow_for(FollowController& c, FollowSim& sim, const FollowParams& p, const Eigen::Vector3f& vt, int n) {
+  REQUIRE(c.init(p) == ControlStatus::kOk);
+  start_on_target(c, sim, p, vt, true);
+  for (int i = 0; i < n; ++i) REQUIRE(cycle(c, sim).mode == SetpointMode::kAccel);
+}
+
 }  // namespace
 
 TEST_CASE("closed loop: eps^v converges to eps_d within 10 s for k1, k2 in the documented range") {
@@ -885,10 +893,8 @@ TEST_CASE("lost_continue_s: a lost target is flown after at its last velocity, t
     p.height.height_sp_m = 10.0f;
     if (finite_diff) p.position.rate_source = LosRateSource::kFiniteDiff;
     FollowController c;
-    REQUIRE(c.init(p) == ControlStatus::kOk);
     FollowSim sim;
-    start_on_target(c, sim, p, Eigen::Vector3f(3, 1, 0), true);
-    for (int i = 0; i < 150; ++i) REQUIRE(cycle(c, sim).mode == SetpointMode::kAccel);
+    follow_for(c, sim, p, Eigen::Vector3f(3, 1, 0), 150);
     // Hidden: velocity setpoints at the target's velocity for 2 s, yaw rate 0, no climb.
     int cont = 0, held = 0;
     for (int i = 0; i < 150; ++i) {
@@ -918,10 +924,8 @@ TEST_CASE("lost_continue_s: a lost target is flown after at its last velocity, t
     p.lost_continue_s = 2.0f;
     p.lost_continue_decay_s = 1.0f;
     FollowController c;
-    REQUIRE(c.init(p) == ControlStatus::kOk);
     FollowSim sim;
-    start_on_target(c, sim, p, Eigen::Vector3f(3, 0, 0), true);
-    for (int i = 0; i < 150; ++i) REQUIRE(cycle(c, sim).mode == SetpointMode::kAccel);
+    follow_for(c, sim, p, Eigen::Vector3f(3, 0, 0), 150);
     const float v0 = cycle(c, sim, true, false).vel_ned.x();
     for (int i = 1; i < 30; ++i) (void)cycle(c, sim, true, false);
     const Setpoint& s = cycle(c, sim, true, false);  // 1 s after the loss
@@ -932,10 +936,8 @@ TEST_CASE("lost_continue_s: a lost target is flown after at its last velocity, t
   FollowParams p;
   p.lost_continue_s = 2.0f;
   FollowController c;
-  REQUIRE(c.init(p) == ControlStatus::kOk);
   FollowSim sim;
-  start_on_target(c, sim, p, Eigen::Vector3f(3, 0, 0), true);
-  for (int i = 0; i < 60; ++i) REQUIRE(cycle(c, sim).mode == SetpointMode::kAccel);
+  follow_for(c, sim, p, Eigen::Vector3f(3, 0, 0), 60);
   TrackReport tr;
   REQUIRE(sim.track(tr));
   Attitude old = sim.attitude();
@@ -948,19 +950,15 @@ TEST_CASE("lost_continue_s: a lost target is flown after at its last velocity, t
     FollowParams ps;
     ps.lost_continue_s = 2.0f;
     FollowController cs;
-    REQUIRE(cs.init(ps) == ControlStatus::kOk);
     FollowSim ss;
-    start_on_target(cs, ss, ps, Eigen::Vector3f(3, 0, 0), true);
-    for (int i = 0; i < 45; ++i) REQUIRE(cycle(cs, ss).mode == SetpointMode::kAccel);  // 1.5 s
+    follow_for(cs, ss, ps, Eigen::Vector3f(3, 0, 0), 45);  // 1.5 s
     CHECK(cycle(cs, ss, true, false).mode == SetpointMode::kHold);
   }
   // lost_continue_s 0 (the default): hold at once.
   FollowParams p0;
   FollowController c0;
-  REQUIRE(c0.init(p0) == ControlStatus::kOk);
   FollowSim sim0;
-  start_on_target(c0, sim0, p0, Eigen::Vector3f(3, 0, 0), true);
-  for (int i = 0; i < 60; ++i) REQUIRE(cycle(c0, sim0).mode == SetpointMode::kAccel);
+  follow_for(c0, sim0, p0, Eigen::Vector3f(3, 0, 0), 60);
   CHECK(cycle(c0, sim0, true, false).mode == SetpointMode::kHold);
   p0.lost_continue_s = NAN;
   CHECK(c0.init(p0) == ControlStatus::kInvalidArgument);
@@ -972,10 +970,8 @@ TEST_CASE("heading.hold_coasting: the heading is held while the followed target 
     p.heading.hold_coasting = hold;
     p.coast_s = 1.0f;
     FollowController c;
-    REQUIRE(c.init(p) == ControlStatus::kOk);
     FollowSim sim;
-    start_on_target(c, sim, p, Eigen::Vector3f(3, 0, 0), true);
-    for (int i = 0; i < 90; ++i) REQUIRE(cycle(c, sim).mode == SetpointMode::kAccel);
+    follow_for(c, sim, p, Eigen::Vector3f(3, 0, 0), 90);
     // The target turns 90 deg while the tracker only predicts it (coasting reports).
     sim.vt = Eigen::Vector3f(0, 3, 0);
     float max_rate = 0.0f;
