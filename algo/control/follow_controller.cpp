@@ -61,7 +61,7 @@ ControlStatus FollowController::init(const FollowParams& p) {
                   pp.height_min_m > 0 && pp.closing_speed_max_mps > 0 && pp.drag_ff_lin_per_s >= 0 && pp.drag_ff_quad_per_m >= 0 && pp.autopilot_vel_tau_s >= 0 && pp.eps_v_max > 0 && p.heading.yaw_rate_max_rps > 0 &&
                   p.heading.k_yaw > 0 && pp.eps_d_rotation_ff >= 0 && pp.eps_d_rotation_ff <= 1 && p.heading.los_weight >= 0 && p.heading.los_weight <= 1 && p.heading.vel_tau_s >= 0 && p.height.accel.out_max > 0 &&
                   p.height.vel.out_max > 0 && p.attitude_max_age_s > 0 && p.height_max_age_s > 0 &&
-                  p.target_max_age_s > 0 && p.dt_max_s > 0 && p.lost_timeout_s >= 0 && p.lost_continue_s >= 0 && std::isfinite(p.lost_continue_s) && p.lost_continue_after_s >= 0 && p.lost_continue_decay_s >= 0 && p.coast_s >= 0 && std::isfinite(p.coast_s) &&
+                  p.target_max_age_s > 0 && p.dt_max_s > 0 && p.lost_timeout_s >= 0 && p.lost_continue_s >= 0 && std::isfinite(p.lost_continue_s) && p.lost_continue_after_s >= 0 && p.lost_continue_decay_s >= 0 && p.lost_continue_tau_s >= 0 && std::isfinite(p.lost_continue_tau_s) && p.lost_continue_tol_mps > 0 && p.coast_s >= 0 && std::isfinite(p.coast_s) &&
                   p.acquire_timeout_s >= 0 && pp.fd_tau_s > 0 && pp.fd_omega_rps > 0 && pp.fd_zeta > 0 &&
                   std::isfinite(pp.fd_omega_rps) && std::isfinite(pp.fd_zeta) &&
                   (!p.view.keep_in_view || (p.view.margin >= 0 && std::isfinite(p.view.y_top) &&
@@ -358,6 +358,7 @@ const Setpoint& FollowController::step(const TargetInput& target, const Attitude
     head_.reset(geo_.yaw_rad);
     height_.reset_integrator();
     yaw_rate_ff_ = 0.0f;
+    cont_have_ = false;
     fresh_entry_ = false;
     episode_since_ns_ = t_ns;
   }
@@ -453,14 +454,31 @@ const Setpoint& FollowController::step(const TargetInput& target, const Attitude
   }
   sp_ = s;
   st_.reason = SetpointReason::kFollowing;
-  // The lost_continue_s velocity: the position law's target velocity (observer) if it has one.
+  // The lost_continue_s velocity: the position law's target velocity (observer) if it has one,
+  // low-passed with lost_continue_tau_s and only if it stayed within lost_continue_tol_mps of
+  // that for the last lost_continue_tau_s (follow_params.h).
   {
     const Eigen::Vector2f vcont = (p_.position.rate_source == LosRateSource::kFiniteDiff && fd_vt_ok_)
                                       ? fd_vt_
                                       : Eigen::Vector2f(ho.v_target_ned);
-    continue_ok_ = vcont.allFinite() && vcont.norm() <= p_.position.vel_max_mps &&
-                   age_s(t_ns, episode_since_ns_) >= p_.lost_continue_after_s;
-    continue_vel_ = continue_ok_ ? vcont : Eigen::Vector2f::Zero();
+    const bool usable = vcont.allFinite() && vcont.norm() <= p_.position.vel_max_mps;
+    const float tau = p_.lost_continue_tau_s;
+    bool steady = usable;
+    if (tau > 0.0f) {
+      if (!usable) {
+        cont_have_ = false;
+      } else if (!cont_have_) {
+        cont_lp_ = vcont;
+        cont_have_ = true;
+        cont_agree_since_ns_ = t_ns;
+      } else {
+        cont_lp_ += (dt / (tau + dt)) * (vcont - cont_lp_);
+        if ((vcont - cont_lp_).norm() > p_.lost_continue_tol_mps) cont_agree_since_ns_ = t_ns;
+      }
+      steady = usable && cont_have_ && age_s(t_ns, cont_agree_since_ns_) >= tau;
+    }
+    continue_ok_ = steady && age_s(t_ns, episode_since_ns_) >= p_.lost_continue_after_s;
+    continue_vel_ = continue_ok_ ? (tau > 0.0f ? cont_lp_ : vcont) : Eigen::Vector2f::Zero();
   }
   return sp_;
 }

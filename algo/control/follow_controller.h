@@ -103,6 +103,9 @@ class FollowController {
   float yaw_rate_ff_ = 0.0f;  // last yaw-rate setpoint: psi_dot of the eps_d rotation feedforward
   Eigen::Vector2f continue_vel_ = Eigen::Vector2f::Zero();  // target ground velocity, last follow step
   bool continue_ok_ = false;
+  Eigen::Vector2f cont_lp_ = Eigen::Vector2f::Zero();  // ... low-passed (lost_continue_tau_s)
+  bool cont_have_ = false;
+  std::int64_t cont_agree_since_ns_ = 0;  // the estimate within lost_continue_tol_mps of cont_lp_ since
   std::int64_t episode_since_ns_ = 0;  // start of this follow episode (same target, no long gap)
   // Finite-difference target-velocity observer state (LosRateSource::kFiniteDiff).
   std::uint32_t fd_id_ = 0;

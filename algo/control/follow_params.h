@@ -191,6 +191,14 @@ struct FollowParams {
   // lost the same way as a hidden one (not "moving"), and a constant velocity flew past the
   // stopping car in stop_and_go (seed 3: 55.1 s lost against 10.2 with 6 s).
   float lost_continue_decay_s = 0.0f;
+  // The velocity flown is the estimate low-passed with lost_continue_tau_s, and only if the
+  // estimate stayed within lost_continue_tol_mps of it for the last lost_continue_tau_s; else
+  // the hold. A stopping car thins out to a few features while the vehicle brakes hard. In
+  // kestrel-sim stop_and_go (seed 3, eps_d_rotation_ff 0.7, fd_omega_rps 3) the stopped car's
+  // estimate went from about 0 to 3.9 m/s sideways within 0.5 s, and the vehicle flew 9 m away
+  // from the car on it. 0: the last estimate, unchecked. Only matters with lost_continue_s > 0.
+  float lost_continue_tau_s = 1.0f;
+  float lost_continue_tol_mps = 1.5f;
   // Ride-through of brief detection gaps: while following, a selected target that is coasting
   // (TrackReport::good false: the tracker predicts it without measurements, the selector keeps
   // its ID) is followed with the normal law on its predicted eps and rate for as long as its

@@ -179,6 +179,8 @@ void read_control(Section s, algo::FollowParams& p, bool& auto_engage) {
   s.num("lost_continue_s", p.lost_continue_s, 0, 30);
   s.num("lost_continue_after_s", p.lost_continue_after_s, 0, 60);
   s.num("lost_continue_decay_s", p.lost_continue_decay_s, 0, 60);
+  s.num("lost_continue_tau_s", p.lost_continue_tau_s, 0, 10);
+  s.num("lost_continue_tol_mps", p.lost_continue_tol_mps, 0.01, 20);
   s.num("heading_speed_on_mps", p.heading.speed_on_mps, 0, 20);
   s.num("heading_speed_off_mps", p.heading.speed_off_mps, 0, 20);
   s.num("acquire_timeout_s", p.acquire_timeout_s, 0.1, 3600);

@@ -132,6 +132,11 @@ control:
   # ... its velocity decaying as exp(-t / decay) (0: constant); a stopped target is lost like a
   # hidden one, and a constant velocity flies past it
   lost_continue_decay_s: 0.0
+  # ... the velocity low-passed with this time constant, and flown only if the estimate stayed
+  # within lost_continue_tol_mps of it for that long (else hold): a stopping car's estimate can
+  # jump sideways while the vehicle brakes (0: the last estimate, unchecked)
+  lost_continue_tau_s: 1.0
+  lost_continue_tol_mps: 1.5
   # older attitude: hold
   attitude_max_age_s: 0.1
   # older rangefinder reading: hold

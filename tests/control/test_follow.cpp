@@ -964,6 +964,46 @@ TEST_CASE("lost_continue_s: a lost target is flown after at its last velocity, t
   CHECK(c0.init(p0) == ControlStatus::kInvalidArgument);
 }
 
+TEST_CASE("lost_continue_tau_s: a velocity estimate that just jumped is not flown; a steady one is, low-passed") {
+  // steady_s of the target at (3, 0), then jump_s at (0, -3), then hidden.
+  auto first_lost = [](float steady_s, float jump_s, bool finite_diff, float tau = 1.0f) {
+    FollowParams p;
+    p.lost_continue_s = 2.0f;
+    p.lost_continue_tau_s = tau;
+    p.lost_continue_tol_mps = 1.0f;
+    if (finite_diff) p.position.rate_source = LosRateSource::kFiniteDiff;
+    FollowController c;
+    FollowSim sim;
+    follow_for(c, sim, p, Eigen::Vector3f(3, 0, 0), static_cast<int>(steady_s / kDt));
+    sim.vt = Eigen::Vector3f(0, -3, 0);
+    for (int i = 0; i < static_cast<int>(jump_s / kDt); ++i) REQUIRE(cycle(c, sim).mode == SetpointMode::kAccel);
+    return cycle(c, sim, true, /*see=*/false);
+  };
+  for (const bool fd : {false, true}) {
+    // Steady: flown at the low-passed estimate, the target's velocity.
+    const Setpoint s = first_lost(5.0f, 0.0f, fd);
+    REQUIRE(s.mode == SetpointMode::kVelocity);
+    CHECK((s.vel_ned - Eigen::Vector3f(3, 0, 0)).norm() < 0.3f);
+    // 0.3 s after a 4.2 m/s jump of the estimate: held.
+    const Setpoint j = first_lost(5.0f, 0.3f, fd);
+    CHECK(j.mode == SetpointMode::kHold);
+    CHECK(j.reason == SetpointReason::kTargetLost);
+    // Steady again at the new velocity for long enough: flown again, at the new velocity.
+    const Setpoint r = first_lost(5.0f, 4.0f, fd);
+    REQUIRE(r.mode == SetpointMode::kVelocity);
+    CHECK((r.vel_ned - Eigen::Vector3f(0, -3, 0)).norm() < 0.5f);
+  }
+  // Without the check (tau 0) the jumped estimate is flown.
+  CHECK(first_lost(5.0f, 0.3f, false, 0.0f).mode == SetpointMode::kVelocity);
+  FollowParams p;
+  FollowController c;
+  p.lost_continue_tau_s = -1.0f;
+  CHECK(c.init(p) == ControlStatus::kInvalidArgument);
+  p.lost_continue_tau_s = 1.0f;
+  p.lost_continue_tol_mps = 0.0f;
+  CHECK(c.init(p) == ControlStatus::kInvalidArgument);
+}
+
 TEST_CASE("heading.hold_coasting: the heading is held while the followed target coasts") {
   auto run = [](bool hold) {
     FollowParams p;

@@ -78,6 +78,10 @@ set_tests_properties(sim_determinism PROPERTIES LABELS sim TIMEOUT 300)
 #   0.117 / 3}, gusts {0.87 / 0.139 / 2}, stop_and_go {5.20, lost at the end}, fault_camera
 #   {1.40, follows}, fault_link {3.93, follows}, fault_sensors {2.23, follows}, figure8 {0.47,
 #   follows}, occlusion {4.30, lost at the end}, fast {0 / 0.581, follows}.
+#   With the ride-through velocity checked (control.lost_continue_tau_s 1, tol 1.5 m/s;
+#   2026-12-17, fourth session): stop_and_go {4.87} (was 5.20), crossing {0.63}, gusts {0.87},
+#   fault_camera {1.30}, fault_link {3.93}, fault_sensors {2.27}, figure8 {0.47}, occlusion
+#   {4.20}, fast {0}, square {0 / 0.117}.
 # square 40 s (two corners): never lost; yaw RMS 0.145-0.154 rad (target 0.15); follow error
 #   RMS 0.254 / max 0.52 (targets 0.05 / 0.25: NOT met; dominated by the 90-deg corners, where
 #   the desired point one height ahead swings with the heading).

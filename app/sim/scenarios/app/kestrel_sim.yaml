@@ -87,6 +87,19 @@ control:
   # way as a hidden one: without the decay seed 3 flew past the stopping car (55.1 s); with 1.5 s
   # occlusion gained little (83.7 against 92.5 over its 4 seeds). After 2 s of following instead
   # of 4, gusts seed 2 flew off on a false track followed before the car moved (never acquired).
+  # The velocity flown is checked (firmware defaults, listed for the record): it is low-passed
+  # with 1 s, and not flown if the estimate left the low-pass by more than 1.5 m/s in the last
+  # second. In stop_and_go seed 3 (with eps_d_rotation_ff 0.7) the stopped car's estimate jumped
+  # to 3.9 m/s sideways while the vehicle braked, and the vehicle flew 9 m away on it.
+  # Lost s, full length, against the unchecked velocity:
+  #   29 runs: 55.9 against 61.9 (stop_and_go seeds 1/2/3: 5.7/9.5/8.7 against 10.7/7.9/10.2);
+  #   16 more runs: 56.7 against 102.8 (stop_and_go 4/5/6: 7.4/7.9/9.2 against 17.8/10.8/28.8);
+  #   occlusion seeds 1/2/3/5: 52.8 against 52.4;
+  #   all 49: 165.4 against 217.1.
+  # stop_and_go seeds 1-6 with tol 1.0 / 1.5 / 2.0 m/s: 58.1 / 48.4 / 59.2 s against 86.2.
+  # square seed 1 is byte-identical.
+  lost_continue_tau_s: 1.0
+  lost_continue_tol_mps: 1.5
   lost_continue_s: 3.0
   lost_continue_after_s: 4.0
   lost_continue_decay_s: 6.0
