@@ -673,10 +673,23 @@ TEST_CASE("init rejects bad parameters") {
 }
 
 TEST_CASE("allocation guard: 10 000 control steps allocate nothing") {
-  for (int mode = 0; mode < 2; ++mode) {
+  // mode 2: every option beyond the paper on (kestrel-sim's set, plus keep-in-view and the LOS
+  // bearing in the heading law), so that their paths run under the guard too.
+  for (int mode = 0; mode < 3; ++mode) {
     FollowParams p;
-    p.output = mode ? OutputMode::kVelocity : OutputMode::kAccel;
+    p.output = mode == 1 ? OutputMode::kVelocity : OutputMode::kAccel;
     p.position.rate_source = mode ? LosRateSource::kFiniteDiff : LosRateSource::kTrack;
+    if (mode == 2) {
+      p.position.fd_filter = FdFilter::kAlphaBeta;
+      p.position.fd_filter_position = true;
+      p.view.keep_in_view = true;
+      p.view.y_top = -0.3f;  // close enough above the target that the limit binds at times
+      p.heading.hold_coasting = true;
+      p.heading.los_weight = 0.5f;
+      p.lost_continue_s = 3.0f;
+      p.lost_continue_after_s = 4.0f;
+      p.lost_continue_decay_s = 6.0f;
+    }
     FollowController c;
     REQUIRE(c.init(p) == ControlStatus::kOk);
     FollowSim sim;
@@ -684,18 +697,24 @@ TEST_CASE("allocation guard: 10 000 control steps allocate nothing") {
     sim.place_target(p.position.eps_d_v + Eigen::Vector2f(0.2f, 0.1f));
     sim.vt = Eigen::Vector3f(1.5f, 0.5f, 0);
     c.engage(sim.t_ns);
-    int follows = 0;
+    int follows = 0, continued = 0, view_limited = 0;
     kestrel::test::AllocGuard g;
     for (int i = 0; i < 10000; ++i) {
       const bool see = (i % 500) < 450;  // lose the target now and then
       const Setpoint& s = cycle(c, sim, true, see);
       if (s.mode != SetpointMode::kHold) ++follows;
+      if (s.reason == SetpointReason::kTargetLost && s.mode == SetpointMode::kVelocity) ++continued;
+      if (c.status().view_limited) ++view_limited;
       if (c.state() == FollowState::kHold) c.engage(sim.t_ns);
     }
     const auto n = g.count();
     g.disarm();
     CHECK(n == 0u);
     CHECK(follows > 8000);
+    if (mode == 2) {  // the ride-through and the view limit's bisection ran under the guard
+      CHECK(continued > 0);
+      CHECK(view_limited > 0);
+    }
   }
 }
 
