@@ -411,16 +411,10 @@ const Setpoint& FollowController::step(const TargetInput& target, const Attitude
   const Eigen::Vector3f los_n = geo_.r_nv * Eigen::Vector3f(eps_v.x(), eps_v.y(), 1.0f);
   const float bearing = los_n.head<2>().norm() > 1e-3f ? std::atan2(los_n.y(), los_n.x())
                                                         : std::numeric_limits<float>::quiet_NaN();
-  if (coasting && p_.heading.hold_coasting) {
-    // Heading held on a coasting target (follow_params.h): yaw rate 0, the last desired yaw kept.
-    ho.yaw_desired_rad = st_.yaw_desired_rad;
-    ho.yaw_sp_rad = geo_.yaw_rad;
-    ho.yaw_rate_sp_rps = 0.0f;
-    ho.course_valid = st_.course_valid;
-    ho.v_target_ned = st_.v_target_ned;
-  } else {
+  if (coasting && p_.heading.hold_coasting)
+    head_.hold(geo_.yaw_rad, ho);  // heading held on a coasting target (follow_params.h)
+  else
     head_.step(vt, geo_.yaw_rad, dt, ho, bearing);
-  }
   st_.yaw_desired_rad = ho.yaw_desired_rad;
   yaw_rate_ff_ = std::isfinite(ho.yaw_rate_sp_rps) ? ho.yaw_rate_sp_rps : 0.0f;
   st_.course_valid = ho.course_valid;

@@ -71,4 +71,12 @@ void HeadingController::step(const Eigen::Vector3f& v_raw, float yaw_now, float 
   out.v_target_ned = v_f_;
 }
 
+void HeadingController::hold(float yaw_now_rad, HeadingOutput& out) const {
+  out.yaw_desired_rad = yaw_d_;
+  out.yaw_sp_rad = yaw_now_rad;
+  out.yaw_rate_sp_rps = 0.0f;
+  out.course_valid = course_;
+  out.v_target_ned = v_f_;
+}
+
 }  // namespace kestrel::algo

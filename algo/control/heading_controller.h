@@ -40,6 +40,9 @@ class HeadingController {
   // HeadingParams::los_weight > 0.
   void step(const Eigen::Vector3f& v_target_raw_ned, float yaw_now_rad, float dt_s, HeadingOutput& out,
             float bearing_rad = std::numeric_limits<float>::quiet_NaN());
+  // Heading held (HeadingParams::hold_coasting): yaw rate 0, yaw setpoint the current yaw, the
+  // last desired yaw, course flag and filtered target velocity reported unchanged.
+  void hold(float yaw_now_rad, HeadingOutput& out) const;
 
  private:
   HeadingParams p_;

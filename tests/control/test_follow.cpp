@@ -1050,9 +1050,7 @@ TEST_CASE("heading.hold_coasting: the heading is held while the followed target 
     return std::make_pair(max_rate, rate_after);
   };
   const auto [held, held_after] = run(true);
-  const auto [free, free_after] = run(false);
   CHECK(held == 0.0f);
-  CHECK(free > 0.1f);
+  CHECK(run(false).first > 0.1f);
   CHECK(held_after > 0.1f);
-  (void)free_after;
 }
