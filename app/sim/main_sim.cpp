@@ -85,6 +85,8 @@ struct Run {
   hal::mavlink::TlogWriter* tlog = nullptr;
   int tlog_fd = -1;
   std::FILE* trace = nullptr;  // KESTREL_SIM_TRACE=FILE: one line per vision frame (debugging)
+  // The trace scores the frame vision processed, which is older than the one just captured.
+  std::array<hs::FrameTruth, 4> trace_truth{};
 };
 
 void on_frame(void* ctx, const hs::FrameTruth& truth, const hs::Renderer& r) {
@@ -122,6 +124,7 @@ void on_frame(void* ctx, const hs::FrameTruth& truth, const hs::Renderer& r) {
   }
   s.state = static_cast<int>(run.app->follow_status().state);
   run.rec.on_capture(s, truth, r);
+  if (run.trace != nullptr) run.trace_truth[truth.counter % run.trace_truth.size()] = truth;
   // The Application processed a new frame since the last capture: score its tracks.
   const std::uint64_t seq = run.app->vision_frame_seq();
   if (seq != run.last_vision_seq) {
@@ -130,20 +133,25 @@ void on_frame(void* ctx, const hs::FrameTruth& truth, const hs::Renderer& r) {
     if (run.trace != nullptr) {
       rep::HeapPause p;
       const auto& v = run.app->vision();
+      const std::uint64_t fc = run.app->last_frame().frame_counter;
+      const hs::FrameTruth* tp = &truth;
+      for (const auto& t : run.trace_truth)
+        if (t.counter == fc) tp = &t;
+      const hs::FrameTruth& tr = *tp;
       const auto& d = run.app->frontend_debug();
       std::fprintf(run.trace, "%.3f fe=%s feat=%zu inH=%zu inE=%zu mov=%zu z=%zu tracks=%zu sel=%d/%u state=%d tgt=(%.3f,%.3f)",
                    s.t_s, algo::to_string(v.frontend_status), d.features.size(), d.n_inliers_h, d.n_inliers_e,
                    d.n_moving, v.scan.z.size(), v.tracks.tracks.size(), v.selection.has_target ? 1 : 0,
                    v.selection.selected_id, s.state,
-                   fi >= 0 ? truth.targets[static_cast<std::size_t>(fi)].eps_c.x() : 0.0,
-                   fi >= 0 ? truth.targets[static_cast<std::size_t>(fi)].eps_c.y() : 0.0);
+                   fi >= 0 ? tr.targets[static_cast<std::size_t>(fi)].eps_c.x() : 0.0,
+                   fi >= 0 ? tr.targets[static_cast<std::size_t>(fi)].eps_c.y() : 0.0);
       {
         const auto& fs = run.app->follow_status();
         const auto& sp = run.app->setpoint();
         std::fprintf(run.trace, " ev(%.2f,%.2f) evd(%.2f,%.2f) a(%.2f,%.2f) vsp(%.2f,%.2f) vv(%.2f,%.2f) yaw %.2f yd %.2f sp%d", fs.eps_v.x(), fs.eps_v.y(),
-                     fs.eps_dot_v.x(), fs.eps_dot_v.y(), sp.accel_ned.x(), sp.accel_ned.y(), sp.vel_ned.x(), sp.vel_ned.y(), truth.v_ned.x(), truth.v_ned.y(),
+                     fs.eps_dot_v.x(), fs.eps_dot_v.y(), sp.accel_ned.x(), sp.accel_ned.y(), sp.vel_ned.x(), sp.vel_ned.y(), tr.v_ned.x(), tr.v_ned.y(),
                      fs.yaw_rad, fs.yaw_desired_rad, static_cast<int>(sp.mode));
-        std::fprintf(run.trace, " w(%.3f,%.3f,%.3f) vt(%.2f,%.2f) cv%d yr %.2f", truth.omega_b.x(), truth.omega_b.y(), truth.omega_b.z(),
+        std::fprintf(run.trace, " w(%.3f,%.3f,%.3f) vt(%.2f,%.2f) cv%d yr %.2f", tr.omega_b.x(), tr.omega_b.y(), tr.omega_b.z(),
                      fs.v_target_ned.x(), fs.v_target_ned.y(), fs.course_valid ? 1 : 0, sp.yaw_rate_rps);
       }
       if (d.ground_pred_valid)
@@ -151,11 +159,12 @@ void on_frame(void* ctx, const hs::FrameTruth& truth, const hs::Renderer& r) {
       for (const auto& z : v.scan.z) std::fprintf(run.trace, " z(%.3f,%.3f)", z.pos.x(), z.pos.y());
       // Homography transfer residuals (px) of the features on the followed target vs the rest.
       if (fi >= 0 && v.motion.valid) {
-        const auto& tt = truth.targets[static_cast<std::size_t>(fi)];
+        const auto& tt = tr.targets[static_cast<std::size_t>(fi)];
         const auto& k = run.sim->renderer().camera().intrinsics();
         const Eigen::Matrix3d K = (Eigen::Matrix3d() << k.fx, 0, k.cx, 0, k.fy, k.cy, 0, 0, 1).finished();
         const Eigen::Matrix3d Hp = K * v.motion.H.cast<double>() * K.inverse();
         double on_sum = 0, off_sq = 0, off_max = 0;
+        Eigen::Vector2d on_c = Eigen::Vector2d::Zero(), mv_c = Eigen::Vector2d::Zero();
         int on_n = 0, on_mov = 0, off_n = 0, off_mov = 0;
         for (const auto& f : d.features) {
           const Eigen::Vector3d q = Hp * Eigen::Vector3d(f.prev_px.x(), f.prev_px.y(), 1);
@@ -163,11 +172,17 @@ void on_frame(void* ctx, const hs::FrameTruth& truth, const hs::Renderer& r) {
           const Eigen::Vector2d en((f.cur_px.x() - k.cx) / k.fx, (f.cur_px.y() - k.cy) / k.fy);
           const bool on = (en.array() >= tt.box_min.array()).all() && (en.array() <= tt.box_max.array()).all();
           const bool mv = f.label == algo::MotionLabel::kMoving;
-          if (on) { on_sum += r; ++on_n; on_mov += mv; }
+          if (on) { on_sum += r; ++on_n; on_mov += mv; on_c += en; if (mv) mv_c += en; }
           else { off_sq += r * r; off_max = std::max(off_max, r); ++off_n; off_mov += mv; }
         }
         std::fprintf(run.trace, " | on %d (mov %d) r_mean %.2f | off %d (mov %d) r_rms %.3f r_max %.2f", on_n, on_mov,
                      on_n ? on_sum / on_n : 0.0, off_n, off_mov, off_n ? std::sqrt(off_sq / off_n) : 0.0, off_max);
+        // Where the features on the target lie against its centre's projection (undistorted
+        // normalized; distortion is small at the centre): all, the moving ones, the box's middle.
+        const Eigen::Vector2d bc = 0.5 * (tt.box_min + tt.box_max) - tt.eps_c;
+        if (on_n > 0) on_c = on_c / on_n - tt.eps_c;
+        if (on_mov > 0) mv_c = mv_c / on_mov - tt.eps_c;
+        std::fprintf(run.trace, " cen on(%.3f,%.3f) mov(%.3f,%.3f) box(%.3f,%.3f)", on_c.x(), on_c.y(), mv_c.x(), mv_c.y(), bc.x(), bc.y());
       }
       for (const auto& tk : v.tracks.tracks)
         std::fprintf(run.trace, " T%u%s(%.3f,%.3f v%.2f,%.2f ir%.2f)", tk.id, tk.good ? "g" : "", tk.pos.x(), tk.pos.y(),

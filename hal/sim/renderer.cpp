@@ -24,71 +24,131 @@ std::array<std::uint8_t, 3> scale3(const std::array<std::uint8_t, 3>& c, double 
   return {scale(c[0], f), scale(c[1], f), scale(c[2], f)};
 }
 
-// Scanline fill of a convex polygon (pixel centres at integer coordinates), 8UC1 or 8UC3.
-// OpenCV's fillConvexPoly allocates per call; this does not.
-void fill_convex(cv::Mat& img, const Eigen::Vector2d* p, int n, const std::uint8_t* colour) {
-  double ymin = 1e18, ymax = -1e18;
-  for (int i = 0; i < n; ++i) {
-    ymin = std::min(ymin, p[i].y());
-    ymax = std::max(ymax, p[i].y());
+// Scanline fill, 8UC1 or 8UC3; pixel x covers [x - 0.5, x + 0.5) (centres at integer
+// coordinates). span(y, xl, xr): the shape's extent on the horizontal line at y, false if it
+// misses it. OpenCV's fillConvexPoly allocates per call (and has no coverage); this does not.
+// Hard (aa false): a pixel is set when its centre is inside. A hard-edged object moves in
+// whole-pixel steps: a car 0.5 px/frame shows 0 or 1 px of motion on alternate frames, and a
+// stopped car's edges jump against the (bilinear) ground while the camera moves.
+// Anti-aliased (aa true): each pixel row is sampled on kSub sub-scanlines; a pixel's coverage
+// is the mean over them of its overlap with the span, and the colour is blended by it.
+constexpr int kSub = 4;
+
+void set_run(std::uint8_t* row, int ch, int x0, int x1, const std::uint8_t* colour) {
+  if (ch == 1) {
+    std::memset(row + x0, colour[0], static_cast<std::size_t>(x1 - x0 + 1));
+    return;
   }
-  const int y0 = std::max(0, static_cast<int>(std::ceil(ymin)));
-  const int y1 = std::min(img.rows - 1, static_cast<int>(std::floor(ymax)));
+  for (int x = x0; x <= x1; ++x) {
+    row[3 * x] = colour[0];
+    row[3 * x + 1] = colour[1];
+    row[3 * x + 2] = colour[2];
+  }
+}
+
+template <class Span>
+void fill_rows(cv::Mat& img, double ymin, double ymax, const Span& span, const std::uint8_t* colour, bool aa) {
   const int ch = img.channels();
-  for (int y = y0; y <= y1; ++y) {
-    double xl = 1e18, xr = -1e18;
-    for (int i = 0; i < n; ++i) {
-      const Eigen::Vector2d& a = p[i];
-      const Eigen::Vector2d& b = p[(i + 1) % n];
-      if ((a.y() <= y && b.y() >= y) || (b.y() <= y && a.y() >= y)) {
-        double x;
-        if (std::abs(b.y() - a.y()) < 1e-12) {
-          xl = std::min(xl, std::min(a.x(), b.x()));
-          xr = std::max(xr, std::max(a.x(), b.x()));
-          continue;
-        }
-        x = a.x() + (y - a.y()) * (b.x() - a.x()) / (b.y() - a.y());
-        xl = std::min(xl, x);
-        xr = std::max(xr, x);
-      }
+  if (!aa) {
+    const int y0 = std::max(0, static_cast<int>(std::ceil(ymin)));
+    const int y1 = std::min(img.rows - 1, static_cast<int>(std::floor(ymax)));
+    for (int y = y0; y <= y1; ++y) {
+      double xl = 0, xr = 0;
+      if (!span(static_cast<double>(y), xl, xr)) continue;
+      const int x0 = std::max(0, static_cast<int>(std::ceil(xl)));
+      const int x1 = std::min(img.cols - 1, static_cast<int>(std::floor(xr)));
+      if (x1 >= x0) set_run(img.ptr<std::uint8_t>(y), ch, x0, x1, colour);
     }
-    const int x0 = std::max(0, static_cast<int>(std::ceil(xl)));
-    const int x1 = std::min(img.cols - 1, static_cast<int>(std::floor(xr)));
-    if (x1 < x0) continue;
+    return;
+  }
+  const int y0 = std::max(0, static_cast<int>(std::floor(ymin + 0.5)));
+  const int y1 = std::min(img.rows - 1, static_cast<int>(std::floor(ymax + 0.5)));
+  for (int y = y0; y <= y1; ++y) {
+    std::array<double, kSub> xl{}, xr{};
+    std::array<bool, kSub> hit{};
+    double lo = 1e18, hi = -1e18, in_lo = -1e18, in_hi = 1e18;
+    bool any = false, all = true;
+    for (std::size_t k = 0; k < kSub; ++k) {
+      const double ys = y - 0.5 + (static_cast<double>(k) + 0.5) / kSub;
+      hit[k] = span(ys, xl[k], xr[k]) && xr[k] > xl[k];
+      if (!hit[k]) {
+        all = false;
+        continue;
+      }
+      any = true;
+      lo = std::min(lo, xl[k]);
+      hi = std::max(hi, xr[k]);
+      in_lo = std::max(in_lo, xl[k]);
+      in_hi = std::min(in_hi, xr[k]);
+    }
+    if (!any) continue;
+    const int x0 = std::max(0, static_cast<int>(std::floor(lo + 0.5)));
+    const int x1 = std::min(img.cols - 1, static_cast<int>(std::floor(hi + 0.5)));
+    // Fully covered pixels: [x - 0.5, x + 0.5] inside every sub-scanline's span.
+    int f0 = x1 + 1, f1 = x1;
+    if (all) {
+      f0 = std::max(x0, static_cast<int>(std::ceil(in_lo + 0.5)));
+      f1 = std::min(x1, static_cast<int>(std::floor(in_hi - 0.5)));
+      if (f1 < f0) f0 = x1 + 1, f1 = x1;
+    }
     std::uint8_t* row = img.ptr<std::uint8_t>(y);
-    if (ch == 1) {
-      std::memset(row + x0, colour[0], static_cast<std::size_t>(x1 - x0 + 1));
-    } else {
-      for (int x = x0; x <= x1; ++x) {
-        row[3 * x] = colour[0];
-        row[3 * x + 1] = colour[1];
-        row[3 * x + 2] = colour[2];
+    for (int x = x0; x <= x1; ++x) {
+      if (x == f0) {
+        set_run(row, ch, f0, f1, colour);
+        x = f1;
+        continue;
+      }
+      double cov = 0;
+      for (std::size_t k = 0; k < kSub; ++k)
+        if (hit[k]) cov += std::max(0.0, std::min(x + 0.5, xr[k]) - std::max(x - 0.5, xl[k]));
+      const int a = static_cast<int>(std::lround(256.0 * cov / kSub));
+      if (a <= 0) continue;
+      for (int c = 0; c < ch; ++c) {
+        std::uint8_t& d = row[ch * x + c];
+        d = static_cast<std::uint8_t>((d * (256 - a) + colour[c] * a + 128) >> 8);
       }
     }
   }
 }
 
-void fill_disc(cv::Mat& img, const Eigen::Vector2d& c, double r, const std::uint8_t* colour) {
-  const int y0 = std::max(0, static_cast<int>(std::ceil(c.y() - r)));
-  const int y1 = std::min(img.rows - 1, static_cast<int>(std::floor(c.y() + r)));
-  const int ch = img.channels();
-  for (int y = y0; y <= y1; ++y) {
-    const double dy = y - c.y();
-    const double hw = std::sqrt(std::max(0.0, r * r - dy * dy));
-    const int x0 = std::max(0, static_cast<int>(std::ceil(c.x() - hw)));
-    const int x1 = std::min(img.cols - 1, static_cast<int>(std::floor(c.x() + hw)));
-    if (x1 < x0) continue;
-    std::uint8_t* row = img.ptr<std::uint8_t>(y);
-    if (ch == 1) {
-      std::memset(row + x0, colour[0], static_cast<std::size_t>(x1 - x0 + 1));
-    } else {
-      for (int x = x0; x <= x1; ++x) {
-        row[3 * x] = colour[0];
-        row[3 * x + 1] = colour[1];
-        row[3 * x + 2] = colour[2];
+void fill_convex(cv::Mat& img, const Eigen::Vector2d* p, int n, const std::uint8_t* colour, bool aa) {
+  double ymin = 1e18, ymax = -1e18;
+  for (int i = 0; i < n; ++i) {
+    ymin = std::min(ymin, p[i].y());
+    ymax = std::max(ymax, p[i].y());
+  }
+  auto span = [&](double ys, double& xl, double& xr) {
+    xl = 1e18;
+    xr = -1e18;
+    for (int i = 0; i < n; ++i) {
+      const Eigen::Vector2d& a = p[i];
+      const Eigen::Vector2d& b = p[(i + 1) % n];
+      if ((a.y() <= ys && b.y() >= ys) || (b.y() <= ys && a.y() >= ys)) {
+        if (std::abs(b.y() - a.y()) < 1e-12) {
+          xl = std::min(xl, std::min(a.x(), b.x()));
+          xr = std::max(xr, std::max(a.x(), b.x()));
+          continue;
+        }
+        const double x = a.x() + (ys - a.y()) * (b.x() - a.x()) / (b.y() - a.y());
+        xl = std::min(xl, x);
+        xr = std::max(xr, x);
       }
     }
-  }
+    return xr >= xl;
+  };
+  fill_rows(img, ymin, ymax, span, colour, aa);
+}
+
+void fill_disc(cv::Mat& img, const Eigen::Vector2d& c, double r, const std::uint8_t* colour, bool aa) {
+  auto span = [&](double ys, double& xl, double& xr) {
+    const double dy = ys - c.y();
+    if (std::abs(dy) > r) return false;
+    const double hw = std::sqrt(r * r - dy * dy);
+    xl = c.x() - hw;
+    xr = c.x() + hw;
+    return true;
+  };
+  fill_rows(img, c.y() - r, c.y() + r, span, colour, aa);
 }
 }  // namespace
 
@@ -191,8 +251,8 @@ void Renderer::draw_face(const Eigen::Vector3d* quad, std::uint8_t grey, const s
   // Subdivide long edges a little when the lens distorts, so straight 3D edges bend like the lens.
   std::array<Eigen::Vector2d, kMaxPolyVerts> pts;
   for (int i = 0; i < n; ++i) pts[static_cast<std::size_t>(i)] = to_pixel(out[static_cast<std::size_t>(i)]);
-  fill_convex(grey_, pts.data(), n, &grey);
-  if (colour) fill_convex(bgr_, pts.data(), n, bgr.data());
+  fill_convex(grey_, pts.data(), n, &grey, aa_);
+  if (colour) fill_convex(bgr_, pts.data(), n, bgr.data(), aa_);
 }
 
 void Renderer::draw_disc(const Eigen::Vector3d& c_world, double r, std::uint8_t grey,
@@ -202,8 +262,8 @@ void Renderer::draw_disc(const Eigen::Vector3d& c_world, double r, std::uint8_t 
   const Eigen::Vector2d c = to_pixel(pc);
   const double rad_px = std::min(1e5, cam_.intrinsics().fx * r / pc.z());
   if (rad_px < 0.5) return;
-  fill_disc(grey_, c, rad_px, &grey);
-  if (colour) fill_disc(bgr_, c, rad_px, bgr.data());
+  fill_disc(grey_, c, rad_px, &grey, aa_);
+  if (colour) fill_disc(bgr_, c, rad_px, bgr.data(), aa_);
 }
 
 // pattern: 0 plain, 1 building windows, 2 vehicle (windows band, roof marking), 3 person.
@@ -282,6 +342,7 @@ void Renderer::draw_box(const GroundBox& b, std::uint8_t grey, const std::array<
 
 void Renderer::render(const World& world, const Eigen::Vector3d& p_n, const Eigen::Quaterniond& q_nb,
                       const RenderOptions& opt) {
+  aa_ = opt.antialias;
   Eigen::Matrix3d R_nc;
   camera_pose(p_n, q_nb, R_nc, c_n_);
   R_cn_ = R_nc.transpose();

@@ -43,6 +43,10 @@ struct RenderOptions {
   bool blur_vertical = false;  // blur along image y instead of x
   bool colour = false;         // also fill the BGR image
   int hidden_target = -1;      // target index not drawn (occlusion fault)
+  // Objects (structures, targets, canopies) drawn with coverage-weighted edges instead of
+  // whole pixels (renderer.cpp, fill_rows): sub-pixel motion of an object shows as it does on
+  // a real sensor. Off, an object moves in whole-pixel steps.
+  bool antialias = false;
 };
 
 class Renderer {
@@ -89,6 +93,7 @@ class Renderer {
   cv::Mat rays_;   // CV_32FC2: undistorted normalized (x, y) per pixel
   cv::Mat grey_, out_, bgr_, tmp_;
   std::array<std::uint8_t, 256> lut_{};
+  bool aa_ = false;  // RenderOptions::antialias of the frame being drawn
   cv::Mat noise_;  // CV_16S bank, 1 x (W*H + kNoiseSlack)
   SimRng rng_;
   double r_max_ = 2.0;  // normalized radius beyond which vertices skip the distortion polynomial

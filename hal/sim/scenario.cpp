@@ -426,7 +426,7 @@ void parse(Ctx& c, const cv::FileNode& root, Scenario& s) {
   const cv::FileNode cn = root["camera"];
   SimCameraConfig& cc = s.sim.camera;
   if (check_keys(c, cn, "camera", {"width", "height", "hfov_deg", "fps", "dist", "pitch_down_deg", "latency_ms",
-                                    "jitter_ms", "noise_sigma", "exposure_amp", "exposure_period_s", "motion_blur"})) {
+                                    "jitter_ms", "noise_sigma", "exposure_amp", "exposure_period_s", "motion_blur", "antialias"})) {
     int wdt = cc.intrinsics.width, hgt = cc.intrinsics.height;
     double hfov = 70;
     get_int(c, cn, "camera", "width", wdt, 32, 4096);
@@ -452,6 +452,7 @@ void parse(Ctx& c, const cv::FileNode& root, Scenario& s) {
     get_num(c, cn, "camera", "exposure_amp", cc.exposure_amp, 0, 0.9);
     get_num(c, cn, "camera", "exposure_period_s", cc.exposure_period_s, 0.1, 1e4);
     get_bool(c, cn, "camera", "motion_blur", cc.motion_blur);
+    get_bool(c, cn, "camera", "antialias", cc.antialias);
   }
   const cv::FileNode fn = root["fcu"];
   SimFcuConfig& fc = s.sim.fcu;

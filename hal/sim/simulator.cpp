@@ -169,6 +169,7 @@ void Simulator::capture() {
     if (active_[static_cast<std::size_t>(FaultKind::kExposure)]) o.gain *= fault_value_[static_cast<std::size_t>(FaultKind::kExposure)];
     o.colour = cfg_.colour;
     o.hidden_target = occluded_target_;
+    o.antialias = cfg_.camera.antialias;
     if (cfg_.camera.motion_blur) {
       const Eigen::Vector3d& w = vehicle_.state().omega_b;
       const double f = cfg_.camera.intrinsics.fx * cfg_.camera.exposure_time_s;

@@ -64,6 +64,7 @@ struct SimCameraConfig {
   double exposure_amp = 0.0;      // slow exposure drift: gain = 1 + amp sin(2 pi t / period)
   double exposure_period_s = 20;
   bool motion_blur = false;       // blur along the dominant image motion (allocates in OpenCV)
+  bool antialias = false;         // objects with coverage-weighted edges (RenderOptions::antialias)
   double exposure_time_s = 0.008; // for the blur length
 };
 
