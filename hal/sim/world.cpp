@@ -350,13 +350,17 @@ void World::step(double t_s, double dt_s) {
     }
     Eigen::Vector2d p, tan;
     route_point(i, ts.s_m, p, tan);
-    if (ts.speed_m_s <= 0) {  // at a stop: face the next leg
-      Eigen::Vector2d p2, tan2;
-      route_point(i, ts.s_m + 1e-3, p2, tan2);
-      tan = tan2;
-    }
     ts.pos_ne = p;
-    ts.heading_rad = std::atan2(tan.y(), tan.x());
+    // The body turns with the path, at most 1 rad per kTurnRadiusM of travel: a car standing at a
+    // sharp corner keeps facing the way it came and turns onto the next leg as it drives off
+    // (it used to face the next leg the instant it stopped: its box turned 90 deg in one frame).
+    // Fillets of kTurnRadiusM and more are followed exactly.
+    constexpr double kTurnRadiusM = 1.0;
+    const double want = std::atan2(tan.y(), tan.x());
+    const double turn = std::remainder(want - ts.heading_rad, 2.0 * 3.14159265358979323846);
+    const double max_turn = ts.speed_m_s * dt_s / kTurnRadiusM;
+    if (std::abs(turn) <= max_turn) ts.heading_rad = want;
+    else if (ts.speed_m_s > 0) ts.heading_rad = std::remainder(ts.heading_rad + std::copysign(max_turn, turn), 2.0 * 3.14159265358979323846);
     ts.vel_ne = ts.speed_m_s * tan;
     ts.acc_ne = dt_s > 0 ? Eigen::Vector2d((ts.vel_ne - v_prev) / dt_s) : Eigen::Vector2d::Zero();
     ts.moving = ts.speed_m_s > 1e-3;
