@@ -383,4 +383,10 @@ FrontendStatus Frontend::process(const cv::Mat& grey, std::int64_t t_ns, const F
   return finish(FrontendStatus::kOk, motion_out, scan_out, debug, t0);
 }
 
+void Frontend::request_density(const Eigen::Vector2f& n) {
+  if (!initialized_ || !n.allFinite()) return;
+  const Eigen::Vector2d px = cam_.project(n.cast<double>());
+  if (px.allFinite()) tracker_.request_density(px.cast<float>(), static_cast<float>(p_.densify_radius_px));
+}
+
 }  // namespace kestrel::algo

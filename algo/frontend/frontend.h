@@ -175,6 +175,9 @@ class Frontend {
   FrontendStatus process(const cv::Mat& grey, std::int64_t t_ns, const FrontendContext& ctx, FrameMotion& motion_out,
                          MeasurementScan& scan_out, FrontendDebug* debug = nullptr);
   void reset();  // forget the previous frame (e.g. after a camera gap)
+  // Keep the feature density up around `n` (normalized) for the next frames, as around moving
+  // features (densify_radius_px): a target that stops moving keeps its features.
+  void request_density(const Eigen::Vector2f& n);
 
   const FeatureTracker& tracker() const { return tracker_; }
   const FrontendTimings& timings() const { return timings_; }
@@ -186,6 +189,7 @@ class Frontend {
   MotionLabel label(std::size_t i) const { return labels_[i]; }
   const MultiViewStats& multi_view_stats() const { return mv_stats_; }
   std::size_t correspondence_index(std::size_t i) const { return idx_[i]; }  // into tracker()
+  const Eigen::Vector2d& correspondence_pos(std::size_t i) const { return cur_n_[i]; }  // normalized, frame k
 
  private:
   std::int64_t now() const { return p_.now_ns ? p_.now_ns() : 0; }

@@ -65,6 +65,7 @@ Tracker::Tracker(const TrackerParams& params) : p_(params), window_(kMaxWindowSc
   if (!(p_.keep_inlier_ratio >= 0.0 && p_.keep_inlier_ratio <= p_.good_inlier_ratio)) { p_.keep_inlier_ratio = p_.good_inlier_ratio; bad = true; }
   if (!(std::isfinite(p_.good_max_coast_s) && p_.good_max_coast_s >= 0.0)) { p_.good_max_coast_s = d.good_max_coast_s; bad = true; }
   if (!(std::isfinite(p_.good_min_age_s) && p_.good_min_age_s >= 0.0)) { p_.good_min_age_s = d.good_min_age_s; bad = true; }
+  if (!finite_pos(p_.stationary_pos_var)) { p_.stationary_pos_var = d.stationary_pos_var; bad = true; }
   if (!(std::isfinite(p_.rating_lifetime_weight) && p_.rating_lifetime_weight >= 0.0)) { p_.rating_lifetime_weight = d.rating_lifetime_weight; bad = true; }
   if (!(std::isfinite(p_.no_motion_pos_var) && p_.no_motion_pos_var >= 0.0)) { p_.no_motion_pos_var = d.no_motion_pos_var; bad = true; }
   if (!(std::isfinite(p_.no_motion_vel_var) && p_.no_motion_vel_var >= 0.0)) { p_.no_motion_vel_var = d.no_motion_vel_var; bad = true; }
@@ -142,6 +143,7 @@ void Tracker::assign(Track& t, const ScanMeas& m, std::int64_t t_ns, double nis)
   const double r = t.nis_avg / 2.0;
   t.q_scale = std::clamp(r * r, 1.0, p_.maneuver_max_q_scale);
   t.t_update_ns = t_ns;
+  t.t_stationary_ns = 0;
   t.hits |= 1ull;
   t.box = m.box;
   t.box_ref = t.x.segment<2>(0);
@@ -287,7 +289,7 @@ void Tracker::manage(std::int64_t t_ns) {
       ++stats_.tracks_timed_out;
       return true;
     }
-    if (t_ns - t.t_update_ns > timeout_ns) {
+    if (t_ns - std::max(t.t_update_ns, t.t_stationary_ns) > timeout_ns) {
       ++stats_.tracks_timed_out;
       return true;
     }
@@ -343,7 +345,8 @@ void Tracker::manage(std::int64_t t_ns) {
   for (Track& t : bank_) {
     const double ratio = inlier_ratio(t);
     const double age_s = static_cast<double>(t_ns - t.t_birth_ns) * 1e-9;
-    const bool fresh = static_cast<double>(t_ns - t.t_update_ns) * 1e-9 <= p_.good_max_coast_s;
+    const bool fresh =
+        static_cast<double>(t_ns - std::max(t.t_update_ns, t.t_stationary_ns)) * 1e-9 <= p_.good_max_coast_s;
     if (t.id == 0) {
       if (fresh && ratio >= p_.good_inlier_ratio && age_s >= p_.good_min_age_s) {
         t.id = next_id_++;
@@ -373,7 +376,32 @@ void Tracker::report(std::int64_t t_ns, TrackList& out) const {
     r->inlier_ratio = static_cast<float>(inlier_ratio(t));
     r->age_s = static_cast<float>(static_cast<double>(t_ns - t.t_birth_ns) * 1e-9);
     r->since_update_s = static_cast<float>(static_cast<double>(t_ns - t.t_update_ns) * 1e-9);
+    r->stationary = t.t_stationary_ns > t.t_update_ns &&
+                    static_cast<double>(t_ns - t.t_stationary_ns) * 1e-9 <= p_.good_max_coast_s;
   }
+}
+
+bool Tracker::hold_stationary(std::uint32_t id, const Eigen::Vector2f& pos, TrackList& out) {
+  if (id == 0 || !have_last_ || !pos.allFinite()) return false;
+  for (Track& t : bank_) {
+    if (t.id != id) continue;
+    t.x.segment<2>(0) = pos.cast<double>();
+    t.x.tail<4>().setZero();
+    t.P.topRightCorner<2, 4>().setZero();
+    t.P.bottomLeftCorner<4, 2>().setZero();
+    t.P.bottomRightCorner<4, 4>().setZero();
+    t.P(2, 2) = t.P(3, 3) = p_.init_vel_var;
+    t.P(4, 4) = t.P(5, 5) = p_.init_acc_var;
+    t.P(0, 1) = t.P(1, 0) = 0.0;
+    t.P(0, 0) = std::min(t.P(0, 0), p_.stationary_pos_var);
+    t.P(1, 1) = std::min(t.P(1, 1), p_.stationary_pos_var);
+    t.t_stationary_ns = last_t_ns_;
+    t.hits |= 1ull;
+    t.good = true;
+    report(last_t_ns_, out);
+    return true;
+  }
+  return false;
 }
 
 Status Tracker::step(const MeasurementScan& scan, const FrameMotion& motion, TrackList& out) {

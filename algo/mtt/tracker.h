@@ -47,6 +47,7 @@ struct Track {
   bool good = false;
   Box box;                        // last associated extent ...
   Vec2 box_ref = Vec2::Zero();    // ... and the track position it was taken at
+  std::int64_t t_stationary_ns = 0;  // last hold_stationary() (0: never)
 };
 
 class Tracker {
@@ -64,6 +65,14 @@ class Tracker {
   const Track& track(std::size_t i) const { return bank_[i]; }
   const MeasurementWindow& window() const { return window_; }
   void reset();
+
+  // The target of track `id` stands still at `pos` (normalized, current frame) at the time of the
+  // last step (algo/stationary: a stopped target gives no moving-feature measurement). The track
+  // is put there with zero velocity, its velocity uncertainty reset to a new track's (a restart
+  // is picked up by the next measurements) and its position variance capped at
+  // stationary_pos_var; it counts as updated for good/timeout, and is reported `stationary`.
+  // `out` is re-reported. false (nothing changed) if no such track or pos is not finite.
+  bool hold_stationary(std::uint32_t id, const Eigen::Vector2f& pos, TrackList& out);
 
   // Inlier ratio over the window and the rating used for pruning.
   double inlier_ratio(const Track& t) const;

@@ -105,6 +105,7 @@ struct TrackerParams {
   double good_max_coast_s = 0.15;         // a track without a measurement for longer is not reported
                                           //   good (keeps its ID; removed after track_timeout_s)
   double good_min_age_s = 0.2;            // lifetime (from its first inlier) before a track is good
+  double stationary_pos_var = 1e-4;       // position variance cap of a track held stationary
   double rating_lifetime_weight = 5.0;    // rating = window inliers + weight * min(age_s, 1 s)
   Eigen::Vector2f fov_min{-1.0f, -0.75f}; // field of view in normalized coordinates
   Eigen::Vector2f fov_max{1.0f, 0.75f};

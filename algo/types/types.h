@@ -61,6 +61,7 @@ struct TrackReport {
   float inlier_ratio = 0;      // fraction of window scans with an inlier
   float age_s = 0;             // lifetime
   float since_update_s = 0;    // time since the last associated measurement
+  bool stationary = false;     // held where it stopped (no measurement; algo/stationary)
 };
 
 struct TrackList {

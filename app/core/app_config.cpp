@@ -265,8 +265,8 @@ bool load_app_config(const std::string& path, AppConfig& cfg, std::vector<std::s
     }
     const cv::FileNode root = fs.root();
     static const std::set<std::string> kSections{"camera", "mount", "fcu", "rangefinder", "control",
-                                                 "selection", "tracker", "frontend", "realtime",
-                                                 "recorder"};
+                                                 "selection", "tracker", "frontend", "stationary",
+                                                 "realtime", "recorder"};
     for (auto it = root.begin(); it != root.end(); ++it) {
       if (!kSections.count((*it).name())) errors.push_back((*it).name() + ": unknown section");
     }
@@ -299,6 +299,18 @@ bool load_app_config(const std::string& path, AppConfig& cfg, std::vector<std::s
     }
     read_tracker(Section(root["tracker"], "tracker", errors), cfg.tracker);
     read_frontend(Section(root["frontend"], "frontend", errors), cfg.frontend);
+    {
+      Section s(root["stationary"], "stationary", errors);
+      algo::StationaryParams& st = cfg.stationary;
+      s.flag("enabled", st.enabled);
+      s.num("min_gap_s", st.min_gap_s, 0.01, 10);
+      s.num("min_members", st.min_members, 1, static_cast<double>(algo::kStationaryMembers));
+      s.num("alive_frac", st.alive_frac, 0.01, 1);
+      s.num("box_margin", st.box_margin, 0, 10);
+      s.num("max_speed", st.max_speed, 1e-3, 100);
+      s.num("max_hold_s", st.max_hold_s, 0.1, 3600);
+      s.finish();
+    }
     {
       Section s(root["realtime"], "realtime", errors);
       s.num("fifo_priority", cfg.realtime.fifo_priority, 0, 99);

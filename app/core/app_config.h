@@ -25,6 +25,7 @@
 #include "algo/frontend/frontend.h"
 #include "algo/mtt/tracker_params.h"
 #include "algo/select/track_selector.h"
+#include "algo/stationary/stationary_check.h"
 
 namespace kestrel::app {
 
@@ -94,6 +95,7 @@ struct AppConfig {
   bool auto_engage = false;  // control.auto_engage: follow as soon as a target is selected (sim)
   algo::mtt::TrackerParams tracker{};
   algo::FrontendParams frontend{};
+  algo::StationaryParams stationary{};
   RealtimeConfig realtime;
   RecorderConfigFile recorder;
   std::string source_path;  // the file it was read from

@@ -50,7 +50,7 @@ std::uint32_t fnv(std::uint32_t h, std::uint64_t v) {
 
 std::size_t config_payload_bytes() {
   return 4 + 4 + 4 + 8 + 4 + sizeof(algo::CameraIntrinsics) + 4 * 4 + 3 * 8 + 3 * 8 + 4 * 4 + 4 + sizeof(algo::FollowParams) +
-         sizeof(algo::SelectParams) + 4 + sizeof(algo::mtt::TrackerParams) + sizeof(algo::FrontendParams);
+         sizeof(algo::SelectParams) + 4 + sizeof(algo::mtt::TrackerParams) + sizeof(algo::FrontendParams) + sizeof(algo::StationaryParams);
 }
 
 }  // namespace
@@ -74,7 +74,7 @@ std::uint32_t config_layout_fingerprint() {
     for (std::uint64_t v : std::initializer_list<std::uint64_t>{
              sizeof(algo::CameraIntrinsics), sizeof(algo::FollowParams), alignof(algo::FollowParams),
              sizeof(algo::SelectParams), sizeof(algo::mtt::TrackerParams), sizeof(algo::FrontendParams),
-             alignof(algo::FrontendParams), static_cast<std::uint64_t>(kConfigVersion)})
+             alignof(algo::FrontendParams), sizeof(algo::StationaryParams), static_cast<std::uint64_t>(kConfigVersion)})
       h = fnv(h, v);
     static const algo::FollowParams follow{};
     static const algo::SelectParams select{};
@@ -85,6 +85,8 @@ std::uint32_t config_layout_fingerprint() {
     h = fnv_bytes(h, select);
     h = fnv_bytes(h, tracker);
     h = fnv_bytes(h, frontend);
+    static const algo::StationaryParams stationary{};
+    h = fnv_bytes(h, stationary);
     return h;
   }();
   return fp;
@@ -178,6 +180,7 @@ std::size_t encode_config_record(const AppConfig& cfg, const algo::CameraIntrins
   algo::FrontendParams f = cfg.frontend;
   f.now_ns = nullptr;  // a function address means nothing in another process
   put_raw(p, f);
+  put_raw(p, cfg.stationary);
   return static_cast<std::size_t>(p - out);
 }
 
@@ -222,6 +225,7 @@ bool decode_config_record(const std::uint8_t* in, std::size_t n, RecordedConfig&
   c.auto_engage = get<std::int32_t>(p) != 0;
   get_raw(p, c.tracker);
   get_raw(p, c.frontend);
+  get_raw(p, c.stationary);
   c.frontend.now_ns = nullptr;
   c.recorder.enabled = false;
   return true;

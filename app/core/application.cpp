@@ -43,6 +43,7 @@ VisionParams vision_params(const AppConfig& c) {
   VisionParams v;
   v.frontend = c.frontend;
   v.tracker = c.tracker;
+  v.stationary = c.stationary;
   v.select = c.select;
   return v;
 }

@@ -27,6 +27,10 @@ bool VisionPipeline::init(const algo::CameraIntrinsics& k, const char** why) {
     if (why) *why = "track selection parameters are invalid";
     return false;
   }
+  if (!stationary_.init(p_.stationary)) {
+    if (why) *why = "stationary-target check parameters are invalid";
+    return false;
+  }
   tracker_.reset();
   out_ = VisionOutput{};
   last_scan_t_ns_ = 0;
@@ -37,6 +41,7 @@ bool VisionPipeline::init(const algo::CameraIntrinsics& k, const char** why) {
 void VisionPipeline::reset() {
   frontend_.reset();
   tracker_.reset();
+  stationary_.reset();
   out_ = VisionOutput{};
   last_scan_t_ns_ = 0;
 }
@@ -59,6 +64,29 @@ const VisionOutput& VisionPipeline::process(const cv::Mat& grey, std::int64_t t_
     out_.motion.t_ns = t_ns;
     out_.tracker_status = tracker_.step(out_.scan, out_.motion, out_.tracks);
     last_scan_t_ns_ = t_ns;
+    // The followed track (last frame's selection): a stopped target is held where it stands.
+    std::size_t n = 0;
+    for (std::size_t i = 0; i < frontend_.correspondences() && n < obs_.size(); ++i) {
+      const auto& f = frontend_.tracker()[frontend_.correspondence_index(i)];
+      obs_[n].id = f.id;
+      obs_[n].pos = frontend_.correspondence_pos(i).cast<float>();
+      obs_[n].moving = frontend_.label(i) == algo::MotionLabel::kMoving;
+      ++n;
+    }
+    const bool labelled = out_.frontend_status == algo::FrontendStatus::kOk;
+    out_.stationary = stationary_.step(std::span<const algo::FeatureObs>(obs_.data(), n), labelled, out_.tracks,
+                                       out_.selection.selected_id, t_ns);
+    if (out_.stationary.status == algo::StationaryStatus::kStopped)
+      (void)tracker_.hold_stationary(out_.stationary.id, out_.stationary.pos, out_.tracks);
+    // While its check waits or holds, the target keeps the feature density it had while moving
+    // (the feature tracker prunes the extra corners of a cell that stops being boosted, and a
+    // stopped car lost 40 of its 51 noted features in 0.3 s). It costs elsewhere: around a
+    // target that went under trees the extra corners make clusters of canopy parallax
+    // (kestrel-sim occlusion seeds 1-6, no hold at all but the density: 102.5 s lost against
+    // 70.6 s). Waiting only for the slow ones saved nothing there (110.6 s) and lost stops.
+    if (out_.stationary.status == algo::StationaryStatus::kWaiting || out_.stationary.status == algo::StationaryStatus::kStopped)
+      for (const auto& t : out_.tracks.tracks)
+        if (t.id == out_.stationary.id) frontend_.request_density(t.pos);
   }
   const std::int64_t t2 = now_ns ? now_ns() : 0;
   out_.selection = selector_.step(out_.tracks, appearance, cmd, out_.tracks.t_ns);

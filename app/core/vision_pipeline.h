@@ -1,12 +1,14 @@
 // VisionPipeline: one frame's way through the algo stages (README "One frame's way"):
 //   grey frame k, t_k, context -> Frontend::process -> FrameMotion + MeasurementScan
 //                              -> mtt::Tracker::step -> TrackList
+//                              -> StationaryCheck (the followed track: stopped? then held)
 //                              -> TrackSelector::step (policy, hysteresis, re-identification)
 // Control is a separate stage the Application runs on the selection (kestrel-replay stops here). Everything is owned by value and sized at compile time: construct once at
 // init (statically or with one new at start-up; about 0.5 MB), then process() never allocates.
 // A frame the front end cannot use still steps the tracker (tracks coast) so a bad frame never
 // freezes the track list; the statuses of both stages are reported.
 #pragma once
+#include <array>
 #include <cstdint>
 
 #include <opencv2/core.hpp>
@@ -15,6 +17,7 @@
 #include "algo/frontend/frontend.h"
 #include "algo/mtt/tracker.h"
 #include "algo/select/track_selector.h"
+#include "algo/stationary/stationary_check.h"
 #include "algo/types/types.h"
 
 namespace kestrel::app {
@@ -23,6 +26,7 @@ struct VisionParams {
   algo::FrontendParams frontend{};
   algo::mtt::TrackerParams tracker{};
   algo::SelectParams select{};
+  algo::StationaryParams stationary{};
 };
 
 struct VisionOutput {
@@ -32,6 +36,7 @@ struct VisionOutput {
   algo::MeasurementScan scan{};
   algo::TrackList tracks{};
   algo::Selection selection{};
+  algo::StationaryResult stationary{};  // the check of the followed track (its status: why)
   std::int64_t frontend_ns = 0;  // wall time of each stage when a profiling clock is given
   std::int64_t tracker_ns = 0;
   std::int64_t select_ns = 0;
@@ -62,6 +67,8 @@ class VisionPipeline {
   algo::CameraModel cam_;
   algo::Frontend frontend_;
   algo::mtt::Tracker tracker_;
+  algo::StationaryCheck stationary_;
+  std::array<algo::FeatureObs, algo::kMaxFeatures> obs_{};  // the check's view of the front end's features
   algo::TrackSelector selector_;
   VisionOutput out_;
   bool ready_ = false;

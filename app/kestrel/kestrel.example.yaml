@@ -174,6 +174,21 @@ tracker:
   association: gnn
   # constant_velocity | constant_acceleration
   model: constant_velocity
+stationary:
+  # A followed target that stops gives no moving-feature measurement; it is held where its own
+  # KLT features (noted while it moved, by ID) still are: at least min_members of them and
+  # alive_frac of the set still tracked, none labelled moving, after min_gap_s without a
+  # measurement. Occluded or out of view it loses them and coasts as before (algo/stationary).
+  enabled: true
+  min_gap_s: 0.2
+  min_members: 6
+  alive_frac: 0.5
+  # features within the track's box grown by this part of its size
+  box_margin: 0.25
+  # not held if it was last measured faster than this (normalized units/s; 3 m/s at 21 m ~ 0.1-0.16):
+  # a stopping target slows down first; one that is occluded goes at speed
+  max_speed: 0.09
+  max_hold_s: 30.0
 frontend:
   features: 500
   grid_cols: 16

@@ -204,6 +204,7 @@ bool video_params(const VideoReplayOptions& o, VisionParams& p, std::string& err
   }
   p.frontend = cfg.frontend;
   p.tracker = cfg.tracker;
+  p.stationary = cfg.stationary;
   if (o.pyramid_levels > 0) p.frontend.features.pyramid_levels = o.pyramid_levels;
   if (o.lk_window > 0) p.frontend.features.lk_window = o.lk_window;
   if (o.features > 0) p.frontend.features.target_features = o.features;

@@ -156,6 +156,12 @@ void on_frame(void* ctx, const hs::FrameTruth& truth, const hs::Renderer& r) {
       }
       if (d.ground_pred_valid)
         std::fprintf(run.trace, " gnd %zu/%zu agree %zu%s", d.ground_consistent, d.features.size(), d.ground_agree, d.ground_refit ? " REFIT" : "");
+      {
+        const auto& fst = run.app->pipeline().frontend().tracker().stats();
+        std::fprintf(run.trace, " klt(kept %d lost %d fb %d det %d pruned %d)", fst.tracked, fst.lost, fst.lost_fb, fst.detected, fst.pruned);
+      }
+      std::fprintf(run.trace, " stat=%s(%d/%d p%.3f,%.3f)", algo::to_string(v.stationary.status), v.stationary.alive,
+                   v.stationary.noted, v.stationary.pos.x(), v.stationary.pos.y());
       for (const auto& z : v.scan.z) std::fprintf(run.trace, " z(%.3f,%.3f)", z.pos.x(), z.pos.y());
       // Homography transfer residuals (px) of the features on the followed target vs the rest.
       if (fi >= 0 && v.motion.valid) {
@@ -185,7 +191,7 @@ void on_frame(void* ctx, const hs::FrameTruth& truth, const hs::Renderer& r) {
         std::fprintf(run.trace, " cen on(%.3f,%.3f) mov(%.3f,%.3f) box(%.3f,%.3f)", on_c.x(), on_c.y(), mv_c.x(), mv_c.y(), bc.x(), bc.y());
       }
       for (const auto& tk : v.tracks.tracks)
-        std::fprintf(run.trace, " T%u%s(%.3f,%.3f v%.2f,%.2f ir%.2f)", tk.id, tk.good ? "g" : "", tk.pos.x(), tk.pos.y(),
+        std::fprintf(run.trace, " T%u%s%s(%.3f,%.3f v%.2f,%.2f ir%.2f)", tk.id, tk.good ? "g" : "", tk.stationary ? "s" : "", tk.pos.x(), tk.pos.y(),
                      tk.vel.x(), tk.vel.y(), tk.inlier_ratio);
       std::fprintf(run.trace, "\n");
     }

@@ -181,3 +181,35 @@ TEST_CASE("the recorder section: values, defaults from the example, errors that 
   REQUIRE(has(errs, "recorder.flush_kib:"));
   REQUIRE(has(errs, "recorder.colour: unknown key"));
 }
+
+TEST_CASE("the stationary section: the example gives the firmware defaults, values are read, errors name the key") {
+  app::AppConfig ex;
+  std::vector<std::string> errs;
+  REQUIRE(app::load_app_config("app/kestrel/kestrel.example.yaml", ex, errs));
+  const algo::StationaryParams d;
+  REQUIRE(ex.stationary.enabled == d.enabled);
+  REQUIRE(ex.stationary.min_gap_s == Approx(d.min_gap_s));
+  REQUIRE(ex.stationary.min_members == d.min_members);
+  REQUIRE(ex.stationary.alive_frac == Approx(d.alive_frac));
+  REQUIRE(ex.stationary.box_margin == Approx(d.box_margin));
+  REQUIRE(ex.stationary.max_hold_s == Approx(d.max_hold_s));
+
+  app::AppConfig cfg;
+  errs.clear();
+  REQUIRE(app::load_app_config(write("st_ok", "stationary:\n  enabled: false\n  min_gap_s: 0.5\n  min_members: 9\n"
+                                              "  alive_frac: 0.3\n  box_margin: 0\n  max_hold_s: 12\n"),
+                               cfg, errs));
+  REQUIRE_FALSE(cfg.stationary.enabled);
+  REQUIRE(cfg.stationary.min_gap_s == Approx(0.5));
+  REQUIRE(cfg.stationary.min_members == 9);
+  REQUIRE(cfg.stationary.alive_frac == Approx(0.3));
+  REQUIRE(cfg.stationary.box_margin == Approx(0.0));
+  REQUIRE(cfg.stationary.max_hold_s == Approx(12.0));
+
+  app::AppConfig bad;
+  errs.clear();
+  REQUIRE_FALSE(app::load_app_config(write("st_bad", "stationary:\n  min_members: 0\n  alive_frac: 2\n  ncc: 1\n"), bad, errs));
+  REQUIRE(has(errs, "stationary.min_members:"));
+  REQUIRE(has(errs, "stationary.alive_frac:"));
+  REQUIRE(has(errs, "stationary.ncc: unknown key"));
+}

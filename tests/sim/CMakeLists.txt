@@ -91,6 +91,12 @@ set_tests_properties(sim_determinism PROPERTIES LABELS sim TIMEOUT 300)
 #   `follow`: the closed loop amplifies any numerical change. Full length, 8 seeds, this build:
 #   lost 0.13/0/1.77/0/0/0/0/0 s, followed ID switches 2/0/4/0/0/0/0/0.
 # 2026-12-17: back to time_lost_s<=0 (the observer seed removed that hand-over), and tighter.
+# 2026-12-17 (fifth session), with the car turning at a stop as it drives off (hal/sim/world.cpp)
+#   and the stopped-target check (algo/stationary), these shortened runs {lost s / follow RMS /
+#   followed ID switches}: square {0 / 0.117 / 0}, straight_past_structure {0 / 0.064 / 0},
+#   crossing {0.60 / 0.092 / 2}, gusts {0 / 0.170 / 0}, stop_and_go {3.67 / 0.165 / 7},
+#   fault_camera {1.33 / 0.164 / 5}, fault_link {3.93}, fault_sensors {2.27}, figure8 {1.83 /
+#   0.382 / 6}, occlusion {4.30 / 0.279 / 1}, fast {0 / 0.581}. No limit changed.
 kestrel_sim_test(sim_square square 40 acquired==true time_lost_s<=0 app.final_state==follow
                  follow_error_rms<=0.15 follow_error_max<=0.35 yaw_error_rms<=0.2 followed_id_switches<=0)
 # straight_past_structure, full 45 s (issue 9: tracked throughout). Before the three line
