@@ -67,8 +67,10 @@ control:
   # (lost at every corner). 0.3 rad/s with k_yaw 0.8: never lost in square.
   yaw_rate_max_rps: 0.3
   k_yaw: 0.8
-  # A stopped target is not "moving" (no measurement): lost by design, the vehicle hovers in
-  # `lost` (a hold setpoint) and resumes when the target moves again. stop_and_go stops 4 s at
+  # A stopped target is not "moving" (no measurement). The stationary check (algo/stationary,
+  # firmware default on) holds it while its features are still tracked; when it cannot, the
+  # target is lost, the vehicle hovers in `lost` (a hold setpoint) and resumes when the target
+  # moves again. stop_and_go stops 4 s at
   # each corner; the firmware default 3 s turned every stop into a permanent hold (re-engage
   # needed). 6 s covers a 4 s stop plus re-acquisition; the setpoint while lost is the same hold.
   lost_timeout_s: 6.0
