@@ -38,9 +38,28 @@ void StationaryCheck::reset() {
   holding_ = false;
   id_ = 0;
   n_members_ = 0;
-  n_at_loss_ = 0;
   offset_.setZero();
   last_speed_ = 0;
+}
+
+bool StationaryCheck::is_member(std::uint32_t id) const {
+  for (std::size_t i = 0; i < n_members_; ++i)
+    if (members_[i] == id) return true;
+  return false;
+}
+
+int StationaryCheck::members_now(std::span<const FeatureObs> features, Eigen::Vector2f& centroid, int& moving) const {
+  int n = 0;
+  moving = 0;
+  centroid.setZero();
+  for (const FeatureObs& f : features) {
+    if (!f.pos.allFinite() || !is_member(f.id)) continue;
+    ++n;
+    if (f.moving) ++moving;
+    centroid += f.pos;
+  }
+  if (n > 0) centroid /= static_cast<float>(n);
+  return n;
 }
 
 StationaryResult StationaryCheck::step(std::span<const FeatureObs> features, bool labels_valid, const TrackList& tracks,
@@ -81,9 +100,7 @@ StationaryResult StationaryCheck::step(std::span<const FeatureObs> features, boo
         if (!f.moving || !f.pos.allFinite() || f.pos.x() < b.x0 - mx || f.pos.x() > b.x1 + mx ||
             f.pos.y() < b.y0 - my || f.pos.y() > b.y1 + my)
           continue;
-        bool known = false;
-        for (std::size_t i = 0; i < n_members_ && !known; ++i) known = members_[i] == f.id;
-        if (known) continue;
+        if (is_member(f.id)) continue;
         if (n_members_ == kStationaryMembers) {
           for (std::size_t i = 1; i < n_members_; ++i) members_[i - 1] = members_[i];
           --n_members_;
@@ -92,18 +109,9 @@ StationaryResult StationaryCheck::step(std::span<const FeatureObs> features, boo
       }
     }
     // The track's offset from the noted features' centroid, to hold it where it was.
-    Eigen::Vector2f c = Eigen::Vector2f::Zero();
-    int n = 0;
-    for (const FeatureObs& f : features) {
-      bool member = false;
-      for (std::size_t i = 0; i < n_members_ && !member; ++i) member = members_[i] == f.id;
-      if (member && f.pos.allFinite()) {
-        c += f.pos;
-        ++n;
-      }
-    }
-    offset_ = n > 0 ? Eigen::Vector2f(tr->pos - c / static_cast<float>(n)) : Eigen::Vector2f::Zero();
-    n_at_loss_ = n_members_;
+    Eigen::Vector2f c;
+    int moving = 0;
+    offset_ = members_now(features, c, moving) > 0 ? Eigen::Vector2f(tr->pos - c) : Eigen::Vector2f::Zero();
     r.noted = static_cast<int>(n_members_);
     return r;
   }
@@ -131,19 +139,12 @@ StationaryResult StationaryCheck::step(std::span<const FeatureObs> features, boo
     r.status = StationaryStatus::kExpired;
     return r;
   }
-  int alive = 0, moving = 0;
-  Eigen::Vector2f c = Eigen::Vector2f::Zero();
-  for (const FeatureObs& f : features) {
-    if (!f.pos.allFinite()) continue;
-    bool member = false;
-    for (std::size_t i = 0; i < n_members_ && !member; ++i) member = members_[i] == f.id;
-    if (!member) continue;
-    ++alive;
-    if (f.moving) ++moving;
-    c += f.pos;
-  }
+  // The noted set only changes on measured frames, so n_members_ is still the set at the loss.
+  Eigen::Vector2f c;
+  int moving = 0;
+  const int alive = members_now(features, c, moving);
   r.alive = alive;
-  if (alive < p_.min_members || static_cast<float>(alive) < p_.alive_frac * static_cast<float>(n_at_loss_)) {
+  if (alive < p_.min_members || static_cast<float>(alive) < p_.alive_frac * static_cast<float>(n_members_)) {
     holding_ = false;
     r.status = StationaryStatus::kGone;
     return r;
@@ -156,7 +157,7 @@ StationaryResult StationaryCheck::step(std::span<const FeatureObs> features, boo
   if (!holding_) hold_since_ns_ = t_ns;
   holding_ = true;
   r.status = StationaryStatus::kStopped;
-  r.pos = c / static_cast<float>(alive) + offset_;
+  r.pos = c + offset_;
   r.held_s = static_cast<float>(static_cast<double>(t_ns - hold_since_ns_) * 1e-9);
   return r;
 }

@@ -83,6 +83,10 @@ class StationaryCheck {
                         std::uint32_t id, std::int64_t t_ns);
 
  private:
+  bool is_member(std::uint32_t id) const;
+  // The noted features tracked in this frame: their number, centroid and how many move.
+  int members_now(std::span<const FeatureObs> features, Eigen::Vector2f& centroid, int& moving) const;
+
   StationaryParams p_;
   bool init_ = false;
   bool holding_ = false;
@@ -90,7 +94,6 @@ class StationaryCheck {
   std::int64_t hold_since_ns_ = 0;
   std::array<std::uint32_t, kStationaryMembers> members_{};
   std::size_t n_members_ = 0;
-  std::size_t n_at_loss_ = 0;  // noted at the last measurement
   Eigen::Vector2f offset_ = Eigen::Vector2f::Zero();  // track position - members' centroid, when noted
   float last_speed_ = 0;                              // the track's speed when last measured
 };
