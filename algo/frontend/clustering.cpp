@@ -29,14 +29,18 @@ std::size_t FeatureClusterer::run(const ClusterInput* pts, std::size_t n, float 
   std::sort(order_.begin(), order_.begin() + static_cast<std::ptrdiff_t>(n_),
             [&](std::int16_t a, std::int16_t b) { return pts[a].pos.x() < pts[b].pos.x() || (pts[a].pos.x() == pts[b].pos.x() && a < b); });
   const float r2 = p.radius * p.radius;
+  const bool far = p.far_radius > p.radius && p.flow_tol > 0.f;
+  const float reach = far ? p.far_radius : p.radius;
+  const float rf2 = p.far_radius * p.far_radius, tol2 = p.flow_tol * p.flow_tol;
   for (std::size_t a = 0; a < n_; ++a) {
     const int i = order_[a];
     for (std::size_t b = a + 1; b < n_; ++b) {
       const int j = order_[b];
       const float dx = pts[j].pos.x() - pts[i].pos.x();
-      if (dx >= p.radius) break;
+      if (dx >= reach) break;
       const float dy = pts[j].pos.y() - pts[i].pos.y();
-      if (dx * dx + dy * dy < r2) {
+      const float d2 = dx * dx + dy * dy;
+      if (d2 < r2 || (far && d2 < rf2 && (pts[j].flow - pts[i].flow).squaredNorm() < tol2)) {
         const int ri = find(i), rj = find(j);
         if (ri != rj) parent_[std::max(ri, rj)] = static_cast<std::int16_t>(std::min(ri, rj));
       }

@@ -6,6 +6,7 @@
 // centroid, apparent velocity = mean of (eps_k - pi(H eps_{k-1})) / dt (flow compensated by the
 // homography, so the camera's own motion is removed), position covariance = sample covariance /
 // n + a floor, axis-aligned box of the members.
+// Optionally (far_radius > radius) pairs up to far_radius apart link too when their flows agree.
 // Capacity: kMaxFeatures input points (O(n^2) pair test on the MOVING subset only), at most
 // kMaxMeasurements clusters kept (the largest ones when there are more).
 #pragma once
@@ -25,6 +26,12 @@ struct ClusterParams {
   int min_size = 3;            // features per measurement
   float cov_floor = 4e-6f;     // added to the covariance diagonal, normalized^2 (~1 px at f = 500)
   float max_extent = 0.5f;     // clusters wider than this (normalized) are dropped (not a target)
+  // Flow-aware linking: a pair farther than `radius` but closer than `far_radius` still links
+  // when the two homography-compensated flows differ by less than `flow_tol` (normalized per
+  // frame). The ends of one slow rigid target share its flow; a target crossing it does not.
+  // far_radius <= radius: off.
+  float far_radius = 0.0f;
+  float flow_tol = 0.0f;
 };
 
 struct ClusterInput {

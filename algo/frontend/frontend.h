@@ -78,6 +78,10 @@ struct FrontendParams {
   // Measurements.
   MeasurementSource source = MeasurementSource::kFeatureClusters;
   double cluster_radius_px = 30.0;  // link distance between moving features
+  // ... and up to this distance when their compensated flows differ by less than
+  // cluster_flow_tol_px per frame (clustering.h; cluster_far_px <= cluster_radius_px: off)
+  double cluster_far_px = 0.0;
+  double cluster_flow_tol_px = 0.7;
   int min_cluster_size = 3;
   double max_cluster_extent_px = 200.0;
   double min_flow_px = 0.0;         // moving features with |compensated flow| below this are ignored

@@ -199,6 +199,8 @@ void read_tracker(Section s, algo::mtt::TrackerParams& t) {
   s.num("ransac_iterations", t.ransac_iterations, 1, 1000);
   s.num("min_init_score", t.min_init_score, 2, algo::mtt::kMaxWindowScans);
   s.num("early_stop_score", t.early_stop_score, 2, algo::mtt::kMaxWindowScans);
+  s.num("init_cov_scale", t.init_cov_scale, 0.1, 100);
+  s.num("init_max_chi2_per_dof", t.init_max_chi2_per_dof, 0.1, 1000);
   s.num("max_speed", t.max_speed, 1e-3, 100);
   s.num("gate", t.gate, 0.5, 1000);
   s.num("track_timeout_s", t.track_timeout_s, 0.05, 60);
@@ -233,6 +235,8 @@ void read_frontend(Section s, algo::FrontendParams& f) {
   s.num("max_structure_height_m", f.seg.max_structure_height_m, 0, 500);
   if (int i = s.choice("measurements", {"clusters", "difference"}); i >= 0) f.source = static_cast<algo::MeasurementSource>(i);
   s.num("cluster_radius_px", f.cluster_radius_px, 1, 500);
+  s.num("cluster_far_px", f.cluster_far_px, 0, 500);
+  s.num("cluster_flow_tol_px", f.cluster_flow_tol_px, 0.01, 50);
   s.num("min_cluster_size", f.min_cluster_size, 1, 1000);
   s.flag("use_essential", f.use_essential);
   s.flag("multi_view", f.multi_view);

@@ -163,6 +163,10 @@ tracker:
   ransac_iterations: 40
   min_init_score: 7
   early_stop_score: 12
+  # a hypothesis' inliers are gated on init_cov_scale x the measurement covariance; the final
+  # inliers must fit one trajectory with at most this chi2 per degree of freedom
+  init_cov_scale: 2.0
+  init_max_chi2_per_dof: 2.5
   max_speed: 0.5
   gate: 11.8
   track_timeout_s: 1.0
@@ -213,6 +217,10 @@ frontend:
   # clusters (of moving features) | difference (homography-compensated differencing)
   measurements: clusters
   cluster_radius_px: 30.0
+  # moving features up to cluster_far_px apart join one target when their ground-compensated
+  # flows agree within cluster_flow_tol_px per frame (0: off); the ends of a slow car move alike
+  cluster_far_px: 0.0
+  cluster_flow_tol_px: 0.7
   min_cluster_size: 3
   use_essential: true
   # plane+parallax only: accumulate each feature's parallax over frames (finds slow movers

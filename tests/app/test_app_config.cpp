@@ -31,6 +31,10 @@ TEST_CASE("the shipped example config loads without errors and matches the modul
   REQUIRE(cfg.control.position.k1 == defaults.control.position.k1);
   REQUIRE(cfg.tracker.window_scans == defaults.tracker.window_scans);
   REQUIRE(cfg.frontend.features.target_features == defaults.frontend.features.target_features);
+  REQUIRE(cfg.frontend.cluster_far_px == defaults.frontend.cluster_far_px);
+  REQUIRE(cfg.frontend.cluster_flow_tol_px == defaults.frontend.cluster_flow_tol_px);
+  REQUIRE(cfg.tracker.init_cov_scale == defaults.tracker.init_cov_scale);
+  REQUIRE(cfg.tracker.init_max_chi2_per_dof == defaults.tracker.init_max_chi2_per_dof);
   REQUIRE(cfg.select.reid_enabled);
   REQUIRE(cfg.mount.pitch_down_deg == 45.0);
 }
@@ -55,8 +59,11 @@ selection:
   policy: user
 tracker:
   association: pda
+  init_cov_scale: 3.0
 frontend:
   classifier: paper
+  cluster_far_px: 60
+  cluster_flow_tol_px: 0.5
 mount:
   pitch_down_deg: 30
 )");
@@ -72,6 +79,9 @@ mount:
   REQUIRE(cfg.select.policy == algo::SelectPolicy::kUserId);
   REQUIRE(cfg.tracker.association == algo::mtt::Association::kProbabilisticData);
   REQUIRE(cfg.frontend.seg.mode == algo::MotionSegMode::kPaperTwoTest);
+  REQUIRE(cfg.tracker.init_cov_scale == 3.0);
+  REQUIRE(cfg.frontend.cluster_far_px == 60.0);
+  REQUIRE(cfg.frontend.cluster_flow_tol_px == 0.5);
   // The mount reaches both the controller (body -> camera) and the front end (camera -> body).
   const Eigen::Matrix3f r = cfg.control.mount_r_cb * cfg.frontend.q_body_cam.toRotationMatrix();
   REQUIRE((r - Eigen::Matrix3f::Identity()).norm() < 1e-5f);
