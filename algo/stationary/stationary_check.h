@@ -76,6 +76,7 @@ class StationaryCheck {
   // false if a parameter is out of range.
   bool init(const StationaryParams& p);
   void reset();
+  bool enabled() const { return init_ && p_.enabled; }
   // After the tracker's step on frame k: the frame's tracked features, the track list and the
   // followed track's ID (0: none).
   // labels_valid false: the front end labelled nothing (features' `moving` means nothing).

@@ -66,7 +66,8 @@ const VisionOutput& VisionPipeline::process(const cv::Mat& grey, std::int64_t t_
     last_scan_t_ns_ = t_ns;
     // The followed track (last frame's selection): a stopped target is held where it stands.
     std::size_t n = 0;
-    for (std::size_t i = 0; i < frontend_.correspondences() && n < obs_.size(); ++i) {
+    // (Disabled, the check returns kOff at once: the features are not copied.)
+    for (std::size_t i = 0; stationary_.enabled() && i < frontend_.correspondences() && n < obs_.size(); ++i) {
       const auto& f = frontend_.tracker()[frontend_.correspondence_index(i)];
       obs_[n].id = f.id;
       obs_[n].pos = frontend_.correspondence_pos(i).cast<float>();

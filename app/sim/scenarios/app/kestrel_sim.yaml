@@ -14,8 +14,27 @@ frontend:
   noise_px: 0.2
   # Multi-view parallax evidence (on by default since 189a6c2) made the followed car drop
   # out every ~1 s in square (lost 57 s of 75 with it, 0 s without, same config otherwise).
-  # Reported to the front-end owner; off here until that is understood.
+  # Reported to the front-end owner; off here until that is understood. (2026-12-17, with the
+  # far link below: square seed 1 RMS 0.097 and never lost, but over the 49 runs 332.3 s lost
+  # against 244.3: crossing 25.1 against 0.9, figure8 62.1 against 12.2.)
   multi_view: false
+  # Flow-aware far link of the moving-feature clusters (clustering.h; firmware default off).
+  # A slowly moving car (the start of square, a restart after a stop) has moving features only
+  # at its two ends, ~70 px apart at 21 m, its body between them labelled static: with the
+  # 30 px link they were two clusters, and the measurement jumped between the ends (0.15 of
+  # the plane) frame to frame, so R-RANSAC formed the track late (square: followed at 9.37 s,
+  # the car started at 8.0 s). Features up to 60 px apart now join when their compensated flows
+  # agree within 0.7 px/frame; a crossing car's flow differs by ~3 px/frame and stays apart.
+  # (cluster_radius_px 45 instead merged the crossing car: crossing 17.9 s lost against 1.4.)
+  # Full length, 49 runs (10 scenarios x 2-6 seeds, occlusion 1-6), lost s against the link off:
+  #   all 244.3 against 228.6; without occlusion 110.9 against 119.8;
+  #   stop_and_go 36.1 against 68.8 (4.7-6.9 s a seed, criterion 8); square seeds 1-4 max
+  #   0.217-0.230 against 0.248-0.278 (criterion 0.25), RMS 0.099-0.103 against 0.106-0.111;
+  #   occlusion 133.4 against 108.8; fault_camera seed 1 30.9 against 1.0 s (after the 1.5 s
+  #   stall the vehicle falls into a pitch oscillation and loses the car for good: hold).
+  #   Failed pass checks 66 against 74. flow tol 0.4: stop_and_go 81.2, all 278.1.
+  cluster_far_px: 60
+  cluster_flow_tol_px: 0.7
 control:
   # LOS rate from the finite-difference target-velocity observer: the tracker's velocity is
   # homography-compensated (ground-relative), so eq. (14) with it adds the camera rotation
