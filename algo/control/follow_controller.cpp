@@ -64,6 +64,7 @@ ControlStatus FollowController::init(const FollowParams& p) {
                   p.target_max_age_s > 0 && p.dt_max_s > 0 && p.lost_timeout_s >= 0 && p.lost_continue_s >= 0 && std::isfinite(p.lost_continue_s) && p.lost_continue_after_s >= 0 && p.lost_continue_decay_s >= 0 && p.lost_continue_tau_s >= 0 && std::isfinite(p.lost_continue_tau_s) && p.lost_continue_tol_mps > 0 && p.coast_s >= 0 && std::isfinite(p.coast_s) &&
                   p.acquire_timeout_s >= 0 && pp.fd_tau_s > 0 && pp.fd_omega_rps > 0 && pp.fd_zeta > 0 &&
                   std::isfinite(pp.fd_omega_rps) && std::isfinite(pp.fd_zeta) &&
+                  std::isfinite(pp.fd_meas_vel_tau_s) && pp.fd_meas_vel_tau_s >= 0 &&
                   (!p.view.keep_in_view || (p.view.margin >= 0 && std::isfinite(p.view.y_top) &&
                                             p.view.y_top < 0 && p.view.y_top + p.view.margin < 0));
   Eigen::Matrix3f r_hv;
@@ -85,6 +86,7 @@ ControlStatus FollowController::init(const FollowParams& p) {
   have_t_ = false;
   fresh_entry_ = true;
   fd_have_ = false;
+  fd_mv_t_ = 0;
   init_ = true;
   return ControlStatus::kOk;
 }
@@ -136,6 +138,18 @@ const Setpoint& FollowController::lost_command(SetpointReason r, std::int64_t t_
   sp_.vel_ned = Eigen::Vector3f(k * continue_vel_.x(), k * continue_vel_.y(), 0.0f);
   sp_.accel_ned.setZero();
   return sp_;
+}
+
+bool FollowController::ground_velocity(const Eigen::Vector2f& eps_c, const Eigen::Vector2f& vel_c, float h,
+                                       Eigen::Vector2f& vg_ne) const {
+  Eigen::Vector2f ev0 = Eigen::Vector2f::Zero(), rate_v = Eigen::Vector2f::Zero();
+  if (los_virtual(geo_.r_vc, Eigen::Vector3f::Zero(), eps_c, vel_c, ev0, rate_v, p_.position.min_depth) !=
+      VirtualFrameStatus::kOk)
+    return false;
+  const Eigen::Vector3f vg = h * (geo_.r_nv * Eigen::Vector3f(rate_v.x(), rate_v.y(), 0.0f));
+  if (!vg.allFinite() || !(vg.head<2>().norm() <= p_.position.fd_seed_max_mps)) return false;
+  vg_ne = vg.head<2>();
+  return true;
 }
 
 bool FollowController::finite_and_bounded(const Setpoint& s) const {
@@ -284,17 +298,24 @@ const Setpoint& FollowController::step(const TargetInput& target, const Attitude
         fd_vt_ = vc.head<2>();
         fd_vt_ok_ = vc.head<2>().allFinite();
       } else if (p_.position.fd_seed == FdSeed::kTrack) {
-        // The tracker's (ground-relative) velocity in the virtual plane, camera rotation zero.
-        Eigen::Vector2f ev0 = Eigen::Vector2f::Zero(), rate_v = Eigen::Vector2f::Zero();
-        const bool ok = los_virtual(geo_.r_vc, Eigen::Vector3f::Zero(), eps_c, tr->vel, ev0, rate_v,
-                                    p_.position.min_depth) == VirtualFrameStatus::kOk;
-        const Eigen::Vector3f vg = h * (geo_.r_nv * Eigen::Vector3f(rate_v.x(), rate_v.y(), 0.0f));
-        if (ok && vg.allFinite() && vg.head<2>().norm() <= p_.position.fd_seed_max_mps) {
-          fd_vt_ = vg.head<2>();
+        Eigen::Vector2f vg;
+        if (ground_velocity(eps_c, tr->vel, h, vg)) {
+          fd_vt_ = vg;
           fd_vt_ok_ = true;
         }
       }
       fd_vt_lp_ = fd_vt_;  // both estimates start from the seed
+    }
+    // The measurement's own velocity corrects both estimates (follow_params.h, fd_meas_vel_tau_s).
+    // Once per track list (the control loop may run twice on one).
+    Eigen::Vector2f vgm;
+    if (p_.position.fd_meas_vel_tau_s > 0.0f && !coasting && fd_vt_ok_ && tr->meas_vel_valid &&
+        target.t_ns > fd_mv_t_ && ground_velocity(eps_c, tr->meas_vel, h, vgm)) {
+      const float mdt = fd_mv_t_ > 0 ? std::fmin(age_s(target.t_ns, fd_mv_t_), p_.dt_max_s) : dt;
+      const float k = mdt / (p_.position.fd_meas_vel_tau_s + mdt);
+      fd_vt_ += k * (vgm - fd_vt_);
+      fd_vt_lp_ += k * (vgm - fd_vt_lp_);
+      fd_mv_t_ = target.t_ns;
     }
     if (!hold_fd) {
       if (!ab_step) fd_rel_f_ = rel;  // the alpha-beta filter starts on the measurement

@@ -86,6 +86,11 @@ class FollowController {
   // In lost: continue at the target's last velocity (lost_continue_s) or hold.
   const Setpoint& lost_command(SetpointReason r, std::int64_t t_ns);
   bool finite_and_bounded(const Setpoint& s) const;
+  // A ground-relative image velocity (normalized/s) at the camera LOS eps_c, mapped to the
+  // ground (NED, m/s) at height h with the camera rotation taken as zero; false if not finite
+  // or faster than fd_seed_max_mps.
+  bool ground_velocity(const Eigen::Vector2f& eps_c, const Eigen::Vector2f& vel_c, float h,
+                       Eigen::Vector2f& vg_ne) const;
 
   FollowParams p_;
   bool init_ = false;
@@ -115,6 +120,7 @@ class FollowController {
   Eigen::Vector2f fd_vt_lp_ = Eigen::Vector2f::Zero();  // the low-pass estimate (heading law)
   std::int64_t fd_t_ = 0;
   bool fd_have_ = false;
+  std::int64_t fd_mv_t_ = 0;  // the track list whose measurement velocity was last applied
   bool fd_vt_ok_ = false;
 };
 

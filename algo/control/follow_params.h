@@ -98,6 +98,14 @@ struct PositionParams {
   // measured position; false: coasted positions are differentiated like measured ones.
   bool fd_hold_coasting = true;
   float fd_seed_max_mps = 15.0f;  // a larger seed (a bad track velocity) is not used
+  // kFiniteDiff: the target's velocity as its measurement measured it (TrackReport::meas_vel:
+  // the mean homography-compensated flow of the cluster's features, ground-relative), mapped to
+  // the ground at the measured height like the kTrack seed, corrects the observer's velocity
+  // (both the filter's and the heading law's low-pass) by dt / (fd_meas_vel_tau_s + dt) of the
+  // difference, on every frame with such a measurement. The centroid is differentiated with
+  // its membership noise (~0.018 of the plane per frame); the mean flow of 20-60 features is
+  // an average of per-feature displacements. 0: off. Values above fd_seed_max_mps are ignored.
+  float fd_meas_vel_tau_s = 0.0f;
   // Theorem 2 assumes a non-rotating virtual frame, but it turns with the vehicle's yaw; eq. (14)
   // then contains the apparent LOS motion -psi_dot e3 x eps^v. true: use
   // eps_dot^v + psi_dot e3 x eps^v (the rate in a non-yawing frame) in eq. (15); false: eq. (14)

@@ -98,6 +98,7 @@ std::size_t FeatureClusterer::run(const ClusterInput* pts, std::size_t n, float 
         static_cast<float>(cxy * inv), static_cast<float>(cyy * inv) + p.cov_floor;
     m.box = Box{a.x0, a.y0, a.x1, a.y1};
     m.support = static_cast<std::uint16_t>(std::min(a.n, 65535));
+    m.vel_valid = true;
     if (!m.pos.allFinite() || !m.vel.allFinite() || !m.cov.allFinite()) continue;
     out_index[s] = static_cast<std::int16_t>(scan.z.size());
     (void)scan.z.push_back(m);

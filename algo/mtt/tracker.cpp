@@ -147,6 +147,8 @@ void Tracker::assign(Track& t, const ScanMeas& m, std::int64_t t_ns, double nis)
   t.hits |= 1ull;
   t.box = m.box;
   t.box_ref = t.x.segment<2>(0);
+  t.meas_vel = m.vel;
+  t.meas_vel_ok = m.vel_ok;
 }
 
 void Tracker::associate_gnn(std::int64_t t_ns) {
@@ -252,6 +254,8 @@ bool Tracker::initialize(std::int64_t t_ns, bool& bank_full) {
   meas_[cur].used = true;
   tr.box = meas_[cur].box;
   tr.box_ref = tr.x.segment<2>(0);
+  tr.meas_vel = meas_[cur].vel;
+  tr.meas_vel_ok = meas_[cur].vel_ok;
   if (!tr.x.allFinite() || !tr.P.allFinite()) return true;  // consumed, but nothing admitted
 
   if (bank_.size() < p_.max_tracks) {
@@ -376,6 +380,9 @@ void Tracker::report(std::int64_t t_ns, TrackList& out) const {
     r->inlier_ratio = static_cast<float>(inlier_ratio(t));
     r->age_s = static_cast<float>(static_cast<double>(t_ns - t.t_birth_ns) * 1e-9);
     r->since_update_s = static_cast<float>(static_cast<double>(t_ns - t.t_update_ns) * 1e-9);
+    // The measurement's own velocity, only in the scan it was associated in.
+    r->meas_vel_valid = t.meas_vel_ok && t.t_update_ns == t_ns;
+    r->meas_vel = r->meas_vel_valid ? Eigen::Vector2f(t.meas_vel.cast<float>()) : Eigen::Vector2f::Zero();
     r->stationary = t.t_stationary_ns > t.t_update_ns &&
                     static_cast<double>(t_ns - t.t_stationary_ns) * 1e-9 <= p_.good_max_coast_s;
   }
@@ -449,6 +456,8 @@ Status Tracker::step(const MeasurementScan& scan, const FrameMotion& motion, Tra
     s->z = m.pos.cast<double>();
     s->R = 0.5 * (R + R.transpose());
     s->box = box_finite(m.box) ? m.box : Box{m.pos.x(), m.pos.y(), m.pos.x(), m.pos.y()};
+    s->vel_ok = m.vel_valid && m.vel.allFinite();
+    s->vel = s->vel_ok ? Vec2(m.vel.cast<double>()) : Vec2::Zero();
     s->used = false;
   }
 

@@ -48,6 +48,8 @@ struct Track {
   Box box;                        // last associated extent ...
   Vec2 box_ref = Vec2::Zero();    // ... and the track position it was taken at
   std::int64_t t_stationary_ns = 0;  // last hold_stationary() (0: never)
+  Vec2 meas_vel = Vec2::Zero();   // the last associated measurement's own velocity (flow) ...
+  bool meas_vel_ok = false;       // ... if it had a finite one
 };
 
 class Tracker {
@@ -83,6 +85,8 @@ class Tracker {
     Vec2 z = Vec2::Zero();
     Mat2 R = Mat2::Identity();
     Box box;
+    Vec2 vel = Vec2::Zero();  // the measurement's own velocity (compensated flow), if vel_ok
+    bool vel_ok = false;
     bool used = false;
   };
   void transform_bank(const Eigen::Matrix3d& H);

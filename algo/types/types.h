@@ -40,6 +40,7 @@ struct FrameMotion {
 struct Measurement {
   Eigen::Vector2f pos = Eigen::Vector2f::Zero();   // centroid
   Eigen::Vector2f vel = Eigen::Vector2f::Zero();   // apparent velocity, H-compensated, per second
+  bool vel_valid = false;                          // the source measured vel (feature clusters)
   Eigen::Matrix2f cov = Eigen::Matrix2f::Identity() * 1e-4f;  // position covariance
   Box box;                                         // extent
   std::uint16_t support = 0;                       // features (or pixels) behind it
@@ -62,6 +63,11 @@ struct TrackReport {
   float age_s = 0;             // lifetime
   float since_update_s = 0;    // time since the last associated measurement
   bool stationary = false;     // held where it stopped (no measurement; algo/stationary)
+  // The velocity the associated measurement of THIS scan carried itself (feature clusters: the
+  // mean homography-compensated flow, ground-relative, per second), not the filter's; valid
+  // only on a scan that updated the track.
+  Eigen::Vector2f meas_vel = Eigen::Vector2f::Zero();
+  bool meas_vel_valid = false;
 };
 
 struct TrackList {

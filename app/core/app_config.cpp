@@ -163,6 +163,7 @@ void read_control(Section s, algo::FollowParams& p, bool& auto_engage) {
   if (int i = s.choice("fd_filter", {"lowpass", "alpha_beta"}); i >= 0) p.position.fd_filter = static_cast<algo::FdFilter>(i);
   s.num("fd_omega_rps", p.position.fd_omega_rps, 0.1, 20);
   s.num("fd_zeta", p.position.fd_zeta, 0.1, 3);
+  s.num("fd_meas_vel_tau_s", p.position.fd_meas_vel_tau_s, 0, 10);
   s.flag("fd_filter_position", p.position.fd_filter_position);
   s.flag("keep_in_view", p.view.keep_in_view);
   s.num("view_margin", p.view.margin, 0, 0.5);

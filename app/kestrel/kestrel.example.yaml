@@ -99,6 +99,9 @@ control:
   fd_zeta: 0.7
   # alpha_beta only: the position law uses the filtered relative position as eps^v
   fd_filter_position: false
+  # finite_diff only: the measurement's own velocity (the clusters' mean compensated flow,
+  # mapped to the ground) corrects the observer by dt / (tau + dt) per frame, s; 0: off
+  fd_meas_vel_tau_s: 0.0
   height_min_m: 1.0
   # height hold above ground (rangefinder)
   height_sp_m: 10.0

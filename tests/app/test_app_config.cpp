@@ -34,6 +34,7 @@ TEST_CASE("the shipped example config loads without errors and matches the modul
   REQUIRE(cfg.frontend.cluster_far_px == defaults.frontend.cluster_far_px);
   REQUIRE(cfg.frontend.cluster_flow_tol_px == defaults.frontend.cluster_flow_tol_px);
   REQUIRE(cfg.tracker.init_cov_scale == defaults.tracker.init_cov_scale);
+  REQUIRE(cfg.control.position.fd_meas_vel_tau_s == defaults.control.position.fd_meas_vel_tau_s);
   REQUIRE(cfg.tracker.init_max_chi2_per_dof == defaults.tracker.init_max_chi2_per_dof);
   REQUIRE(cfg.select.reid_enabled);
   REQUIRE(cfg.mount.pitch_down_deg == 45.0);
@@ -52,6 +53,7 @@ fcu:
   baud: 57600
 control:
   k1: 2.0
+  fd_meas_vel_tau_s: 0.2
   eps_d: [0.1, -0.8]
   output: velocity
   auto_engage: true
@@ -80,6 +82,7 @@ mount:
   REQUIRE(cfg.tracker.association == algo::mtt::Association::kProbabilisticData);
   REQUIRE(cfg.frontend.seg.mode == algo::MotionSegMode::kPaperTwoTest);
   REQUIRE(cfg.tracker.init_cov_scale == 3.0);
+  REQUIRE(cfg.control.position.fd_meas_vel_tau_s == 0.2f);
   REQUIRE(cfg.frontend.cluster_far_px == 60.0);
   REQUIRE(cfg.frontend.cluster_flow_tol_px == 0.5);
   // The mount reaches both the controller (body -> camera) and the front end (camera -> body).

@@ -1054,3 +1054,62 @@ TEST_CASE("heading.hold_coasting: the heading is held while the followed target 
   CHECK(run(false).first > 0.1f);
   CHECK(held_after > 0.1f);
 }
+
+TEST_CASE("observer: the measurement's own velocity corrects it, a turn is picked up faster, bad ones are ignored") {
+  // Target at 3 m/s followed from behind with 0.01 of centroid noise per frame; at 15 s it turns
+  // by 90 deg. The measurement also carries the target's ground-relative image velocity (what
+  // the clusters' compensated flow measures), with its own noise. Relative-velocity error of
+  // the estimate (h eps_dot^v against the truth, virtual frame) 0.3-1.0 s after the turn.
+  auto run = [](float tau, int bad) {
+    FollowParams p;
+    p.position.rate_source = LosRateSource::kFiniteDiff;
+    p.position.fd_filter = FdFilter::kAlphaBeta;
+    p.position.fd_omega_rps = 2.0f;
+    p.position.fd_filter_position = true;
+    p.position.fd_meas_vel_tau_s = tau;
+    FollowController c;
+    REQUIRE(c.init(p) == ControlStatus::kOk);
+    FollowSim sim;
+    start_on_target(c, sim, p, Eigen::Vector3f(3.0f, 0, 0), true);
+    std::mt19937 rng(7);
+    std::normal_distribution<float> noise(0.0f, 0.01f), vnoise(0.0f, 0.005f);
+    double sq = 0;
+    int n = 0;
+    for (int i = 0; i < 17 * 30; ++i) {
+      if (i == 15 * 30) sim.vt = Eigen::Vector3f(0, 3.0f, 0);
+      TrackReport tr;
+      REQUIRE(sim.track(tr));
+      tr.pos += Eigen::Vector2f(noise(rng), noise(rng));
+      // The ground-relative image velocity of the target: its own motion only.
+      const Eigen::Matrix3f r_cn = sim.r_cb * sim.r_nb.transpose();
+      const Eigen::Vector3f pc = r_cn * (sim.pt - sim.p), pd = r_cn * sim.vt;
+      tr.meas_vel = (pd.head<2>() - (pc.head<2>() / pc.z()) * pd.z()) / pc.z() + Eigen::Vector2f(vnoise(rng), vnoise(rng));
+      tr.meas_vel_valid = true;
+      if (bad == 1) tr.meas_vel = Eigen::Vector2f(std::numeric_limits<float>::quiet_NaN(), 0.0f);
+      if (bad == 2) tr.meas_vel *= 100.0f;  // ~60 m/s: above fd_seed_max_mps
+      if (bad == 3 && i % 2 == 1) tr.meas_vel_valid = false;  // every other frame without one
+      const Setpoint& sp = step_with(c, sim, tr);
+      REQUIRE(c.state() == FollowState::kFollow);
+      REQUIRE(sp.accel_ned.allFinite());
+      if (i >= 15 * 30 + 9 && i < 16 * 30) {
+        sq += (c.status().eps_dot_v * -sim.p.z() - sim.to_virtual(sim.vt - sim.v)).squaredNorm();
+        ++n;
+      }
+    }
+    return static_cast<float>(std::sqrt(sq / n));
+  };
+  for (const float bad_tau : {-0.1f, std::numeric_limits<float>::quiet_NaN()}) {
+    FollowParams p;
+    p.position.fd_meas_vel_tau_s = bad_tau;
+    FollowController c;
+    CHECK(c.init(p) != ControlStatus::kOk);
+  }
+  const float off = run(0.0f, 0), on = run(0.1f, 0), half = run(0.1f, 3);
+  const float nan = run(0.1f, 1), huge = run(0.1f, 2);
+  INFO("relative-velocity RMS error 0.3-1 s after the turn (m/s): off " << off << ", on " << on << ", on every other frame "
+       << half << ", NaN " << nan << ", too fast " << huge);
+  CHECK(on < 0.5f * off);
+  CHECK(half < 0.7f * off);
+  CHECK(nan == Approx(off).epsilon(1e-6));   // ignored: the same run as off
+  CHECK(huge == Approx(off).epsilon(1e-6));
+}

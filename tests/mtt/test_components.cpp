@@ -288,3 +288,58 @@ TEST_CASE("WLS trajectory fit recovers a constant-velocity line exactly", "[mtt]
   CHECK(th(3) == Approx(0.05).margin(1e-9));
   CHECK_FALSE(fit_trajectory(tau, z, W, 1, MotionModel::kConstantVelocity, th));  // under-determined
 }
+
+TEST_CASE("tracker reports the associated measurement's own velocity only on the scan it came in", "[mtt][components]") {
+  TrackerParams p;
+  Tracker trk(p);
+  REQUIRE(trk.config_status() == Status::kOk);
+  const Eigen::Vector2f v(0.06f, -0.02f);  // normalized per second
+  TrackList out;
+  auto scan_at = [&](int k, bool with, bool vel_valid) {
+    MeasurementScan s;
+    s.t_ns = static_cast<std::int64_t>(k) * 33'333'333;
+    if (with) {
+      Measurement m;
+      m.pos = Eigen::Vector2f(0.1f, 0.05f) + v * (static_cast<float>(k) / 30.0f);
+      m.cov = Eigen::Matrix2f::Identity() * 1e-5f;
+      // What the clusters measure; it differs from the filter's velocity on purpose.
+      m.vel = v + Eigen::Vector2f(0.001f * static_cast<float>(k % 3), 0.0f);
+      m.vel_valid = vel_valid;
+      (void)s.z.push_back(m);
+    }
+    return s;
+  };
+  int k = 0;
+  for (; k < 30; ++k) {
+    const MeasurementScan s = scan_at(k, true, true);
+    FrameMotion fm;
+    fm.valid = true;
+    fm.t_ns = s.t_ns;
+    fm.dt_ns = 33'333'333;
+    (void)trk.step(s, fm, out);
+  }
+  REQUIRE(out.tracks.size() == 1);
+  REQUIRE(out.tracks[0].good);
+  CHECK(out.tracks[0].meas_vel_valid);
+  const Eigen::Vector2f last = v + Eigen::Vector2f(0.001f * static_cast<float>((k - 1) % 3), 0.0f);
+  CHECK((out.tracks[0].meas_vel - last).norm() < 1e-6f);
+  CHECK((out.tracks[0].vel - out.tracks[0].meas_vel).norm() > 0.0f);  // not the filter's
+  // A scan without a measurement: the track coasts, no measured velocity.
+  FrameMotion fm;
+  fm.valid = true;
+  fm.dt_ns = 33'333'333;
+  MeasurementScan s = scan_at(k, false, true);
+  fm.t_ns = s.t_ns;
+  (void)trk.step(s, fm, out);
+  ++k;
+  REQUIRE(out.tracks.size() == 1);
+  CHECK_FALSE(out.tracks[0].meas_vel_valid);
+  CHECK(out.tracks[0].meas_vel.isZero());
+  // A measurement from a source without a velocity (image difference).
+  s = scan_at(k, true, false);
+  fm.t_ns = s.t_ns;
+  (void)trk.step(s, fm, out);
+  REQUIRE(out.tracks.size() == 1);
+  CHECK(out.tracks[0].since_update_s == 0.0f);
+  CHECK_FALSE(out.tracks[0].meas_vel_valid);
+}

@@ -61,8 +61,26 @@ control:
   # 305.8 and 257.4 against 245.5, with more setpoint noise). The closed loop is chaotic: single
   # runs flip both ways (fault_camera seed 4 19.4 -> 1.9 s, stop_and_go seed 5 16.0 -> 45.0 s).
   fd_filter: alpha_beta
-  fd_omega_rps: 2.0
+  # 2026-12-17 (sixth session): omega 3 (was 2) with the measurement's own velocity below.
+  fd_omega_rps: 3.0
   fd_filter_position: true
+  # The target's velocity as its measurement measured it (follow_params.h fd_meas_vel_tau_s,
+  # firmware default off): the mean compensated flow of the cluster's features, mapped to the
+  # ground, corrects the observer by dt / (0.1 s + dt) each frame. Together with omega 3 and
+  # eps_d_rotation_ff 0.7 (both passed too much centroid noise on alone: see the scenarios
+  # README, and the 49 runs below). Full length, 49 runs (10 scenarios x 2-6 seeds, occlusion
+  # 1-6), lost s against the previous config (flow 0, omega 2, ff 0.5, with the far link):
+  #   all 181.5 against 244.3; occlusion 83.6 against 133.4; stop_and_go 50.2 against 36.1
+  #   (6.1-9.7 s a seed); fault_camera 4.6 against 33.1; the rest 43.1 against 41.7.
+  #   square seeds 1-4 follow RMS 0.078-0.080 against 0.099-0.103, max 0.217-0.230, yaw RMS
+  #   0.130-0.136 against 0.143-0.146; fast RMS 0.413 against 0.535; failed pass checks 61
+  #   against 66. ff 0.7 and omega 3 without the flow: square 0.082/0.086 (seeds 1/2), and the
+  #   49 runs of the previous session with them lost 280.8 s (gusts 36.6, fault_camera 17.1).
+  #   ff 1.0 with the flow: square 0.114/0.123, lost 0.57/0.17 s. omega 4 with the flow: all 219.9 (occlusion 128.2), failed checks 64.
+  fd_meas_vel_tau_s: 0.1
+  # The rotating eps_d feedforward (follow_params.h; firmware default 0.5): 0.7 with the flow
+  # above (the 49 runs there).
+  eps_d_rotation_ff: 0.7
   # The observer's start and its coasting (firmware defaults, listed for the record): fd_seed
   # track starts it from the tracker's ground-relative velocity (the first one-frame difference
   # read 3-7 m/s of phantom target velocity at engage: figure8 flew away from the car and lost
