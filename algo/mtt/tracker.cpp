@@ -336,6 +336,8 @@ void Tracker::manage(std::int64_t t_ns) {
         merged.t_update_ns = other.t_update_ns;
         merged.box = other.box;
         merged.box_ref = other.box_ref;
+        merged.meas_vel = other.meas_vel;  // the velocity of that same measurement
+        merged.meas_vel_ok = other.meas_vel_ok;
       }
       bank_[i] = merged;
       (void)bank_.erase(j);
