@@ -297,9 +297,11 @@ const Setpoint& FollowController::step(const TargetInput& target, const Attitude
       if (p_.position.fd_seed == FdSeed::kVehicle) {
         fd_vt_ = vc.head<2>();
         fd_vt_ok_ = vc.head<2>().allFinite();
-      } else if (p_.position.fd_seed == FdSeed::kTrack) {
+      } else if (p_.position.fd_seed == FdSeed::kTrack || p_.position.fd_seed == FdSeed::kMeasurement) {
         Eigen::Vector2f vg;
-        if (ground_velocity(eps_c, tr->vel, h, vg)) {
+        const bool from_meas = p_.position.fd_seed == FdSeed::kMeasurement && !coasting && tr->meas_vel_valid &&
+                               ground_velocity(eps_c, tr->meas_vel, h, vg);
+        if (from_meas || ground_velocity(eps_c, tr->vel, h, vg)) {
           fd_vt_ = vg;
           fd_vt_ok_ = true;
         }

@@ -23,7 +23,7 @@ enum class OutputMode : std::uint8_t { kAccel = 0, kVelocity };  // follow-mode 
 enum class YawOutput : std::uint8_t { kYawRate = 0, kYaw, kBoth };
 
 // Where the kFiniteDiff target-velocity observer starts (PositionParams::fd_seed).
-enum class FdSeed : std::uint8_t { kDifference, kTrack, kVehicle };
+enum class FdSeed : std::uint8_t { kDifference, kTrack, kVehicle, kMeasurement };
 // The kFiniteDiff target-velocity observer's filter (PositionParams::fd_filter).
 enum class FdFilter : std::uint8_t { kLowPass, kAlphaBeta };
 // How eps_dot^c enters eq. (14).
@@ -90,7 +90,12 @@ struct PositionParams {
   // 3-5 m/s (kestrel-sim figure8: the vehicle flew away from the target at engage). kTrack: the
   // tracker's velocity (ground-relative: the tracker transfers by the homography) mapped to the
   // ground at the measured height. kVehicle: zero relative velocity (the target moves with the
-  // vehicle), the observer converges from there with fd_tau_s.
+  // vehicle), the observer converges from there with fd_tau_s. kMeasurement: the velocity the
+  // track's measurement of that scan measured itself (TrackReport::meas_vel, see
+  // fd_meas_vel_tau_s), mapped like kTrack; kTrack when there is none. A track born from a car
+  // that starts from rest has the velocity R-RANSAC fitted to a few frames of a centroid that
+  // moves with its membership: kestrel-sim square seed 4 started the observer at 1.7 m/s
+  // backwards, and the heading law turned the vehicle towards 3.1 rad.
   FdSeed fd_seed = FdSeed::kTrack;
   // kFiniteDiff: a coasting track's position is a prediction (it drifts with the vehicle's own
   // rotation: kestrel-sim stop_and_go, a stopped car's coasted track read 6.8 m/s). true: the

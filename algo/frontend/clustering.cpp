@@ -92,7 +92,8 @@ std::size_t FeatureClusterer::run(const ClusterInput* pts, std::size_t n, float 
     const double cxx = std::max(0.0, (a.sxx - a.n * mx * mx) * den), cyy = std::max(0.0, (a.syy - a.n * my * my) * den);
     const double cxy = (a.sxy - a.n * mx * my) * den;
     Measurement m;
-    m.pos = Eigen::Vector2f(static_cast<float>(mx), static_cast<float>(my));
+    m.pos = Eigen::Vector2f(static_cast<float>(mx + p.box_weight * (0.5 * (a.x0 + a.x1) - mx)),
+                            static_cast<float>(my + p.box_weight * (0.5 * (a.y0 + a.y1) - my)));
     m.vel = Eigen::Vector2f(static_cast<float>(a.fx * inv / dt_s), static_cast<float>(a.fy * inv / dt_s));
     m.cov << static_cast<float>(cxx * inv) + p.cov_floor, static_cast<float>(cxy * inv),
         static_cast<float>(cxy * inv), static_cast<float>(cyy * inv) + p.cov_floor;

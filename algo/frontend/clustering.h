@@ -32,6 +32,11 @@ struct ClusterParams {
   // far_radius <= radius: off.
   float far_radius = 0.0f;
   float flow_tol = 0.0f;
+  // Position = centroid + box_weight * (box centre - centroid). 0: the paper's centroid. The
+  // features of a box seen from behind and above crowd on its near face, so their centroid lies
+  // nearer than the box's centre; the midpoint of the members' extent does not depend on where
+  // the texture is dense.
+  float box_weight = 0.0f;
 };
 
 struct ClusterInput {

@@ -36,7 +36,8 @@ FrontendStatus Frontend::init(const FrontendParams& p, const CameraModel& cam) {
   const bool ok = finite_pos(p.homography_threshold_px) && finite_pos(p.essential_threshold_px) &&
                   finite_pos(p.eta1_px) && finite_pos(p.eta2_px) && finite_pos(p.noise_px) &&
                   finite_pos(p.cluster_radius_px) && std::isfinite(p.cluster_far_px) && p.cluster_far_px >= 0 &&
-                  finite_pos(p.cluster_flow_tol_px) && p.min_cluster_size >= 1 && finite_pos(p.max_cluster_extent_px) &&
+                  finite_pos(p.cluster_flow_tol_px) && p.cluster_box_weight >= 0 && p.cluster_box_weight <= 1 &&
+                  p.min_cluster_size >= 1 && finite_pos(p.max_cluster_extent_px) &&
                   std::isfinite(p.min_flow_px) && p.min_flow_px >= 0 && p.min_features >= 5 &&
                   std::isfinite(p.min_inlier_fraction) && p.min_inlier_fraction >= 0 && p.min_inlier_fraction <= 1 &&
                   std::isfinite(p.max_moving_fraction) && p.max_moving_fraction > 0 && p.max_moving_fraction <= 1 &&
@@ -367,6 +368,7 @@ FrontendStatus Frontend::process(const cv::Mat& grey, std::int64_t t_ns, const F
     cp.radius = static_cast<float>(p_.cluster_radius_px * npp);
     cp.far_radius = static_cast<float>(p_.cluster_far_px * npp);
     cp.flow_tol = static_cast<float>(p_.cluster_flow_tol_px * npp);
+    cp.box_weight = static_cast<float>(p_.cluster_box_weight);
     cp.min_size = p_.min_cluster_size;
     cp.max_extent = static_cast<float>(p_.max_cluster_extent_px * npp);
     cp.cov_floor = static_cast<float>(p_.noise_px * p_.noise_px * npp * npp);

@@ -82,6 +82,9 @@ struct FrontendParams {
   // cluster_flow_tol_px per frame (clustering.h; cluster_far_px <= cluster_radius_px: off)
   double cluster_far_px = 0.0;
   double cluster_flow_tol_px = 0.7;
+  // 0: a measurement is its features' centroid (the paper); 1: the midpoint of their extent
+  // (clustering.h, ClusterParams::box_weight)
+  double cluster_box_weight = 0.0;
   int min_cluster_size = 3;
   double max_cluster_extent_px = 200.0;
   double min_flow_px = 0.0;         // moving features with |compensated flow| below this are ignored

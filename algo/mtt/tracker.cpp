@@ -59,6 +59,8 @@ Tracker::Tracker(const TrackerParams& params) : p_(params), window_(kMaxWindowSc
   if (!(p_.maneuver_nis_alpha >= 0.0 && p_.maneuver_nis_alpha < 1.0)) { p_.maneuver_nis_alpha = d.maneuver_nis_alpha; bad = true; }
   if (!(std::isfinite(p_.maneuver_max_q_scale) && p_.maneuver_max_q_scale >= 1.0)) { p_.maneuver_max_q_scale = d.maneuver_max_q_scale; bad = true; }
   if (!(std::isfinite(p_.merge_starved_s) && p_.merge_starved_s >= 0.0)) { p_.merge_starved_s = d.merge_starved_s; bad = true; }
+  if (!(std::isfinite(p_.partial_var_scale) && p_.partial_var_scale >= 0.0)) { p_.partial_var_scale = d.partial_var_scale; bad = true; }
+  if (!(p_.extent_shrink_alpha > 0.0 && p_.extent_shrink_alpha <= 1.0)) { p_.extent_shrink_alpha = d.extent_shrink_alpha; bad = true; }
   if (!(std::isfinite(p_.meas_var_floor) && p_.meas_var_floor >= 0.0)) { p_.meas_var_floor = d.meas_var_floor; bad = true; }
   if (!(p_.pda_detection_prob > 0.0 && p_.pda_detection_prob <= 1.0)) { p_.pda_detection_prob = d.pda_detection_prob; bad = true; }
   if (!(p_.good_inlier_ratio >= 0.0 && p_.good_inlier_ratio <= 1.0)) { p_.good_inlier_ratio = d.good_inlier_ratio; bad = true; }
@@ -149,6 +151,26 @@ void Tracker::assign(Track& t, const ScanMeas& m, std::int64_t t_ns, double nis)
   t.box_ref = t.x.segment<2>(0);
   t.meas_vel = m.vel;
   t.meas_vel_ok = m.vel_ok;
+  const Vec2 size(static_cast<double>(m.box.x1 - m.box.x0), static_cast<double>(m.box.y1 - m.box.y0));
+  if (size.allFinite() && size.minCoeff() >= 0.0) {
+    if (!t.extent_ok) {
+      t.extent = size;
+      t.extent_ok = true;
+    } else {
+      for (int k = 0; k < 2; ++k)
+        t.extent[k] = size[k] >= t.extent[k] ? size[k] : t.extent[k] + p_.extent_shrink_alpha * (size[k] - t.extent[k]);
+    }
+  }
+}
+
+Mat2 Tracker::meas_cov(const Track& t, const ScanMeas& m) const {
+  if (!(p_.partial_var_scale > 0.0) || !t.extent_ok) return m.R;
+  Mat2 R = m.R;
+  const double w = std::max(0.0, t.extent.x() - static_cast<double>(m.box.x1 - m.box.x0));
+  const double h = std::max(0.0, t.extent.y() - static_cast<double>(m.box.y1 - m.box.y0));
+  R(0, 0) += p_.partial_var_scale * w * w;
+  R(1, 1) += p_.partial_var_scale * h * h;
+  return R;
 }
 
 void Tracker::associate_gnn(std::int64_t t_ns) {
@@ -159,7 +181,7 @@ void Tracker::associate_gnn(std::int64_t t_ns) {
     for (std::size_t j = 0; j < cols; ++j) {
       Vec2 nu;
       Mat2 S;
-      kf_innovation(bank_[i].x, bank_[i].P, meas_[j].z, meas_[j].R, nu, S);
+      kf_innovation(bank_[i].x, bank_[i].P, meas_[j].z, meas_cov(bank_[i], meas_[j]), nu, S);
       const double d2 = mahalanobis2(nu, S);
       if (d2 <= p_.gate) gnn_.set(i, j, d2);
     }
@@ -172,9 +194,10 @@ void Tracker::associate_gnn(std::int64_t t_ns) {
     m.used = true;  // associated: no longer free for initialization
     Vec2 nu;
     Mat2 S;
-    kf_innovation(bank_[i].x, bank_[i].P, m.z, m.R, nu, S);
+    const Mat2 R = meas_cov(bank_[i], m);
+    kf_innovation(bank_[i].x, bank_[i].P, m.z, R, nu, S);
     const double nis = mahalanobis2(nu, S);
-    if (kf_update(bank_[i].x, bank_[i].P, m.z, m.R)) assign(bank_[i], m, t_ns, nis);
+    if (kf_update(bank_[i].x, bank_[i].P, m.z, R)) assign(bank_[i], m, t_ns, nis);
   }
 }
 
@@ -190,7 +213,7 @@ void Tracker::associate_pda(std::int64_t t_ns) {
     Mat2 S = t.P.topLeftCorner<2, 2>();
     for (std::size_t j = 0; j < meas_.size(); ++j) {
       Vec2 nu;
-      kf_innovation(t.x, t.P, meas_[j].z, meas_[j].R, nu, S);
+      kf_innovation(t.x, t.P, meas_[j].z, meas_cov(t, meas_[j]), nu, S);
       const double d2 = mahalanobis2(nu, S);
       if (d2 > p_.gate) continue;
       meas_[j].used = true;
@@ -205,7 +228,7 @@ void Tracker::associate_pda(std::int64_t t_ns) {
     }
     if (n == 0) continue;
     // Measurement noise of the combined update: the most likely measurement's.
-    const Mat2 R = meas_[best_j].R;
+    const Mat2 R = meas_cov(t, meas_[best_j]);
     S = t.P.topLeftCorner<2, 2>() + R;
     const double b = p_.pda_clutter_density * 2.0 * 3.14159265358979323846 * std::sqrt(std::max(S.determinant(), 0.0)) *
                      (1.0 - pd * pg) / pd;
@@ -338,6 +361,8 @@ void Tracker::manage(std::int64_t t_ns) {
         merged.box_ref = other.box_ref;
         merged.meas_vel = other.meas_vel;  // the velocity of that same measurement
         merged.meas_vel_ok = other.meas_vel_ok;
+        merged.extent = other.extent;
+        merged.extent_ok = other.extent_ok;
       }
       bank_[i] = merged;
       (void)bank_.erase(j);

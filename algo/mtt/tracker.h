@@ -50,6 +50,8 @@ struct Track {
   std::int64_t t_stationary_ns = 0;  // last hold_stationary() (0: never)
   Vec2 meas_vel = Vec2::Zero();   // the last associated measurement's own velocity (flow) ...
   bool meas_vel_ok = false;       // ... if it had a finite one
+  Vec2 extent = Vec2::Zero();     // the target's extent (w, h) as its measurements show it ...
+  bool extent_ok = false;         // ... once it had one (TrackerParams::partial_var_scale)
 };
 
 class Tracker {
@@ -94,6 +96,8 @@ class Tracker {
   void associate_gnn(std::int64_t t_ns);
   void associate_pda(std::int64_t t_ns);
   void assign(Track& t, const ScanMeas& m, std::int64_t t_ns, double nis);
+  // m.R plus the variance of a partial measurement against track t's extent.
+  Mat2 meas_cov(const Track& t, const ScanMeas& m) const;
   bool initialize(std::int64_t t_ns, bool& bank_full);
   void manage(std::int64_t t_ns);
   void report(std::int64_t t_ns, TrackList& out) const;

@@ -93,6 +93,14 @@ struct TrackerParams {
   double gate = 11.8;                     // chi2(2) association gate on nu' S^-1 nu (99.7 %)
   double pda_detection_prob = 0.9;        // P_D for PDA
   double pda_clutter_density = 10.0;      // lambda: false measurements per unit normalized area (PDA)
+  // Partial measurements: each track keeps a slowly shrinking estimate of its target's extent
+  // (box width and height: a larger box is taken at once, a smaller one with weight
+  // extent_shrink_alpha per update). A measurement whose box is narrower by d on an axis saw
+  // part of the target only (half under a tree, or half labelled static), and its centre is
+  // uncertain by about d/2 there: partial_var_scale * d^2 is added to that axis' variance for
+  // the gate and the update. 0: off.
+  double partial_var_scale = 0.0;
+  double extent_shrink_alpha = 0.02;
 
   // --- track management ---
   double track_timeout_s = 1.0;           // remove a track with no measurement for this long (T)

@@ -167,7 +167,7 @@ void read_control(Section s, algo::FollowParams& p, bool& auto_engage) {
   s.flag("fd_filter_position", p.position.fd_filter_position);
   s.flag("keep_in_view", p.view.keep_in_view);
   s.num("view_margin", p.view.margin, 0, 0.5);
-  if (int i = s.choice("fd_seed", {"difference", "track", "vehicle"}); i >= 0) p.position.fd_seed = static_cast<algo::FdSeed>(i);
+  if (int i = s.choice("fd_seed", {"difference", "track", "vehicle", "measurement"}); i >= 0) p.position.fd_seed = static_cast<algo::FdSeed>(i);
   s.flag("range_tilt_compensate", p.height.tilt_compensate);
   s.num("height_min_m", p.position.height_min_m, 0.1, 100);
   s.num("height_sp_m", p.height.height_sp_m, 0.5, 120);
@@ -201,6 +201,8 @@ void read_tracker(Section s, algo::mtt::TrackerParams& t) {
   s.num("min_init_score", t.min_init_score, 2, algo::mtt::kMaxWindowScans);
   s.num("early_stop_score", t.early_stop_score, 2, algo::mtt::kMaxWindowScans);
   s.num("init_cov_scale", t.init_cov_scale, 0.1, 100);
+  s.num("partial_var_scale", t.partial_var_scale, 0, 10);
+  s.num("extent_shrink_alpha", t.extent_shrink_alpha, 1e-4, 1);
   s.num("init_max_chi2_per_dof", t.init_max_chi2_per_dof, 0.1, 1000);
   s.num("max_speed", t.max_speed, 1e-3, 100);
   s.num("gate", t.gate, 0.5, 1000);
@@ -238,6 +240,7 @@ void read_frontend(Section s, algo::FrontendParams& f) {
   s.num("cluster_radius_px", f.cluster_radius_px, 1, 500);
   s.num("cluster_far_px", f.cluster_far_px, 0, 500);
   s.num("cluster_flow_tol_px", f.cluster_flow_tol_px, 0.01, 50);
+  s.num("cluster_box_weight", f.cluster_box_weight, 0, 1);
   s.num("min_cluster_size", f.min_cluster_size, 1, 1000);
   s.flag("use_essential", f.use_essential);
   s.flag("multi_view", f.multi_view);

@@ -83,7 +83,8 @@ control:
   fd_tau_s: 0.3
   # finite_diff only: the observer's start when following starts: track (the tracker's
   # ground-relative velocity) | vehicle (zero relative velocity) | difference (the first
-  # one-frame difference: ~7 m/s of noise at 15 m, 30 Hz)
+  # one-frame difference: ~7 m/s of noise at 15 m, 30 Hz) | measurement (the measurement's own
+  # flow velocity, see fd_meas_vel_tau_s; track when it has none)
   fd_seed: track
   # finite_diff only: hold the estimate while the followed track coasts (a prediction is not
   # a measurement)
@@ -172,6 +173,11 @@ tracker:
   init_max_chi2_per_dof: 2.5
   max_speed: 0.5
   gate: 11.8
+  # a measurement whose box is narrower than its track's extent (a car half under a tree) is
+  # partial: partial_var_scale x the missing width^2 (height^2) is added to its variance
+  # (0: off); the extent shrinks towards a smaller box by extent_shrink_alpha per update
+  partial_var_scale: 0.0
+  extent_shrink_alpha: 0.02
   track_timeout_s: 1.0
   good_inlier_ratio: 0.75
   keep_inlier_ratio: 0.35
@@ -224,6 +230,9 @@ frontend:
   # flows agree within cluster_flow_tol_px per frame (0: off); the ends of a slow car move alike
   cluster_far_px: 0.0
   cluster_flow_tol_px: 0.7
+  # a measurement's position: 0 the centroid of its moving features (the paper), 1 the midpoint
+  # of their extent (a box seen from behind has most features on its near face)
+  cluster_box_weight: 0.0
   min_cluster_size: 3
   use_essential: true
   # plane+parallax only: accumulate each feature's parallax over frames (finds slow movers

@@ -36,6 +36,10 @@ TEST_CASE("the shipped example config loads without errors and matches the modul
   REQUIRE(cfg.tracker.init_cov_scale == defaults.tracker.init_cov_scale);
   REQUIRE(cfg.control.position.fd_meas_vel_tau_s == defaults.control.position.fd_meas_vel_tau_s);
   REQUIRE(cfg.tracker.init_max_chi2_per_dof == defaults.tracker.init_max_chi2_per_dof);
+  REQUIRE(cfg.tracker.partial_var_scale == defaults.tracker.partial_var_scale);
+  REQUIRE(cfg.tracker.extent_shrink_alpha == defaults.tracker.extent_shrink_alpha);
+  REQUIRE(cfg.frontend.cluster_box_weight == defaults.frontend.cluster_box_weight);
+  REQUIRE(cfg.control.position.fd_seed == defaults.control.position.fd_seed);
   REQUIRE(cfg.select.reid_enabled);
   REQUIRE(cfg.mount.pitch_down_deg == 45.0);
 }
@@ -54,6 +58,7 @@ fcu:
 control:
   k1: 2.0
   fd_meas_vel_tau_s: 0.2
+  fd_seed: measurement
   eps_d: [0.1, -0.8]
   output: velocity
   auto_engage: true
@@ -62,8 +67,11 @@ selection:
 tracker:
   association: pda
   init_cov_scale: 3.0
+  partial_var_scale: 0.25
+  extent_shrink_alpha: 0.05
 frontend:
   classifier: paper
+  cluster_box_weight: 0.75
   cluster_far_px: 60
   cluster_flow_tol_px: 0.5
 mount:
@@ -85,6 +93,10 @@ mount:
   REQUIRE(cfg.control.position.fd_meas_vel_tau_s == 0.2f);
   REQUIRE(cfg.frontend.cluster_far_px == 60.0);
   REQUIRE(cfg.frontend.cluster_flow_tol_px == 0.5);
+  REQUIRE(cfg.frontend.cluster_box_weight == 0.75);
+  REQUIRE(cfg.tracker.partial_var_scale == 0.25);
+  REQUIRE(cfg.tracker.extent_shrink_alpha == 0.05);
+  REQUIRE(cfg.control.position.fd_seed == algo::FdSeed::kMeasurement);
   // The mount reaches both the controller (body -> camera) and the front end (camera -> body).
   const Eigen::Matrix3f r = cfg.control.mount_r_cb * cfg.frontend.q_body_cam.toRotationMatrix();
   REQUIRE((r - Eigen::Matrix3f::Identity()).norm() < 1e-5f);

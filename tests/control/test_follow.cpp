@@ -202,6 +202,33 @@ TEST_CASE("finite-difference observer starts from the tracker's velocity, not a 
   }
 }
 
+TEST_CASE("finite-difference observer seeded from the measurement's own velocity when the track's is wrong") {
+  // A track born while its car starts from rest can carry a velocity R-RANSAC fitted to a
+  // centroid that moved with its membership: here backwards. The measurement's own velocity
+  // (the cluster's compensated flow, TrackReport::meas_vel) is the car's.
+  // The filtered target velocity (the heading law's course) right after the seed.
+  auto first_course = [](FdSeed seed, bool meas_valid) {
+    FollowParams p;
+    p.position.rate_source = LosRateSource::kFiniteDiff;
+    p.position.fd_seed = seed;
+    FollowController c;
+    REQUIRE(c.init(p) == ControlStatus::kOk);
+    FollowSim sim;
+    start_on_target(c, sim, p, Eigen::Vector3f(2.0f, 1.0f, 0), false);
+    TrackReport tr;
+    REQUIRE(sim.track(tr));
+    tr.meas_vel = tr.vel;
+    tr.meas_vel_valid = meas_valid;
+    tr.vel = -tr.vel;
+    step_with(c, sim, tr);
+    return Eigen::Vector2f(c.status().v_target_ned);
+  };
+  const Eigen::Vector2f vt(2.0f, 1.0f);
+  CHECK((first_course(FdSeed::kMeasurement, true) - vt).norm() < 0.2f);
+  CHECK((first_course(FdSeed::kTrack, true) + vt).norm() < 0.2f);        // the track's: backwards
+  CHECK((first_course(FdSeed::kMeasurement, false) + vt).norm() < 0.2f);  // none measured: the track's
+}
+
 TEST_CASE("finite-difference observer holds its estimate while the followed track coasts") {
   for (const bool hold : {true, false}) {
     FollowParams p;

@@ -103,3 +103,29 @@ TEST_CASE("Clustering: the far link allocates nothing and ignores a zero toleran
   c.run(pts.data(), pts.size(), 1.0f / 30, params(0.16f, 0.0f), scan);  // tol 0: far link off
   CHECK(scan.z.size() == 2);
 }
+
+TEST_CASE("Clustering: box_weight moves the measurement from the centroid to the extent's midpoint", "[frontend][cluster]") {
+  // A box seen from behind: 12 features crowd on its near face (y 0.06), 4 on its far end
+  // (y -0.02), all linked. The centroid lies near the dense face; the midpoint of the extent
+  // does not depend on where the texture is.
+  std::vector<ClusterInput> pts;
+  patch(pts, {0.0f, 0.06f}, {0.0f, 0.001f}, 12);
+  patch(pts, {0.0f, -0.02f}, {0.0f, 0.001f}, 4);
+  for (float y = 0.04f; y > -0.01f; y -= 0.025f) pts.push_back({{0.0f, y}, {0.0f, 0.001f}});  // the link
+  FeatureClusterer c;
+  MeasurementScan scan;
+  Eigen::Vector2f mean = Eigen::Vector2f::Zero();
+  for (const auto& p : pts) mean += p.pos;
+  mean /= static_cast<float>(pts.size());
+  for (const float w : {0.0f, 0.5f, 1.0f}) {
+    ClusterParams p = params(0.0f, 0.0f);
+    p.box_weight = w;
+    c.run(pts.data(), pts.size(), 1.0f / 30, p, scan);
+    REQUIRE(scan.z.size() == 1);
+    const Box& b = scan.z[0].box;
+    const Eigen::Vector2f mid(0.5f * (b.x0 + b.x1), 0.5f * (b.y0 + b.y1));
+    REQUIRE((mid - mean).norm() > 0.01f);  // the two differ here
+    CHECK((scan.z[0].pos - (mean + w * (mid - mean))).norm() < 1e-5f);
+    CHECK(scan.z[0].vel.y() == Approx(0.03f).margin(1e-5));  // the velocity stays the mean flow
+  }
+}

@@ -343,3 +343,125 @@ TEST_CASE("tracker reports the associated measurement's own velocity only on the
   CHECK(out.tracks[0].since_update_s == 0.0f);
   CHECK_FALSE(out.tracks[0].meas_vel_valid);
 }
+
+namespace {
+
+FrameMotion still_motion(std::int64_t t_ns) {
+  FrameMotion fm;
+  fm.valid = true;
+  fm.t_ns = t_ns;
+  fm.dt_ns = 33'333'333;
+  return fm;
+}
+
+}  // namespace
+
+TEST_CASE("tracker: a measurement narrower than its track's extent counts as partial", "[mtt][components]") {
+  // A target 0.1 wide moving right; then one scan sees only its left half (under a tree): the
+  // box is 0.05 wide and its centre 0.025 behind. With partial_var_scale the track takes that
+  // measurement with 0.25 x 0.05^2 more variance along x: it associates and moves less.
+  const Eigen::Vector2f v(0.06f, 0.0f);
+  auto meas = [&](int k, float width, float shift) {
+    Measurement m;
+    const Eigen::Vector2f c = Eigen::Vector2f(0.0f, 0.05f) + v * (static_cast<float>(k) / 30.0f);
+    m.pos = c + Eigen::Vector2f(shift, 0.0f);
+    m.cov = Eigen::Matrix2f::Identity() * 1e-6f;
+    m.box = Box{m.pos.x() - 0.5f * width, c.y() - 0.02f, m.pos.x() + 0.5f * width, c.y() + 0.02f};
+    return m;
+  };
+  auto run = [&](double scale, float shift, Eigen::Vector2f& before, Eigen::Vector2f& after, bool& updated) {
+    TrackerParams p;
+    p.partial_var_scale = scale;
+    Tracker trk(p);
+    REQUIRE(trk.config_status() == Status::kOk);
+    TrackList out;
+    int k = 0;
+    for (; k < 30; ++k) {
+      MeasurementScan s;
+      s.t_ns = static_cast<std::int64_t>(k) * 33'333'333;
+      (void)s.z.push_back(meas(k, 0.1f, 0.0f));
+      (void)trk.step(s, still_motion(s.t_ns), out);
+    }
+    REQUIRE(out.tracks.size() == 1);
+    REQUIRE(out.tracks[0].good);
+    REQUIRE(trk.track(0).extent_ok);
+    CHECK(trk.track(0).extent.x() == Approx(0.1).margin(1e-6));
+    before = out.tracks[0].pos + out.tracks[0].vel / 30.0f;  // where the track expects it
+    MeasurementScan s;
+    s.t_ns = static_cast<std::int64_t>(k) * 33'333'333;
+    (void)s.z.push_back(meas(k, 0.05f, shift));
+    (void)trk.step(s, still_motion(s.t_ns), out);
+    REQUIRE(out.tracks.size() == 1);
+    updated = out.tracks[0].since_update_s == 0.0f;
+    after = out.tracks[0].pos;
+    // The extent shrinks slowly (extent_shrink_alpha), it is not replaced by the partial box.
+    CHECK(trk.track(0).extent.x() ==
+          Approx(updated ? 0.1 + p.extent_shrink_alpha * (0.05 - 0.1) : 0.1).margin(1e-6));
+  };
+  Eigen::Vector2f b0, a0, b1, a1;
+  bool u0 = false, u1 = false;
+  SECTION("a small shift: both update, the partial-aware one moves much less") {
+    run(0.0, -0.004f, b0, a0, u0);
+    run(0.25, -0.004f, b1, a1, u1);
+    REQUIRE(u0);
+    REQUIRE(u1);
+    CHECK(std::abs(a0.x() - b0.x()) > 0.002f);
+    CHECK(std::abs(a1.x() - b1.x()) < 0.25f * std::abs(a0.x() - b0.x()));
+    CHECK(std::abs(a1.y() - a0.y()) < 1e-4f);  // the full-height axis is unchanged
+  }
+  SECTION("the half-width shift: outside the plain gate, inside the partial-aware one") {
+    run(0.0, -0.025f, b0, a0, u0);
+    run(0.25, -0.025f, b1, a1, u1);
+    CHECK_FALSE(u0);
+    CHECK(u1);
+    CHECK(std::abs(a1.x() - b1.x()) < 0.01f);
+  }
+}
+
+TEST_CASE("tracker: a merged track reports the measured velocity of the measurement it took last", "[mtt][components]") {
+  // Two targets 0.01 apart (10 sigma) with the same velocity get two tracks; then only the
+  // second one is measured. The first (older ID) coasts, its covariance grows, and it merges
+  // with the second: the survivor keeps the older ID, and the measured velocity it reports is
+  // this scan's, not the one the coasting track saw before it starved.
+  TrackerParams p;
+  Tracker trk(p);
+  REQUIRE(trk.config_status() == Status::kOk);
+  const Eigen::Vector2f v(0.05f, 0.0f);
+  auto meas = [&](int k, float y) {
+    Measurement m;
+    m.pos = Eigen::Vector2f(0.0f, y) + v * (static_cast<float>(k) / 30.0f);
+    m.cov = Eigen::Matrix2f::Identity() * 1e-6f;
+    m.box = Box{m.pos.x() - 0.01f, m.pos.y() - 0.01f, m.pos.x() + 0.01f, m.pos.y() + 0.01f};
+    m.vel = v + Eigen::Vector2f(0.0f, 1e-3f * static_cast<float>(k));  // a different value each scan
+    m.vel_valid = true;
+    return m;
+  };
+  TrackList out;
+  int k = 0;
+  std::uint32_t first_id = 0;
+  for (; k < 40; ++k) {
+    MeasurementScan s;
+    s.t_ns = static_cast<std::int64_t>(k) * 33'333'333;
+    (void)s.z.push_back(meas(k, 0.0f));
+    if (k >= 10) (void)s.z.push_back(meas(k, 0.01f));  // the second target appears later
+    (void)trk.step(s, still_motion(s.t_ns), out);
+    if (k == 9) {
+      REQUIRE(out.tracks.size() == 1);
+      first_id = out.tracks[0].id;
+    }
+  }
+  REQUIRE(first_id != 0);
+  REQUIRE(out.tracks.size() == 2);
+  const std::uint64_t merged_before = trk.stats().tracks_merged;
+  for (; k < 70 && trk.stats().tracks_merged == merged_before; ++k) {
+    MeasurementScan s;
+    s.t_ns = static_cast<std::int64_t>(k) * 33'333'333;
+    (void)s.z.push_back(meas(k, 0.01f));
+    (void)trk.step(s, still_motion(s.t_ns), out);
+  }
+  REQUIRE(trk.stats().tracks_merged > merged_before);
+  REQUIRE(out.tracks.size() == 1);
+  CHECK(out.tracks[0].id == first_id);
+  REQUIRE(out.tracks[0].meas_vel_valid);
+  CHECK((out.tracks[0].meas_vel - meas(k - 1, 0.01f).vel).norm() < 1e-6f);
+}

@@ -125,7 +125,12 @@ kestrel_sim_test(sim_straight_past_structure straight_past_structure 45 acquired
 #   (target <= 8 s: met), RMS 0.27-0.28 [0.28] (target 0.12: gap).
 # 2026-12-17 (sixth session): lost 3.97 s (3.67 s the session before, 1.13 s with the far link
 #   alone): limit 8 -> 6 s.
-kestrel_sim_test(sim_stop_and_go stop_and_go 40 acquired==true time_lost_s<=6 app.reacquisitions>=1 follow_error_rms<=0.35)
+# 2026-12-17 (seventh session), box midpoint, partial-measurement variance, eps_d feedforward
+#   0.85, observer seeded from the measured flow: lost 0.37 s, RMS 0.066, never lost at a stop
+#   (the stopped-target check holds the track), so no re-acquisition: app.reacquisitions>=1
+#   (it asserted the old loss at each stop) -> app.final_state==follow; time_lost_s 6 -> 2,
+#   follow_error_rms 0.35 -> 0.12 (the scenario's own criterion).
+kestrel_sim_test(sim_stop_and_go stop_and_go 40 acquired==true time_lost_s<=2 app.final_state==follow follow_error_rms<=0.12)
 # gusts 30 s: lost 1.0-17 s before coasting, [0.87 s, RMS 0.31, follows at the end] with it
 #   (target 0.5 s, RMS 0.08): gap.
 kestrel_sim_test(sim_gusts gusts 30 acquired==true time_lost_s<=2 app.final_state==follow)

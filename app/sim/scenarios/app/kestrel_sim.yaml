@@ -35,6 +35,18 @@ frontend:
   #   Failed pass checks 66 against 74. flow tol 0.4: stop_and_go 81.2, all 278.1.
   cluster_far_px: 60
   cluster_flow_tol_px: 0.7
+  # A measurement is the midpoint of its features' extent, not their centroid (clustering.h,
+  # firmware default 0): seen from behind, the car's features crowd on its near face, and the
+  # centroid lay ~0.055 of the virtual plane short of the car on every straight of square
+  # (seed 1: straights RMS 0.060 -> 0.017). Alone, 49 runs: crossing RMS 0.068 -> 0.045,
+  # straight_past_structure 0.065 -> 0.043, but square seed 4 lost 0.17 s at the start and
+  # occlusion lost 118.4 s against 83.6 (a car half under a tree: its visible half's midpoint).
+  cluster_box_weight: 1
+tracker:
+  # A measurement narrower than its track's extent saw part of the target (tracker_params.h,
+  # firmware default 0): 0.25 x the missing width^2 joins its variance. With the box midpoint
+  # above it kept square seed 4's start (RMS 0.076, 0 s lost, against 0.096 and 0.17 s).
+  partial_var_scale: 0.25
 control:
   # LOS rate from the finite-difference target-velocity observer: the tracker's velocity is
   # homography-compensated (ground-relative), so eq. (14) with it adds the camera rotation
@@ -79,8 +91,12 @@ control:
   #   ff 1.0 with the flow: square 0.114/0.123, lost 0.57/0.17 s. omega 4 with the flow: all 219.9 (occlusion 128.2), failed checks 64.
   fd_meas_vel_tau_s: 0.1
   # The rotating eps_d feedforward (follow_params.h; firmware default 0.5): 0.7 with the flow
-  # above (the 49 runs there).
-  eps_d_rotation_ff: 0.7
+  # above (the 49 runs there); 0.85 with the box midpoint and the partial-measurement variance
+  # (tracker below): square seeds 1-4 RMS 0.053-0.064 against 0.066-0.076 with 0.7, the 4
+  # corners of seed 1 int |e|^2 dt 0.028 a corner against 0.057; 49 runs 176.2 s lost (47.5
+  # without occlusion, against 86.9 with the previous config), stop_and_go 14.2 s against
+  # 43.8, followed-ID switches 68 against 168. 1.0: square seeds 1-3 lost 0.07-0.10 s.
+  eps_d_rotation_ff: 0.85
   # The observer's start and its coasting (firmware defaults, listed for the record): fd_seed
   # track starts it from the tracker's ground-relative velocity (the first one-frame difference
   # read 3-7 m/s of phantom target velocity at engage: figure8 flew away from the car and lost
@@ -89,7 +105,13 @@ control:
   # previous start (difference, coasted positions differentiated): lost s summed over 39 runs
   # (10 scenarios; occlusion, ~22 s on every seed either way, left out)
   # 197 against 217; square seed 1 0 s / RMS 0.116 / yaw 0.145 against 0.13 s / 0.137 / 0.154.
-  fd_seed: track
+  # measurement (2026-12-17): the measurement's own flow velocity when there is one. A track
+  # born while the car starts from rest had a velocity fitted to a few frames of a moving
+  # centroid: square seed 4 started the observer at 1.7 m/s backwards, and the heading law
+  # yawed towards 3.1 rad with the eps_d feedforward pushing sideways at 3 m/s^2 (max 0.255).
+  # 49 runs: 171.9 s lost (43.2 without occlusion) against 176.2 (47.5); square seeds 1-4 RMS
+  # 0.052-0.056, max 0.173-0.231; failed pass checks 47 against 54.
+  fd_seed: measurement
   fd_hold_coasting: true
   # Drag feedforward (follow_params.h) with the sim vehicle's own coefficients (hal/sim/vehicle.h:
   # drag 0.15 N/(m/s) + 0.05 N/(m/s)^2 on 1.5 kg). Without it the vehicle trails the car on
