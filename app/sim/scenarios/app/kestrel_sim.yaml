@@ -44,9 +44,17 @@ frontend:
   cluster_box_weight: 1
 tracker:
   # A measurement narrower than its track's extent saw part of the target (tracker_params.h,
-  # firmware default 0): 0.25 x the missing width^2 joins its variance. With the box midpoint
-  # above it kept square seed 4's start (RMS 0.076, 0 s lost, against 0.096 and 0.17 s).
-  partial_var_scale: 0.25
+  # firmware default 0): scale x the missing width^2 joins its variance. With the box midpoint
+  # above, 0.25 kept square seed 4's start (RMS 0.076, 0 s lost, against 0.096 and 0.17 s).
+  # Under a canopy the visible half's midpoint lies short of the car and moves at half its
+  # speed; the track followed it and the vehicle braked at 3 m/s^2 (occlusion seed 5, 19.0 s).
+  # 10 lets the track ride on its own velocity there. 49 runs (with every other key here):
+  # scale 0.25 / 4 / 10 / 20: lost 171.9 / 161.2 / 133.0 / 151.2 s, occlusion 128.7 / 115.7 /
+  # 76.6 / 94.0 s (seeds 1 and 3 at 10: 2.07 and 3.10 s), stop_and_go 12.5 / 13.5 / 17.9 / 20.2 s,
+  # crossing 1.0 / 1.5 / 4.3 / 1.5 s, fault_camera 3.3 / 3.9 / 6.7 / 6.2 s, square seeds 1-4
+  # RMS 0.052-0.056 at 0.25 and 0.054-0.058 at 10; failed pass checks 47 / 53 / 54 / 53.
+  # A per-seed chaos runs through occlusion: 2 / 0.25 lost 112.9 / 128.7 s.
+  partial_var_scale: 10
 control:
   # LOS rate from the finite-difference target-velocity observer: the tracker's velocity is
   # homography-compensated (ground-relative), so eq. (14) with it adds the camera rotation
@@ -109,8 +117,8 @@ control:
   # born while the car starts from rest had a velocity fitted to a few frames of a moving
   # centroid: square seed 4 started the observer at 1.7 m/s backwards, and the heading law
   # yawed towards 3.1 rad with the eps_d feedforward pushing sideways at 3 m/s^2 (max 0.255).
-  # 49 runs: 171.9 s lost (43.2 without occlusion) against 176.2 (47.5); square seeds 1-4 RMS
-  # 0.052-0.056, max 0.173-0.231; failed pass checks 47 against 54.
+  # 49 runs (partial_var_scale 0.25 then): 171.9 s lost (43.2 without occlusion) against 176.2
+  # (47.5); square seeds 1-4 RMS 0.052-0.056, max 0.173-0.231; failed pass checks 47 against 54.
   fd_seed: measurement
   fd_hold_coasting: true
   # Drag feedforward (follow_params.h) with the sim vehicle's own coefficients (hal/sim/vehicle.h:
