@@ -71,6 +71,16 @@ void start_on_target(FollowController& c, FollowSim& sim, const FollowParams& p,
   c.engage(sim.t_ns);
 }
 
+// The finite-difference observer with the given seed, engaged over a hovering vehicle on a
+// target moving at vt.
+void start_observer_hovering(FollowController& c, FollowSim& sim, FdSeed seed, const Eigen::Vector3f& vt) {
+  FollowParams p;
+  p.position.rate_source = LosRateSource::kFiniteDiff;
+  p.position.fd_seed = seed;
+  REQUIRE(c.init(p) == ControlStatus::kOk);
+  start_on_target(c, sim, p, vt, false);
+}
+
 // init, start_on_target with the vehicle flying with the target, then n follow cycles (each one
 // an acceleration setpoint).
 void follow_for(FollowController& c, FollowSim& sim, const FollowParams& p, const Eigen::Vector3f& vt, int n) {
@@ -170,13 +180,9 @@ TEST_CASE("finite-difference observer starts from the tracker's velocity, not a 
   // ~0.2 m) of centroid noise, a typical per-frame figure. The relative-velocity estimate the
   // position law uses (|eps_dot^v| h) is compared with the truth.
   for (const FdSeed seed : {FdSeed::kDifference, FdSeed::kTrack, FdSeed::kVehicle}) {
-    FollowParams p;
-    p.position.rate_source = LosRateSource::kFiniteDiff;
-    p.position.fd_seed = seed;
     FollowController c;
-    REQUIRE(c.init(p) == ControlStatus::kOk);
     FollowSim sim;
-    start_on_target(c, sim, p, Eigen::Vector3f(2.0f, 1.0f, 0), false);
+    start_observer_hovering(c, sim, seed, Eigen::Vector3f(2.0f, 1.0f, 0));
     const float truth = sim.vt.norm();
     const float h = -sim.p.z();
     TrackReport tr;
@@ -205,16 +211,12 @@ TEST_CASE("finite-difference observer starts from the tracker's velocity, not a 
 TEST_CASE("finite-difference observer seeded from the measurement's own velocity when the track's is wrong") {
   // A track born while its car starts from rest can carry a velocity R-RANSAC fitted to a
   // centroid that moved with its membership: here backwards. The measurement's own velocity
-  // (the cluster's compensated flow, TrackReport::meas_vel) is the car's.
-  // The filtered target velocity (the heading law's course) right after the seed.
+  // (the cluster's compensated flow, TrackReport::meas_vel) is the car's. Compared: the
+  // filtered target velocity (the heading law's course) right after the seed.
   auto first_course = [](FdSeed seed, bool meas_valid) {
-    FollowParams p;
-    p.position.rate_source = LosRateSource::kFiniteDiff;
-    p.position.fd_seed = seed;
     FollowController c;
-    REQUIRE(c.init(p) == ControlStatus::kOk);
     FollowSim sim;
-    start_on_target(c, sim, p, Eigen::Vector3f(2.0f, 1.0f, 0), false);
+    start_observer_hovering(c, sim, seed, Eigen::Vector3f(2.0f, 1.0f, 0));
     TrackReport tr;
     REQUIRE(sim.track(tr));
     tr.meas_vel = tr.vel;
