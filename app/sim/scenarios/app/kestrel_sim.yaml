@@ -100,7 +100,7 @@ control:
   fd_meas_vel_tau_s: 0.1
   # The rotating eps_d feedforward (follow_params.h; firmware default 0.5): 0.7 with the flow
   # above (the 49 runs there); 0.85 with the box midpoint and the partial-measurement variance
-  # (tracker below): square seeds 1-4 RMS 0.053-0.064 against 0.066-0.076 with 0.7, the 4
+  # (tracker below, at 0.25 then): square seeds 1-4 RMS 0.053-0.064 against 0.066-0.076 with 0.7, the 4
   # corners of seed 1 int |e|^2 dt 0.028 a corner against 0.057; 49 runs 176.2 s lost (47.5
   # without occlusion, against 86.9 with the previous config), stop_and_go 14.2 s against
   # 43.8, followed-ID switches 68 against 168. 1.0: square seeds 1-3 lost 0.07-0.10 s.
