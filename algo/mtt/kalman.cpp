@@ -44,31 +44,36 @@ double mahalanobis2(const Vec2& nu, const Mat2& S) {
 }
 
 namespace {
-bool gain(const Mat6& P, const Mat2& R, Eigen::Matrix<double, 6, 2>& K, Mat2& S) {
-  S = P.topLeftCorner<2, 2>() + R;
+// The gain for a measurement of the two states starting at `off` (0: position, 2: velocity).
+bool gain(const Mat6& P, const Mat2& R, int off, Eigen::Matrix<double, 6, 2>& K, Mat2& S) {
+  S = P.block<2, 2>(off, off) + R;
   const double det = S.determinant();
   if (!(det > 0.0) || !(S(0, 0) > 0.0)) return false;
-  K = P.leftCols<2>() * S.inverse();
+  K = P.middleCols<2>(off) * S.inverse();
   return K.allFinite();
 }
-}  // namespace
 
-bool kf_update(Vec6& x, Mat6& P, const Vec2& z, const Mat2& R) {
+bool update_block(Vec6& x, Mat6& P, const Vec2& z, const Mat2& R, int off) {
   Eigen::Matrix<double, 6, 2> K;
   Mat2 S;
-  if (!gain(P, R, K, S)) return false;
-  x += K * (z - x.segment<2>(0));
+  if (!gain(P, R, off, K, S)) return false;
+  x += K * (z - x.segment<2>(off));
   Mat6 IKH = Mat6::Identity();
-  IKH.leftCols<2>() -= K;
+  IKH.middleCols<2>(off) -= K;
   P = IKH * P * IKH.transpose() + K * R * K.transpose();
   P = 0.5 * (P + P.transpose());
   return true;
 }
+}  // namespace
+
+bool kf_update(Vec6& x, Mat6& P, const Vec2& z, const Mat2& R) { return update_block(x, P, z, R, 0); }
+
+bool kf_update_velocity(Vec6& x, Mat6& P, const Vec2& v, const Mat2& R) { return update_block(x, P, v, R, 2); }
 
 bool kf_update_pda(Vec6& x, Mat6& P, const Vec2* nus, const double* betas, int n, double beta0, const Mat2& R) {
   Eigen::Matrix<double, 6, 2> K;
   Mat2 S;
-  if (!gain(P, R, K, S)) return false;
+  if (!gain(P, R, 0, K, S)) return false;
   Vec2 nu = Vec2::Zero();
   Mat2 spread = Mat2::Zero();
   for (int j = 0; j < n; ++j) {

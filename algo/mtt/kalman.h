@@ -26,6 +26,10 @@ double mahalanobis2(const Vec2& nu, const Mat2& S);
 // Standard update with one measurement. False (state unchanged) if S is not positive definite.
 bool kf_update(Vec6& x, Mat6& P, const Vec2& z, const Mat2& R);
 
+// Update with a measurement of the velocity, v = v_state + r, r ~ N(0, R) (a cluster's mean
+// compensated flow). False (state unchanged) if S is not positive definite.
+bool kf_update_velocity(Vec6& x, Mat6& P, const Vec2& v, const Mat2& R);
+
 // PDA update (Bar-Shalom): combined innovation nu = sum beta_j nu_j over the n gated
 // measurements, beta0 = probability that none is the target; covariance
 // P = beta0 P- + (1 - beta0) P_c + K (sum beta_j nu_j nu_j' - nu nu') K'.

@@ -61,6 +61,7 @@ Tracker::Tracker(const TrackerParams& params) : p_(params), window_(kMaxWindowSc
   if (!(std::isfinite(p_.merge_starved_s) && p_.merge_starved_s >= 0.0)) { p_.merge_starved_s = d.merge_starved_s; bad = true; }
   if (!(std::isfinite(p_.partial_var_scale) && p_.partial_var_scale >= 0.0)) { p_.partial_var_scale = d.partial_var_scale; bad = true; }
   if (!(p_.extent_shrink_alpha > 0.0 && p_.extent_shrink_alpha <= 1.0)) { p_.extent_shrink_alpha = d.extent_shrink_alpha; bad = true; }
+  if (!(std::isfinite(p_.birth_meas_vel_var) && p_.birth_meas_vel_var >= 0.0)) { p_.birth_meas_vel_var = d.birth_meas_vel_var; bad = true; }
   if (!(std::isfinite(p_.meas_var_floor) && p_.meas_var_floor >= 0.0)) { p_.meas_var_floor = d.meas_var_floor; bad = true; }
   if (!(p_.pda_detection_prob > 0.0 && p_.pda_detection_prob <= 1.0)) { p_.pda_detection_prob = d.pda_detection_prob; bad = true; }
   if (!(p_.good_inlier_ratio >= 0.0 && p_.good_inlier_ratio <= 1.0)) { p_.good_inlier_ratio = d.good_inlier_ratio; bad = true; }
@@ -138,6 +139,11 @@ void Tracker::coast_bank() {
     t.P(2, 2) += p_.no_motion_vel_var;
     t.P(3, 3) += p_.no_motion_vel_var;
   }
+}
+
+void Tracker::birth_velocity(Track& t, const ScanMeas& m) const {
+  if (!(p_.birth_meas_vel_var > 0.0) || !m.vel_ok) return;
+  (void)kf_update_velocity(t.x, t.P, m.vel, Mat2::Identity() * p_.birth_meas_vel_var);
 }
 
 void Tracker::assign(Track& t, const ScanMeas& m, std::int64_t t_ns, double nis) {
@@ -265,6 +271,8 @@ bool Tracker::initialize(std::int64_t t_ns, bool& bank_full) {
     (void)kf_update(tr.x, tr.P, s.pos(h.inliers[k].index), s.cov(h.inliers[k].index));
     t_prev = s.t_ns;
   }
+  const std::size_t cur = h.inliers[0].index;  // inliers[0] is of the current scan
+  birth_velocity(tr, meas_[cur]);
   tr.t_birth_ns = so.t_ns;
   tr.t_update_ns = t_ns;
   tr.hits = 0;
@@ -273,7 +281,6 @@ bool Tracker::initialize(std::int64_t t_ns, bool& bank_full) {
     window_.scan(h.inliers[k].age).mark_used(h.inliers[k].index);
   }
   tr.scans_alive = static_cast<std::uint32_t>(oldest.age) + 1u;
-  const std::size_t cur = h.inliers[0].index;  // inliers[0] is of the current scan
   meas_[cur].used = true;
   tr.box = meas_[cur].box;
   tr.box_ref = tr.x.segment<2>(0);

@@ -95,6 +95,9 @@ class Tracker {
   void coast_bank();
   void associate_gnn(std::int64_t t_ns);
   void associate_pda(std::int64_t t_ns);
+  // A new track's velocity update with its measurement's own (TrackerParams::birth_meas_vel_var);
+  // nothing when off or unmeasured.
+  void birth_velocity(Track& t, const ScanMeas& m) const;
   void assign(Track& t, const ScanMeas& m, std::int64_t t_ns, double nis);
   // m.R plus the variance of a partial measurement against track t's extent.
   Mat2 meas_cov(const Track& t, const ScanMeas& m) const;

@@ -101,6 +101,14 @@ struct TrackerParams {
   // the gate and the update. 0: off.
   double partial_var_scale = 0.0;
   double extent_shrink_alpha = 0.02;
+  // A new track's velocity: R-RANSAC fits it to the window's positions, and the box midpoint of
+  // a car that starts moving (half of it labelled moving yet) jumps by a third of the car from
+  // scan to scan (kestrel-sim square seed 4, vehicle on eps_d: born at 0.28/s for a 0.04/s car,
+  // coasted off its measurements and lost). A feature cluster carries its own velocity, the mean
+  // compensated flow: the new track's velocity is updated with its current measurement's, with
+  // this variance per axis, (1/s)^2. 0: off (positions only, as the paper). Only at birth: the
+  // same update on every scan (variance 4e-4) lost 622 s over the 49 sim runs against 150.
+  double birth_meas_vel_var = 0.0;
 
   // --- track management ---
   double track_timeout_s = 1.0;           // remove a track with no measurement for this long (T)

@@ -203,6 +203,7 @@ void read_tracker(Section s, algo::mtt::TrackerParams& t) {
   s.num("init_cov_scale", t.init_cov_scale, 0.1, 100);
   s.num("partial_var_scale", t.partial_var_scale, 0, 1000);
   s.num("extent_shrink_alpha", t.extent_shrink_alpha, 1e-4, 1);
+  s.num("birth_meas_vel_var", t.birth_meas_vel_var, 0, 1);
   s.num("init_max_chi2_per_dof", t.init_max_chi2_per_dof, 0.1, 1000);
   s.num("max_speed", t.max_speed, 1e-3, 100);
   s.num("gate", t.gate, 0.5, 1000);

@@ -178,6 +178,9 @@ tracker:
   # (0: off); the extent shrinks towards a smaller box by extent_shrink_alpha per update
   partial_var_scale: 0.0
   extent_shrink_alpha: 0.02
+  # a new track's velocity is updated with its measurement's own (the cluster's mean flow) with
+  # this variance, (1/s)^2, against R-RANSAC's fit to a few jumping positions (0: off)
+  birth_meas_vel_var: 0.0
   track_timeout_s: 1.0
   good_inlier_ratio: 0.75
   keep_inlier_ratio: 0.35

@@ -38,6 +38,7 @@ TEST_CASE("the shipped example config loads without errors and matches the modul
   REQUIRE(cfg.tracker.init_max_chi2_per_dof == defaults.tracker.init_max_chi2_per_dof);
   REQUIRE(cfg.tracker.partial_var_scale == defaults.tracker.partial_var_scale);
   REQUIRE(cfg.tracker.extent_shrink_alpha == defaults.tracker.extent_shrink_alpha);
+  REQUIRE(cfg.tracker.birth_meas_vel_var == defaults.tracker.birth_meas_vel_var);
   REQUIRE(cfg.frontend.cluster_box_weight == defaults.frontend.cluster_box_weight);
   REQUIRE(cfg.control.position.fd_seed == defaults.control.position.fd_seed);
   REQUIRE(cfg.select.reid_enabled);
@@ -69,6 +70,7 @@ tracker:
   init_cov_scale: 3.0
   partial_var_scale: 0.25
   extent_shrink_alpha: 0.05
+  birth_meas_vel_var: 0.001
 frontend:
   classifier: paper
   cluster_box_weight: 0.75
@@ -96,6 +98,7 @@ mount:
   REQUIRE(cfg.frontend.cluster_box_weight == 0.75);
   REQUIRE(cfg.tracker.partial_var_scale == 0.25);
   REQUIRE(cfg.tracker.extent_shrink_alpha == 0.05);
+  REQUIRE(cfg.tracker.birth_meas_vel_var == 0.001);
   REQUIRE(cfg.control.position.fd_seed == algo::FdSeed::kMeasurement);
   // The mount reaches both the controller (body -> camera) and the front end (camera -> body).
   const Eigen::Matrix3f r = cfg.control.mount_r_cb * cfg.frontend.q_body_cam.toRotationMatrix();

@@ -162,6 +162,35 @@ TEST_CASE("Kalman CV predict/update: one step against hand-derived values", "[mt
   CHECK(mahalanobis2(nu, -Mat2::Identity()) == std::numeric_limits<double>::max());
 }
 
+TEST_CASE("Kalman velocity update: one step against hand-derived values", "[mtt][components]") {
+  // x = [0.1 0.2 0.5 -0.3], Ppp = 4e-4, Ppv = 1e-3 (x axis only), Pvv = 1e-2; v = [0.4 -0.3],
+  // R = 1e-2 I. S_x = 2e-2, nu_x = -0.1: K_v = 0.5, K_p = 1e-3 / 2e-2 = 0.05.
+  Vec6 x;
+  x << 0.1, 0.2, 0.5, -0.3, 0, 0;
+  Mat6 P = Mat6::Zero();
+  P.diagonal() << 4e-4, 4e-4, 1e-2, 1e-2, 0, 0;
+  P(0, 2) = P(2, 0) = 1e-3;
+  const Mat2 R = Mat2::Identity() * 1e-2;
+  REQUIRE(kf_update_velocity(x, P, Vec2(0.4, -0.3), R));
+  CHECK(x(2) == Approx(0.45).epsilon(1e-12));
+  CHECK(x(0) == Approx(0.1 - 0.05 * 0.1).epsilon(1e-12));  // the position follows by its correlation
+  CHECK(x(3) == Approx(-0.3).epsilon(1e-12));              // zero innovation in y
+  CHECK(x(1) == Approx(0.2).epsilon(1e-12));
+  // Pvv+ = (1 - 0.5) 1e-2; Ppv+ = 0.5 * 1e-3; Ppp+ = 4e-4 - 0.05 * 1e-3; y: Pvv+ = 5e-3, Ppp unchanged.
+  CHECK(P(2, 2) == Approx(5e-3).epsilon(1e-9));
+  CHECK(P(0, 2) == Approx(5e-4).epsilon(1e-9));
+  CHECK(P(0, 0) == Approx(3.5e-4).epsilon(1e-9));
+  CHECK(P(3, 3) == Approx(5e-3).epsilon(1e-9));
+  CHECK(P(1, 1) == Approx(4e-4).epsilon(1e-12));
+  CHECK(P.bottomRows<2>().isZero(0));
+  CHECK((P - P.transpose()).norm() == 0.0);
+  const Vec6 x0 = x;
+  const Mat6 P0 = P;
+  CHECK_FALSE(kf_update_velocity(x, P, Vec2(0.4, -0.3), -Mat2::Identity()));
+  CHECK(x == x0);
+  CHECK(P == P0);
+}
+
 TEST_CASE("Kalman CA predict: F and Q of the white-noise-jerk model", "[mtt][components]") {
   Vec6 x;
   x << 0, 0, 1, 0, 2, 0;
@@ -464,4 +493,45 @@ TEST_CASE("tracker: a merged track reports the measured velocity of the measurem
   CHECK(out.tracks[0].id == first_id);
   REQUIRE(out.tracks[0].meas_vel_valid);
   CHECK((out.tracks[0].meas_vel - meas(k - 1, 0.01f).vel).norm() < 1e-6f);
+}
+
+TEST_CASE("tracker: a new track takes its measurement's own velocity when the positions jump", "[mtt][components]") {
+  // A car starting to move (0.04/s down the image): its first scans see only some of its features
+  // labelled moving, and the box midpoint jumps by 0.03 between the early and the late scans. The
+  // positions alone give R-RANSAC a velocity several times too large; every measurement carries
+  // the cluster's mean flow, which is right.
+  const Eigen::Vector2f v(0.0f, 0.04f);
+  auto born_velocity = [&](double birth_meas_vel_var, Eigen::Vector2f& vel) {
+    TrackerParams p;
+    p.birth_meas_vel_var = birth_meas_vel_var;
+    Tracker trk(p);
+    REQUIRE(trk.config_status() == Status::kOk);
+    TrackList out;
+    for (int k = 0; k < 40; ++k) {
+      MeasurementScan s;
+      s.t_ns = static_cast<std::int64_t>(k) * 33'333'333;
+      Measurement m;
+      m.pos = Eigen::Vector2f(0.0f, 0.1f) + v * (static_cast<float>(k) / 30.0f) +
+              Eigen::Vector2f(0.0f, k < 4 ? -0.015f : 0.015f);
+      m.cov = Eigen::Matrix2f::Identity() * 1e-4f;
+      m.vel = v;
+      m.vel_valid = true;
+      m.box = Box{m.pos.x() - 0.04f, m.pos.y() - 0.04f, m.pos.x() + 0.04f, m.pos.y() + 0.04f};
+      (void)s.z.push_back(m);
+      (void)trk.step(s, still_motion(s.t_ns), out);
+      if (trk.num_tracks() > 0) {
+        vel = trk.track(0).x.segment<2>(2).cast<float>();
+        return k;
+      }
+    }
+    return -1;
+  };
+  Eigen::Vector2f off, on;
+  const int k_off = born_velocity(0.0, off);
+  const int k_on = born_velocity(4e-4, on);
+  REQUIRE(k_off >= 0);
+  REQUIRE(k_on == k_off);  // the birth itself is the positions' (R-RANSAC), unchanged
+  const float err_off = (off - v).norm(), err_on = (on - v).norm();
+  CHECK(err_off > 0.05f);  // positions only: the jump is taken for motion
+  CHECK(err_on < 0.25f * err_off);
 }

@@ -342,6 +342,15 @@ TEST_CASE("scan at capacity, time going backwards, bank full, clamped params: st
     CHECK(tr->params().process_noise > 0);
     CHECK(make_tracker()->config_status() == Status::kOk);
   }
+  SECTION("a NaN or negative birth velocity variance alone is refused (off)") {
+    for (const double v : {std::nan(""), -1e-3}) {
+      TrackerParams p;
+      p.birth_meas_vel_var = v;
+      auto tr = make_tracker(p);
+      CHECK(tr->config_status() == Status::kInvalidParams);
+      CHECK(tr->params().birth_meas_vel_var == 0.0);
+    }
+  }
 }
 
 TEST_CASE("1000 scans with the allocation guard armed: zero allocations", "[mtt][degenerate][alloc]") {
