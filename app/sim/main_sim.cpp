@@ -163,6 +163,9 @@ void on_frame(void* ctx, const hs::FrameTruth& truth, const hs::Renderer& r) {
       std::fprintf(run.trace, " stat=%s(%d/%d p%.3f,%.3f)", algo::to_string(v.stationary.status), v.stationary.alive,
                    v.stationary.noted, v.stationary.pos.x(), v.stationary.pos.y());
       for (const auto& z : v.scan.z) std::fprintf(run.trace, " z(%.3f,%.3f)", z.pos.x(), z.pos.y());
+      for (const auto& t : v.tracks.tracks)
+        if (t.id == v.selection.selected_id)
+          std::fprintf(run.trace, " TP(%.3f,%.3f) su%.2f TV(%.3f,%.3f) MV%d(%.3f,%.3f) bx(%.3f,%.3f)", t.pos.x(), t.pos.y(), t.since_update_s, t.vel.x(), t.vel.y(), t.meas_vel_valid ? 1 : 0, t.meas_vel.x(), t.meas_vel.y(), t.box.width(), t.box.height());
       // Homography transfer residuals (px) of the features on the followed target vs the rest.
       if (fi >= 0 && v.motion.valid) {
         const auto& tt = tr.targets[static_cast<std::size_t>(fi)];
