@@ -111,8 +111,11 @@ set_tests_properties(sim_determinism PROPERTIES LABELS sim TIMEOUT 300)
 #   0.200 / 1}, fast {0 / 0.408}. Limits tightened: square follow_error_rms 0.15 -> 0.12 and
 #   follow_error_max 0.35 -> 0.3, stop_and_go time_lost_s 8 -> 6. (Occlusion, relaxed to 8 s
 #   for the far link alone in between, is back at its 6.)
+# 2026-12-18 (eighth session), starting on eps_d with a new track's velocity from its flow:
+#   {0 / 0.046 / 0, max 0.107, yaw 0.138}; full length seeds 1-4 RMS 0.042-0.045, max
+#   0.105-0.115. Limits tightened: follow_error_rms 0.12 -> 0.08, follow_error_max 0.3 -> 0.25.
 kestrel_sim_test(sim_square square 40 acquired==true time_lost_s<=0 app.final_state==follow
-                 follow_error_rms<=0.12 follow_error_max<=0.3 yaw_error_rms<=0.2 followed_id_switches<=0)
+                 follow_error_rms<=0.08 follow_error_max<=0.25 yaw_error_rms<=0.2 followed_id_switches<=0)
 # straight_past_structure, full 45 s (issue 9: tracked throughout). Before the three line
 #   scenarios were moved 50 m south (2026-12-16, third session), their car drove off the 200 m
 #   textured ground at ~41 s and every late loss (0.1-1.2 s, 1-6 ID switches) was the world's
@@ -171,7 +174,13 @@ kestrel_sim_test(sim_figure8 figure8 25 acquired==true time_lost_s<=4 app.final_
 # 2026-12-17 (seventh session), with the box midpoint etc. and tracker.partial_var_scale 0.25:
 #   7.47 s (over 6); with partial_var_scale 10: 1.43 s, 1 loss, 1 re-acquisition. Full length,
 #   seeds 1-6: 76.6 s (2.07-22.3 s a seed; 2 of 6 meet 6 s).
-kestrel_sim_test(sim_occlusion occlusion 30 acquired==true app.losses>=1 app.reacquisitions>=1 time_lost_s<=6)
+# 2026-12-18 (eighth session), the vehicle starting on eps_d and a new track's velocity from its
+#   flow (kestrel_sim.yaml tracker.birth_meas_vel_var): 1.80 s, and the app never declares the
+#   car lost: the followed track coasts under the first canopy (hidden 19.8-22.2 s) and takes
+#   the car again when it comes out. app.losses>=1 app.reacquisitions>=1 (which asserted a loss
+#   and a re-acquisition) -> app.final_state==follow. Full length, seeds 1-6: 97.8 s (10.9-24.0 s
+#   a seed; none meets 6 s).
+kestrel_sim_test(sim_occlusion occlusion 30 acquired==true app.final_state==follow time_lost_s<=6)
 # fast 25 s (8 m/s, camera 30 deg down since fast.yaml says why; at 45 deg it was lost at
 # the first corner or while accelerating, 15.7-20.7 s): lost 0 s, follows at the end [0, RMS
 # 0.58]; full length seeds 1/2/3/6 lost 0 s, follow RMS 0.54-0.56 against 0.15: gap (trails 7 m).

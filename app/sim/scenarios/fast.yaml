@@ -23,8 +23,9 @@ targets:
 # accel_max, leaving nothing to close with. accel_max 4.5 closed it on the straights but rolled
 # the car out of the image at the first corner (seed 6: lost 42.4 s).
 camera: { pitch_down_deg: 30 }
-# 15 m behind the car's start (the end of the corner fillet, 8 m past the square's corner):
-# the target starts on eps_d. (It started 23 m ahead, 0.61 off eps_d, before the car moved.)
-vehicle: { start_n_m: -37, start_e_m: -30, height_m: 15 }
+# 14.25 m behind the car's start (the end of the corner fillet, 8 m past the square's corner):
+# the target starts on eps_d as the follow error measures it, at the car's centre 0.75 m above
+# the ground. (It started 23 m ahead, 0.61 off eps_d, before the car moved; then 15 m, 0.053 off.)
+vehicle: { start_n_m: -36.25, start_e_m: -30, height_m: 15 }
 fcu: { start_follow_s: 3 }
 pass: { max_lost_s: 1.0, follow_rms_max: 0.15, follow_max_max: 0.6, max_heap_after_init: 0 }

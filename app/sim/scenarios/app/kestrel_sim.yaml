@@ -55,6 +55,14 @@ tracker:
   # RMS 0.052-0.056 at 0.25 and 0.054-0.058 at 10; failed pass checks 47 / 53 / 54 / 53.
   # A per-seed chaos runs through occlusion: 2 / 0.25 lost 112.9 / 128.7 s.
   partial_var_scale: 10
+  # A new track's velocity from its measurement's own flow as well as R-RANSAC's position fit
+  # (tracker_params.h, firmware default 0). With the vehicle starting on eps_d, square seed 4's
+  # track was born at 0.28/s for a car at 0.04/s (its box midpoint jumping while half of it was
+  # labelled moving), coasted off its measurements and was lost 0.67 s. 49 runs, with the starts
+  # on eps_d (scenarios README, "The start on eps_d"), 4e-4 against 0: square seeds 1-4 RMS
+  # 0.042-0.045, never lost (0.045-0.052, seed 4 0.67 s); lost 149.7 s; failed checks 48.
+  # The same update on every scan lost 622 s over the 49 runs (old starts, against 149.6).
+  birth_meas_vel_var: 0.0004
 control:
   # LOS rate from the finite-difference target-velocity observer: the tracker's velocity is
   # homography-compensated (ground-relative), so eq. (14) with it adds the camera rotation
