@@ -107,7 +107,7 @@ struct TrackerParams {
   // coasted off its measurements and lost). A feature cluster carries its own velocity, the mean
   // compensated flow: the new track's velocity is updated with its current measurement's, with
   // this variance per axis, (1/s)^2. 0: off (positions only, as the paper). Only at birth: the
-  // same update on every scan (variance 4e-4) lost 622 s over the 49 sim runs against 150.
+  // same update on every scan (variance 4e-4) lost 622 s over the 49 sim runs, against 149.6.
   double birth_meas_vel_var = 0.0;
 
   // --- track management ---

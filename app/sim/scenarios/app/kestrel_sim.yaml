@@ -16,7 +16,9 @@ frontend:
   # out every ~1 s in square (lost 57 s of 75 with it, 0 s without, same config otherwise).
   # Reported to the front-end owner; off here until that is understood. (2026-12-17, with the
   # far link below: square seed 1 RMS 0.097 and never lost, but over the 49 runs 332.3 s lost
-  # against 244.3: crossing 25.1 against 0.9, figure8 62.1 against 12.2.)
+  # against 244.3: crossing 25.1 against 0.9, figure8 62.1 against 12.2. 2026-12-18, with the
+  # eighth session's config: 191.7 s against 149.7, square seeds 1-4 RMS 0.13-0.23, 70 failed
+  # checks against 48; stop_and_go alone gains, 2.8 s against 21.5, RMS 0.111 against 0.137.)
   multi_view: false
   # Flow-aware far link of the moving-feature clusters (clustering.h; firmware default off).
   # A slowly moving car (the start of square, a restart after a stop) has moving features only
