@@ -163,9 +163,6 @@ void on_frame(void* ctx, const hs::FrameTruth& truth, const hs::Renderer& r) {
       std::fprintf(run.trace, " stat=%s(%d/%d p%.3f,%.3f)", algo::to_string(v.stationary.status), v.stationary.alive,
                    v.stationary.noted, v.stationary.pos.x(), v.stationary.pos.y());
       for (const auto& z : v.scan.z) std::fprintf(run.trace, " z(%.3f,%.3f)", z.pos.x(), z.pos.y());
-      for (const auto& t : v.tracks.tracks)
-        if (t.id == v.selection.selected_id)
-          std::fprintf(run.trace, " TP(%.3f,%.3f) su%.2f TV(%.3f,%.3f) MV%d(%.3f,%.3f) bx(%.3f,%.3f)", t.pos.x(), t.pos.y(), t.since_update_s, t.vel.x(), t.vel.y(), t.meas_vel_valid ? 1 : 0, t.meas_vel.x(), t.meas_vel.y(), t.box.width(), t.box.height());
       // Homography transfer residuals (px) of the features on the followed target vs the rest.
       if (fi >= 0 && v.motion.valid) {
         const auto& tt = tr.targets[static_cast<std::size_t>(fi)];
@@ -193,9 +190,14 @@ void on_frame(void* ctx, const hs::FrameTruth& truth, const hs::Renderer& r) {
         if (on_mov > 0) mv_c = mv_c / on_mov - tt.eps_c;
         std::fprintf(run.trace, " cen on(%.3f,%.3f) mov(%.3f,%.3f) box(%.3f,%.3f)", on_c.x(), on_c.y(), mv_c.x(), mv_c.y(), bc.x(), bc.y());
       }
-      for (const auto& tk : v.tracks.tracks)
+      for (const auto& tk : v.tracks.tracks) {
         std::fprintf(run.trace, " T%u%s%s(%.3f,%.3f v%.2f,%.2f ir%.2f)", tk.id, tk.good ? "g" : "", tk.stationary ? "s" : "", tk.pos.x(), tk.pos.y(),
                      tk.vel.x(), tk.vel.y(), tk.inlier_ratio);
+        // The selected track: time since its update, the measured velocity, the box.
+        if (tk.id != 0 && tk.id == v.selection.selected_id)
+          std::fprintf(run.trace, "[sel su%.2f mv%d(%.3f,%.3f) bx(%.3f,%.3f)]", tk.since_update_s, tk.meas_vel_valid ? 1 : 0,
+                       tk.meas_vel.x(), tk.meas_vel.y(), tk.box.width(), tk.box.height());
+      }
       std::fprintf(run.trace, "\n");
     }
   }
