@@ -64,9 +64,10 @@ if [ "$what" = sim ]; then
   echo
   echo "plots:   $o/errors.svg (x, y and yaw error vs time, cf. the paper's Fig. 9), $o/topdown.svg (paths)"
   if [ -f "$o/video.mp4" ]; then
-    echo "video:   $o/video.mp4 (annotated camera; also $o/video.y4m)"
+    echo "video:   $o/video.mp4 (annotated camera)"
   elif [ -f "$o/video.y4m" ]; then
-    echo "video:   $o/video.y4m (annotated camera, YUV4MPEG2; install ffmpeg for an .mp4)"
+    echo "video:   $o/video.y4m (annotated camera, YUV4MPEG2, half size and rate; install ffmpeg for an .mp4,"
+    echo "         or add --full-video for every frame at full size, about 1 GB)"
   else
     echo "video:   none (--no-video)"
   fi
@@ -92,6 +93,10 @@ run_ctest() {  # run_ctest <preset> [ctest args...]
 fail=0
 build host-release
 run_ctest host-release || fail=1
+# The scenarios that do not meet their own criteria yet (app/sim/scenarios/known_gaps.txt),
+# with the figures their sim test measured.
+gaps=$(cat build/host-release/tests/sim/out/*/known_gap.txt 2>/dev/null || true)
+if [ -n "$gaps" ]; then log "known gaps (scenario criteria not met yet; app/sim/scenarios/known_gaps.txt)"; echo "$gaps"; fi
 build host-asan
 run_ctest host-asan -LE 'audit|interop' || fail=1
 build aarch64-release

@@ -10,6 +10,8 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
+#include <csignal>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -29,6 +31,7 @@
 #include "app/eval/mot_metrics.h"
 #include "app/sim/malloc_counter.h"
 #include "app/sim/sim_report.h"
+#include "app/sim/suite.h"
 #include "hal/mavlink/tlog.h"
 #include "hal/sim/scenario.h"
 #include "hal/sim/simulator.h"
@@ -47,18 +50,60 @@ struct Options {
   long long seed = -1;
   double duration = -1;
   std::string out;
+  std::string config;  // Kestrel's YAML (empty: the compiled-in defaults)
   bool video = true;
+  bool full_video = false;
+  bool suite = false;
+  rep::SuiteOptions suite_opt;
 };
+
+// Whole-string numbers only ("12abc", "nan", "" are refused).
+bool parse_ll(const char* s, long long& v) {
+  char* end = nullptr;
+  errno = 0;
+  const long long x = std::strtoll(s, &end, 10);
+  if (errno != 0 || end == s || *end != 0) return false;
+  v = x;
+  return true;
+}
+bool parse_pos_double(const char* s, double& v) {
+  char* end = nullptr;
+  const double x = std::strtod(s, &end);
+  if (end == s || *end != 0 || !std::isfinite(x) || x <= 0) return false;
+  v = x;
+  return true;
+}
+std::vector<std::string> split_list(const std::string& s) {
+  std::vector<std::string> out;
+  std::size_t a = 0;
+  while (a <= s.size()) {
+    const std::size_t b = std::min(s.find(',', a), s.size());
+    if (b > a) out.push_back(s.substr(a, b - a));
+    a = b + 1;
+  }
+  return out;
+}
 
 void usage() {
   std::printf(
-      "usage: kestrel-sim [--scenario NAME|FILE] [--seed N] [--duration S] [--out DIR] [--no-video]\n"
-      "  --scenario  bundled scenario name (%s/NAME.yaml) or a YAML file; default square\n"
-      "  --seed      overrides the scenario's seed (same seed -> byte-identical summary.json)\n"
-      "  --duration  overrides the scenario's duration, seconds of virtual time\n"
-      "  --out       output folder; default out/sim/<scenario>\n"
-      "  --no-video  skip the annotated video\n"
-      "  --list      list the bundled scenarios\n",
+      "usage: kestrel-sim [--scenario NAME|FILE] [--seed N] [--duration S] [--config FILE] [--out DIR] [--no-video]\n"
+      "       kestrel-sim --suite [--scenarios A,B,..] [--seeds 1,2,3] [--jobs N] [--config FILE]\n"
+      "                   [--known-gaps FILE] [--out DIR]\n"
+      "  --scenario    bundled scenario name (%s/NAME.yaml) or a YAML file; default square\n"
+      "  --seed        overrides the scenario's seed (same seed -> byte-identical summary.json)\n"
+      "  --duration    overrides the scenario's duration, seconds of virtual time\n"
+      "  --config      Kestrel's YAML (as on the board); default: the compiled-in defaults, which are\n"
+      "                app/kestrel/kestrel.example.yaml. The scenario sets the simulated hardware.\n"
+      "  --out         output folder; default out/sim/<scenario> (out/suite with --suite)\n"
+      "  --no-video    skip the annotated video\n"
+      "  --full-video  the annotated video as video.y4m at full size and rate (~1 GB a 75 s run);\n"
+      "                default: video.mp4 through ffmpeg, or a half-size, half-rate video.y4m\n"
+      "  --list        list the bundled scenarios\n"
+      "  --suite       every bundled scenario x seeds at full length, in parallel child runs; prints a\n"
+      "                table and writes suite.json (per run and totals)\n"
+      "  --known-gaps  with --suite: runs listed there may fail their criteria (exit 1 if another does)\n"
+      "  --binary      with --suite: the kestrel-sim the runs use (default: this one; to compare builds)\n"
+      "  --markdown F  with --suite: also the table as Markdown in F (docs/results.md)\n",
       KESTREL_SIM_SCENARIO_DIR);
 }
 
@@ -154,6 +199,7 @@ void on_frame(void* ctx, const hs::FrameTruth& truth, const hs::Renderer& r) {
         std::fprintf(run.trace, " w(%.3f,%.3f,%.3f) vt(%.2f,%.2f) cv%d yr %.2f", tr.omega_b.x(), tr.omega_b.y(), tr.omega_b.z(),
                      fs.v_target_ned.x(), fs.v_target_ned.y(), fs.course_valid ? 1 : 0, sp.yaw_rate_rps);
       }
+      std::fprintf(run.trace, " res %.3f eta1 %.3f noise %.3f", d.residual_px, d.eta1_px, d.noise_px);
       if (d.ground_pred_valid)
         std::fprintf(run.trace, " gnd %zu/%zu agree %zu%s", d.ground_consistent, d.features.size(), d.ground_agree, d.ground_refit ? " REFIT" : "");
       {
@@ -220,14 +266,49 @@ int main(int argc, char** argv) {
       }
       return argv[++i];
     };
+    auto bad = [&](const char* what, const char* v) {
+      std::fprintf(stderr, "kestrel-sim: %s '%s' is not valid\n", what, v);
+      std::exit(2);
+    };
     if (a == "--scenario") opt.scenario = need("--scenario");
-    else if (a == "--seed") opt.seed = std::atoll(need("--seed"));
-    else if (a == "--duration") opt.duration = std::atof(need("--duration"));
+    else if (a == "--seed") {
+      const char* v = need("--seed");
+      if (!parse_ll(v, opt.seed) || opt.seed < 0 || opt.seed > 4294967295LL) bad("--seed (0 .. 4294967295)", v);
+    } else if (a == "--duration") {
+      const char* v = need("--duration");
+      if (!parse_pos_double(v, opt.duration) || opt.duration > 36000) bad("--duration (seconds, > 0, <= 36000)", v);
+    } else if (a == "--config") opt.config = need("--config");
     else if (a == "--out") opt.out = need("--out");
     else if (a == "--no-video") opt.video = false;
-    else if (a == "--list") {
-      std::printf("bundled scenarios in %s: square figure8 stop_and_go crossing occlusion fast gusts "
-                  "straight_past_structure fault_camera fault_link fault_sensors\n", KESTREL_SIM_SCENARIO_DIR);
+    else if (a == "--full-video") opt.full_video = true;
+    else if (a == "--suite") opt.suite = true;
+    else if (a == "--scenarios") opt.suite_opt.scenarios = split_list(need("--scenarios"));
+    else if (a == "--known-gaps") opt.suite_opt.known_gaps = need("--known-gaps");
+    else if (a == "--binary") opt.suite_opt.self_exe = need("--binary");
+    else if (a == "--markdown") opt.suite_opt.markdown = need("--markdown");
+    else if (a == "--seeds") {
+      const char* v = need("--seeds");
+      opt.suite_opt.seeds.clear();
+      for (const auto& e : split_list(v)) {
+        long long x = 0;
+        if (!parse_ll(e.c_str(), x) || x < 0) bad("--seeds (comma-separated seeds)", v);
+        opt.suite_opt.seeds.push_back(x);
+      }
+      if (opt.suite_opt.seeds.empty()) bad("--seeds", v);
+    } else if (a == "--jobs") {
+      const char* v = need("--jobs");
+      long long j = 0;
+      if (!parse_ll(v, j) || j < 1 || j > 256) bad("--jobs (1 .. 256)", v);
+      opt.suite_opt.jobs = static_cast<int>(j);
+    } else if (a == "--list") {
+      std::printf("bundled scenarios in %s:", KESTREL_SIM_SCENARIO_DIR);
+      std::error_code ec;
+      std::vector<std::string> names;
+      for (const auto& e : std::filesystem::directory_iterator(KESTREL_SIM_SCENARIO_DIR, ec))
+        if (e.path().extension() == ".yaml") names.push_back(e.path().stem().string());
+      std::sort(names.begin(), names.end());
+      for (const auto& n : names) std::printf(" %s", n.c_str());
+      std::printf("\n");
       return 0;
     } else if (a == "--help" || a == "-h") {
       usage();
@@ -237,7 +318,23 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
+  if (opt.suite) {
+    rep::SuiteOptions so = opt.suite_opt;
+    std::error_code ec;
+    if (so.self_exe.empty()) so.self_exe = std::filesystem::read_symlink("/proc/self/exe", ec).string();
+    if (so.self_exe.empty()) so.self_exe = argv[0];
+    so.scenario_dir = KESTREL_SIM_SCENARIO_DIR;
+    so.config = opt.config;
+    if (!opt.out.empty()) so.out = opt.out;
+    so.command = "kestrel-sim";
+    for (int k = 1; k < argc; ++k) {
+      so.command.push_back(' ');
+      so.command.append(argv[k]);
+    }
+    return rep::run_suite(so);
+  }
   cv::setNumThreads(0);  // one core, deterministic
+  std::signal(SIGPIPE, SIG_IGN);  // a failing ffmpeg pipe is reported, not fatal
   static Run run;
   std::vector<std::string> errors;
   if (!hs::load_scenario(opt.scenario, KESTREL_SIM_SCENARIO_DIR, run.sc, errors)) {
@@ -257,12 +354,18 @@ int main(int argc, char** argv) {
   }
   sc.sim.colour = opt.video;
 
-  // Kestrel's configuration: the scenario's app YAML or the defaults, made to match the sim camera.
+  // Kestrel's configuration: the user's YAML (--config) or the compiled-in defaults; then the
+  // scenario's simulated hardware (its app_config may only hold hardware keys, and the camera's
+  // size, rate and mount come from the scenario's camera).
   app::AppConfig cfg;
-  if (!sc.app_config.empty()) {
+  for (int which = 0; which < 2; ++which) {
+    const std::string& path = which == 0 ? opt.config : sc.app_config;
+    if (path.empty()) continue;
     std::vector<std::string> errs;
-    if (!app::load_app_config(sc.app_config, cfg, errs)) {
-      for (const auto& e : errs) std::fprintf(stderr, "kestrel-sim: app config: %s\n", e.c_str());
+    if (which == 1) app::check_hardware_only(path, errs);
+    if (errs.empty()) (void)app::load_app_config(path, cfg, errs);
+    if (!errs.empty()) {
+      for (const auto& e : errs) std::fprintf(stderr, "kestrel-sim: %s: %s\n", path.c_str(), e.c_str());
       return 2;
     }
   }
@@ -312,7 +415,7 @@ int main(int argc, char** argv) {
   run.tlog = &tlog;
   const std::string tlog_path = opt.out + "/fcu_link.tlog";
   run.tlog_fd = ::open(tlog_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  if (!run.rec.init(sc, *sim, opt.out, opt.video, err)) {
+  if (!run.rec.init(sc, *sim, opt.out, opt.video, opt.full_video, err)) {
     std::fprintf(stderr, "kestrel-sim: %s\n", err.c_str());
     return 2;
   }

@@ -1,5 +1,7 @@
 #include "app/sim/sim_report.h"
 
+#include <cstdio>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
@@ -133,7 +135,7 @@ double rms(const std::vector<double>& v) {
 }  // namespace
 
 bool Recorder::init(const hs::Scenario& sc, const hs::Simulator& sim, const std::string& out, bool video,
-                    std::string& err) {
+                    bool full_video, std::string& err) {
   sc_ = &sc;
   const double fps = sc.sim.camera.fps;
   const std::size_t frames = static_cast<std::size_t>(sc.duration_s * fps) + 64;
@@ -151,16 +153,33 @@ bool Recorder::init(const hs::Scenario& sc, const hs::Simulator& sim, const std:
     s.used = false;
   }
   if (video) {
-    const std::string p = out + "/video.y4m";
-    y4m_ = std::fopen(p.c_str(), "wb");
+    const bool ffmpeg = !full_video && std::system("command -v ffmpeg > /dev/null 2>&1") == 0;
+    int w = k.width, h = k.height, rate = static_cast<int>(std::lround(fps));
+    if (ffmpeg) {
+      video_file_ = out + "/video.mp4";
+      const std::string cmd = "ffmpeg -y -loglevel error -f yuv4mpegpipe -i - -pix_fmt yuv420p '" + video_file_ + "'";
+      y4m_ = ::popen(cmd.c_str(), "w");
+      y4m_pipe_ = true;
+    } else {
+      if (!full_video) {
+        video_scale_ = 2;
+        video_every_ = 2;
+        w = (k.width / 2) & ~1;
+        h = (k.height / 2) & ~1;
+        rate = std::max(1, rate / 2);
+      }
+      video_file_ = out + "/video.y4m";
+      y4m_ = std::fopen(video_file_.c_str(), "wb");
+    }
     if (!y4m_) {
-      err = "cannot write " + p;
+      err = "cannot write " + video_file_;
       return false;
     }
     y4m_buf_.resize(1 << 20);
     std::setvbuf(y4m_, y4m_buf_.data(), _IOFBF, y4m_buf_.size());
-    std::fprintf(y4m_, "YUV4MPEG2 W%d H%d F%d:1 Ip A1:1 C420jpeg\n", k.width, k.height, static_cast<int>(std::lround(fps)));
-    yuv_.create(k.height * 3 / 2, k.width, CV_8UC1);
+    std::fprintf(y4m_, "YUV4MPEG2 W%d H%d F%d:1 Ip A1:1 C420jpeg\n", w, h, rate);
+    yuv_.create(h * 3 / 2, w, CV_8UC1);
+    if (video_scale_ > 1) small_.create(h, w, CV_8UC3);
     canvas_.create(k.height, k.width, CV_8UC3);
   }
   return true;
@@ -274,6 +293,7 @@ void Recorder::score_followed(const Application& app, const hs::Simulator& sim, 
 }
 
 void Recorder::write_video_frame(const Application& app, const Slot& slot, bool followed_ok) {
+  if (video_frames_++ % static_cast<std::uint64_t>(video_every_) != 0) return;
   slot.bgr.copyTo(canvas_);
   const algo::FrontendDebug& dbg = app.frontend_debug();
   for (const auto& f : dbg.features) {
@@ -305,14 +325,20 @@ void Recorder::write_video_frame(const Application& app, const Slot& slot, bool 
                 dbg.features.size(), dbg.n_moving, app.vision().tracks.tracks.size());
   cv::putText(canvas_, buf, cv::Point(8, 18), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 3);
   cv::putText(canvas_, buf, cv::Point(8, 18), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(255, 255, 255), 1);
-  cv::cvtColor(canvas_, yuv_, cv::COLOR_BGR2YUV_I420);
+  if (video_scale_ > 1) {
+    cv::resize(canvas_, small_, small_.size(), 0, 0, cv::INTER_AREA);
+    cv::cvtColor(small_, yuv_, cv::COLOR_BGR2YUV_I420);
+  } else {
+    cv::cvtColor(canvas_, yuv_, cv::COLOR_BGR2YUV_I420);
+  }
   std::fputs("FRAME\n", y4m_);
   std::fwrite(yuv_.data, 1, yuv_.total(), y4m_);
 }
 
 int Recorder::finish(Application& app, hs::Simulator& sim, const RunTotals& tot, const std::string& out) {
+  bool video_ok = true;
   if (y4m_ != nullptr) {
-    std::fclose(y4m_);
+    video_ok = y4m_pipe_ ? ::pclose(y4m_) == 0 : std::fclose(y4m_) == 0;
     y4m_ = nullptr;
   }
   const hs::Scenario& sc = *sc_;
@@ -334,7 +360,8 @@ int Recorder::finish(Application& app, hs::Simulator& sim, const RunTotals& tot,
   mo.metric = eval::MatchMetric::kCenterDistance;
   mo.center_max_px = 60;
   const eval::ClearMotResult mot = eval::evaluate_mot(gt_rows_, hyp_rows_, mo);
-  const double lost_s = static_cast<double>(lost_frames_) / fps;
+  // A target never acquired counts as lost for the whole run (summary and check alike).
+  const double lost_s = acquired_ ? static_cast<double>(lost_frames_) / fps : tot.sim_s;
   const double lost_hidden_s = static_cast<double>(lost_frames_hidden_) / fps;
   const rt::Executive& exe = app.executive();
   const auto& cnt = app.counters();
@@ -348,7 +375,7 @@ int Recorder::finish(Application& app, hs::Simulator& sim, const RunTotals& tot,
   };
   std::vector<Check> checks;
   const auto& p = sc.pass;
-  if (p.max_lost_s >= 0) checks.push_back({"time_lost_s", lost_s + (acquired_ ? 0.0 : sc.duration_s), p.max_lost_s, true});
+  if (p.max_lost_s >= 0) checks.push_back({"time_lost_s", lost_s, p.max_lost_s, true});
   if (p.follow_rms_max >= 0) checks.push_back({"follow_error_rms", rms(en), p.follow_rms_max, true});
   if (p.follow_max_max >= 0) checks.push_back({"follow_error_max", emax, p.follow_max_max, true});
   if (p.yaw_rms_max >= 0) checks.push_back({"yaw_error_rms", rms(yaw_c), p.yaw_rms_max, true});
@@ -478,11 +505,7 @@ int Recorder::finish(Application& app, hs::Simulator& sim, const RunTotals& tot,
     svg_panels(out + "/errors.svg", "kestrel-sim " + sc.name + ": follow errors (cf. paper Fig. 9)", panels, "s");
     svg_topdown(out + "/topdown.svg", samples_, sim.world());
   }
-  bool mp4 = false;
-  if (video_ && std::system("command -v ffmpeg > /dev/null 2>&1") == 0) {
-    const std::string cmd = "ffmpeg -y -loglevel error -i '" + out + "/video.y4m' -pix_fmt yuv420p '" + out + "/video.mp4'";
-    mp4 = std::system(cmd.c_str()) == 0;
-  }
+  if (video_ && !video_ok) std::fprintf(stderr, "kestrel-sim: writing %s failed\n", video_file_.c_str());
   std::printf("kestrel-sim %s (seed %llu): %.1f s simulated in %.1f s wall (%.1fx real time)\n", sc.name.c_str(),
               static_cast<unsigned long long>(sc.sim.seed), tot.sim_s, tot.wall_s, speedup);
   std::printf("  acquired %s at %.2f s; lost %.2f s; follow error RMS %.4f max %.4f; yaw RMS %.3f rad (excl. turns)\n",
@@ -502,8 +525,9 @@ int Recorder::finish(Application& app, hs::Simulator& sim, const RunTotals& tot,
                 static_cast<unsigned long long>(st.overruns), static_cast<unsigned long long>(st.count()));
   }
   std::printf("  %s; timing %s\n", pass ? "PASS" : "FAIL", timing_pass ? "ok" : "FAIL (see timing.json)");
-  std::printf("  outputs in %s: summary.json timing.json errors.csv errors.svg topdown.svg fcu_link.tlog%s\n", out.c_str(),
-              video_ ? (mp4 ? " video.y4m video.mp4" : " video.y4m") : "");
+  std::printf("  outputs in %s: summary.json timing.json errors.csv errors.svg topdown.svg fcu_link.tlog%s%s%s\n", out.c_str(),
+              video_ ? " " : "", video_ ? video_file_.substr(out.size() + 1).c_str() : "",
+              video_ && video_scale_ > 1 ? " (half size and rate: --full-video for the whole)" : "");
   return pass ? 0 : 1;
 }
 

@@ -46,8 +46,11 @@ struct RunTotals {
 
 class Recorder {
  public:
+  // video: the annotated camera. Piped into ffmpeg as video.mp4 when ffmpeg is on PATH; else
+  // video.y4m at half size and half rate (~130 MB a 75 s run); full_video: video.y4m at full
+  // size and rate (~1 GB a 75 s run at 640x480, 30 fps).
   bool init(const hal::sim::Scenario& sc, const hal::sim::Simulator& sim, const std::string& out, bool video,
-            std::string& err);
+            bool full_video, std::string& err);
   void on_capture(FrameSample s, const hal::sim::FrameTruth& truth, const hal::sim::Renderer& r);
   void on_vision(const Application& app, const hal::sim::Simulator& sim);
   // Writes every output and prints the human summary; returns the process exit code
@@ -72,7 +75,12 @@ class Recorder {
   std::size_t ring_next_ = 0;
   bool video_ = false;
   std::FILE* y4m_ = nullptr;
-  cv::Mat yuv_, canvas_;
+  bool y4m_pipe_ = false;   // y4m_ is ffmpeg's stdin (popen)
+  int video_scale_ = 1;     // 2: half size
+  int video_every_ = 1;     // 2: every other frame
+  std::uint64_t video_frames_ = 0;
+  std::string video_file_;
+  cv::Mat yuv_, canvas_, small_;
   std::vector<char> y4m_buf_;
   double last_heading_ = 0, last_t_ = -1, last_turn_t_ = -1e9;
   bool was_moving_ = false;

@@ -1,11 +1,14 @@
-# Runs kestrel-sim on one scenario and asserts figures from its summary.json (ctest, label sim).
+# Runs kestrel-sim on one scenario and gates on the scenario's own pass criteria (ctest, label sim).
 #   cmake -DSIM=<kestrel-sim> -DSCENARIO=<name> -DOUT=<dir> [-DDURATION=<s>] [-DSEED=<n>]
-#         -DLIMITS="<key><=<v>,<key>>=<v>,<key>==<text>,..." [-DIDENTICAL=1] -P run_sim_check.cmake
-# <key> is a summary.json path with dots (e.g. follow_error_rms, app.final_state, mot.mota).
-# The scenario's own pass criteria (its YAML `pass:` section) are printed by kestrel-sim; LIMITS
-# are what CI asserts (see tests/sim/CMakeLists.txt for why they may differ). A crash (exit code
-# other than 0 = pass / 1 = a scenario criterion failed) fails the test. IDENTICAL=1 runs the
-# scenario a second time and requires a byte-identical summary.json (determinism per seed).
+#         [-DKNOWN_GAP=1 | -DNO_CRITERIA=1] [-DLIMITS="<key><=<v>,<key>>=<v>,<key>==<text>,..."] [-DIDENTICAL=1]
+#         -P run_sim_check.cmake
+# kestrel-sim exits 0 when every criterion of the scenario's `pass:` section is met, 1 when one
+# is not, anything else on a crash or bad arguments. The test passes on 0 only. A scenario on the
+# known-gaps list (app/sim/scenarios/known_gaps.txt, KNOWN_GAP=1) may exit 1: its figures are
+# written to <OUT>/known_gap.txt for CI to print; it fails if it meets its criteria (the list is
+# then stale) or on anything but 0/1. LIMITS are extra requirements on summary.json figures (a
+# summary.json path with dots, e.g. app.final_state); IDENTICAL=1 runs the scenario a second
+# time and requires a byte-identical summary.json (determinism per seed).
 cmake_minimum_required(VERSION 3.19)  # string(JSON)
 foreach(v SIM SCENARIO OUT)
   if(NOT DEFINED ${v})
@@ -24,6 +27,8 @@ function(run_once dir)
   file(REMOVE_RECURSE ${dir})
   execute_process(COMMAND ${SIM} ${args} --out ${dir} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
   message("${out}${err}")
+  set(sim_rc "${rc}" PARENT_SCOPE)
+  set(sim_out "${out}" PARENT_SCOPE)
   if(NOT (rc STREQUAL "0" OR rc STREQUAL "1"))
     message(FATAL_ERROR "kestrel-sim ${SCENARIO}: exit code '${rc}' (crash or bad arguments)")
   endif()
@@ -32,10 +37,27 @@ function(run_once dir)
   endif()
 endfunction()
 
-string(REPLACE "," ";" LIMITS "${LIMITS}")
 run_once(${OUT})
-file(READ ${OUT}/summary.json js)
 set(failed "")
+if(NO_CRITERIA)
+  # A shortened run (determinism): the scenario's criteria are for its full length.
+elseif(KNOWN_GAP)
+  if(sim_rc STREQUAL "0")
+    message("  FAIL  ${SCENARIO} meets its criteria but is listed in known_gaps.txt: remove it from the list")
+    list(APPEND failed known_gaps.txt)
+  else()
+    string(REGEX MATCHALL "[^\n]*(FAIL|ok  )[^\n]*" lines "${sim_out}")
+    string(REPLACE ";" "\n" lines "${lines}")
+    file(WRITE ${OUT}/known_gap.txt "${SCENARIO}: criteria not met yet (known gap)\n${lines}\n")
+    message("  known gap: ${SCENARIO} does not meet its criteria yet (exit 1 accepted; listed in known_gaps.txt)")
+  endif()
+elseif(NOT sim_rc STREQUAL "0")
+  message("  FAIL  ${SCENARIO}: a criterion of its pass: section is not met (see the FAIL lines above)")
+  list(APPEND failed criteria)
+endif()
+
+file(READ ${OUT}/summary.json js)
+string(REPLACE "," ";" LIMITS "${LIMITS}")
 foreach(lim IN LISTS LIMITS)
   if(NOT lim MATCHES "^([A-Za-z0-9_.]+)(<=|>=|==)(.+)$")
     message(FATAL_ERROR "bad limit '${lim}' (expected key<=value, key>=value or key==text)")
