@@ -34,7 +34,8 @@ FrontendStatus Frontend::init(const FrontendParams& p, const CameraModel& cam) {
   initialized_ = false;
   if (!cam.valid()) return FrontendStatus::kInvalidParams;
   const bool ok = finite_pos(p.homography_threshold_px) && finite_pos(p.essential_threshold_px) &&
-                  finite_pos(p.eta1_px) && finite_pos(p.eta2_px) && finite_pos(p.noise_px) &&
+                  finite_pos(p.eta1_sigmas) && finite_pos(p.eta1_min_px) && finite_pos(p.eta2_px) &&
+                  finite_pos(p.noise_min_px) &&
                   finite_pos(p.cluster_radius_px) && std::isfinite(p.cluster_far_px) && p.cluster_far_px >= 0 &&
                   finite_pos(p.cluster_flow_tol_px) && p.cluster_box_weight >= 0 && p.cluster_box_weight <= 1 &&
                   p.min_cluster_size >= 1 && finite_pos(p.max_cluster_extent_px) &&
@@ -57,9 +58,10 @@ FrontendStatus Frontend::init(const FrontendParams& p, const CameraModel& cam) {
   p_.features.height = cam.intrinsics().height;
   p_.homography.threshold = p.homography_threshold_px * npp;
   p_.essential.threshold = p.essential_threshold_px * npp;
-  p_.seg.eta1 = p.eta1_px * npp;
+  p_.seg.eta1 = p.eta1_min_px * npp;
   p_.seg.eta2 = p.eta2_px * npp;
-  p_.seg.noise_sigma = p.noise_px * npp;
+  p_.seg.noise_sigma = p.noise_min_px * npp;
+  sigma_r_ = -1;
   if (tracker_.init(p_.features) != FeatureStatus::kOk) return FrontendStatus::kInvalidParams;
   if (!differ_.init(p_.features.width, p_.features.height, p_.difference)) return FrontendStatus::kInvalidParams;
   const CameraIntrinsics& k = cam.intrinsics();
@@ -77,6 +79,7 @@ void Frontend::reset() {
   have_prev_ = false;
   att_prev_ = Attitude{};
   n_hist_age_ = -1;
+  sigma_r_ = -1;
   multi_view_.reset();
 }
 
@@ -261,6 +264,7 @@ FrontendStatus Frontend::process(const cv::Mat& grey, std::int64_t t_ns, const F
   if (!hres_.H.allFinite()) return finish(FrontendStatus::kNonFinite, motion_out, scan_out, debug, t0);
   if (static_cast<double>(hres_.num_inliers) < p_.min_inlier_fraction * static_cast<double>(nc_))
     return finish(FrontendStatus::kHomographyFailed, motion_out, scan_out, debug, t0);
+  update_thresholds(prev, cur, debug);
   // The vehicle's motion as the classifier (and the ground check) sees it.
   const Eigen::Matrix3d Rbc = p_.q_body_cam.normalized().toRotationMatrix().cast<double>();
   MotionContext mc;
@@ -371,7 +375,7 @@ FrontendStatus Frontend::process(const cv::Mat& grey, std::int64_t t_ns, const F
     cp.box_weight = static_cast<float>(p_.cluster_box_weight);
     cp.min_size = p_.min_cluster_size;
     cp.max_extent = static_cast<float>(p_.max_cluster_extent_px * npp);
-    cp.cov_floor = static_cast<float>(p_.noise_px * p_.noise_px * npp * npp);
+    cp.cov_floor = static_cast<float>(p_.seg.noise_sigma * p_.seg.noise_sigma);
     clusterer_.run(moving_.data(), nm, static_cast<float>(dt_s), cp, scan_out);
   } else {
     const int prev_pyr = 1 - tracker_.current_pyramid();
@@ -386,6 +390,34 @@ FrontendStatus Frontend::process(const cv::Mat& grey, std::int64_t t_ns, const F
   if (!motion_out.H.allFinite()) return finish(FrontendStatus::kNonFinite, motion_out, scan_out, debug, t0);
   motion_out.valid = true;
   return finish(FrontendStatus::kOk, motion_out, scan_out, debug, t0);
+}
+
+void Frontend::update_thresholds(std::span<const Eigen::Vector2d> prev, std::span<const Eigen::Vector2d> cur,
+                                 FrontendDebug* debug) {
+  constexpr double kRayleighMedian = 1.1774100225154747;  // sqrt(2 ln 2)
+  constexpr double kAlpha = 0.2;                          // smoothing over frames
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < nc_; ++i) {
+    if (!hres_.inlier[i]) continue;
+    const double e = homography_transfer_error(hres_.H, prev[i], cur[i]);
+    if (std::isfinite(e)) resid_[n++] = e;
+  }
+  if (n >= static_cast<std::size_t>(p_.min_features)) {
+    std::nth_element(resid_.begin(), resid_.begin() + static_cast<std::ptrdiff_t>(n / 2), resid_.begin() + static_cast<std::ptrdiff_t>(n));
+    const double s = resid_[n / 2] / kRayleighMedian;
+    sigma_r_ = sigma_r_ < 0 ? s : sigma_r_ + kAlpha * (s - sigma_r_);
+  }
+  if (sigma_r_ >= 0) {
+    const double npp = cam_.normalized_per_pixel();
+    p_.seg.eta1 = std::max(p_.eta1_min_px * npp, p_.eta1_sigmas * sigma_r_);
+    p_.seg.noise_sigma = std::max(p_.noise_min_px * npp, sigma_r_ / std::sqrt(2.0));
+  }
+  if (debug) {
+    const double ppn = 1.0 / cam_.normalized_per_pixel();
+    debug->residual_px = std::max(0.0, sigma_r_) * ppn;
+    debug->eta1_px = p_.seg.eta1 * ppn;
+    debug->noise_px = p_.seg.noise_sigma * ppn;
+  }
 }
 
 void Frontend::request_density(const Eigen::Vector2f& n) {

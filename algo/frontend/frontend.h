@@ -70,21 +70,28 @@ struct FrontendParams {
   MotionSegParams seg{};
   // Multi-view evidence (plane + parallax only, algo/motion_seg/multi_view.h): the parallax of
   // each feature ID accumulated over frames upgrades slow movers along the epipolar lines.
-  bool multi_view = true;
+  bool multi_view = false;
   MultiViewParams multi_view_params{};
-  double eta1_px = 2.0;             // homography transfer threshold (paper's eta1), pixels
+  // The paper's eta1 (homography transfer threshold) and the parallax test's per-point noise
+  // follow the residual noise of the frame's static features: sigma_r, the per-axis transfer
+  // residual of the homography's inliers (their median transfer error / 1.1774, the Rayleigh
+  // median), smoothed over frames. eta1 = max(eta1_min_px, eta1_sigmas sigma_r); noise =
+  // max(noise_min_px, sigma_r / sqrt 2) (both images carry it). A clean render and a real
+  // camera's compression noise then share one default.
+  double eta1_sigmas = 3.7;         // ~ the 99.9 % point of the Rayleigh-distributed transfer error
+  double eta1_min_px = 0.5;
+  double noise_min_px = 0.2;
   double eta2_px = 1.0;             // epipolar (Sampson) threshold (paper's eta2), pixels
-  double noise_px = 0.5;            // per-point noise for the parallax test, pixels
   // Measurements.
   MeasurementSource source = MeasurementSource::kFeatureClusters;
   double cluster_radius_px = 30.0;  // link distance between moving features
   // ... and up to this distance when their compensated flows differ by less than
   // cluster_flow_tol_px per frame (clustering.h; cluster_far_px <= cluster_radius_px: off)
-  double cluster_far_px = 0.0;
+  double cluster_far_px = 60.0;
   double cluster_flow_tol_px = 0.7;
   // 0: a measurement is its features' centroid (the paper); 1: the midpoint of their extent
   // (clustering.h, ClusterParams::box_weight)
-  double cluster_box_weight = 0.0;
+  double cluster_box_weight = 1.0;
   int min_cluster_size = 3;
   double max_cluster_extent_px = 200.0;
   double min_flow_px = 0.0;         // moving features with |compensated flow| below this are ignored
@@ -151,6 +158,7 @@ struct DebugFeature {
 struct FrontendDebug {
   rt::StaticVector<DebugFeature, kMaxFeatures> features;
   std::size_t n_inliers_h = 0, n_inliers_e = 0, n_moving = 0;
+  double residual_px = 0, eta1_px = 0, noise_px = 0;  // the adaptive thresholds of this frame
   GeometryStatus h_status = GeometryStatus::kNoConsensus, e_status = GeometryStatus::kNoConsensus;
   MotionSegStatus seg_status = MotionSegStatus::kOk;
   FeatureFrameStats tracker{};
@@ -202,6 +210,7 @@ class Frontend {
   std::int64_t now() const { return p_.now_ns ? p_.now_ns() : 0; }
   FrontendStatus finish(FrontendStatus s, FrameMotion& m, MeasurementScan& scan, FrontendDebug* dbg, std::int64_t t0);
   bool attitude_rotation(const Attitude& a, Eigen::Matrix3d& R_prev_to_cur) const;
+  void update_thresholds(std::span<const Eigen::Vector2d> prev, std::span<const Eigen::Vector2d> cur, FrontendDebug* debug);
   void ground_check(std::span<const Eigen::Vector2d> prev, std::span<const Eigen::Vector2d> cur,
                     const MotionContext& mc, const Eigen::Matrix3d& Rbc, FrontendDebug* debug);
 
@@ -229,6 +238,8 @@ class Frontend {
   std::array<ClusterInput, kMaxFeatures> moving_{};
   std::array<std::uint16_t, kMaxFeatures> moving_idx_{};
   HomographyResult hres_{};
+  std::array<double, kMaxFeatures> resid_{};  // transfer errors of H's inliers (scratch)
+  double sigma_r_ = -1;                        // smoothed residual sigma, normalized; < 0: none yet
   HomographyResult hsub_{};  // ground check: H on the ground-consistent subset
   std::array<Eigen::Vector2d, kMaxFeatures> sub_prev_{}, sub_cur_{};
   EssentialResult eres_{};

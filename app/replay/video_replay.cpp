@@ -292,6 +292,7 @@ int run_video_replay(const VideoReplayOptions& o, VideoReplayResult& r, std::str
   cv::Mat bgr;
   Stat t_frontend, t_tracker, t_select, t_total, t_track, t_homography, t_essential, t_classify, t_measure;
   std::vector<int> n_features, n_moving, n_meas, n_tracks, n_good, selected;
+  std::vector<double> residual_px;
   std::map<std::string, int> statuses;
   Y4mFrame fr;
   const std::size_t cw = static_cast<std::size_t>((vi.width + 1) / 2), chh = static_cast<std::size_t>((vi.height + 1) / 2);
@@ -360,6 +361,7 @@ int run_video_replay(const VideoReplayOptions& o, VideoReplayResult& r, std::str
     ++statuses[status_name(out.frontend_status)];
     n_features.push_back(static_cast<int>(pipeline->frontend().tracker().size()));
     n_moving.push_back(static_cast<int>(fd->n_moving));
+    residual_px.push_back(std::round(fd->residual_px * 1000.0) / 1000.0);
     n_meas.push_back(static_cast<int>(out.scan.z.size()));
     n_tracks.push_back(static_cast<int>(out.tracks.tracks.size()));
     int good = 0;
@@ -459,6 +461,7 @@ int run_video_replay(const VideoReplayOptions& o, VideoReplayResult& r, std::str
      << "  \"per_frame\": {\n"
      << "    \"features\": " << json_array(n_features) << ",\n"
      << "    \"moving\": " << json_array(n_moving) << ",\n"
+     << "    \"residual_px\": " << json_array(residual_px) << ",\n"
      << "    \"measurements\": " << json_array(n_meas) << ",\n"
      << "    \"tracks\": " << json_array(n_tracks) << ",\n"
      << "    \"good_tracks\": " << json_array(n_good) << ",\n"

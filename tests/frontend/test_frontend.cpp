@@ -229,7 +229,7 @@ TEST_CASE("Frontend: degenerate input gives a defined status and no estimate", "
     CHECK(fe->init(FrontendParams{}, cam) == FrontendStatus::kInvalidParams);  // invalid camera
     REQUIRE(cam.init(intrinsics_from_hfov(640, 480, 65.0)) == CameraStatus::kOk);
     FrontendParams bad;
-    bad.eta1_px = std::nan("");
+    bad.eta1_sigmas = std::nan("");
     CHECK(fe->init(bad, cam) == FrontendStatus::kInvalidParams);
     bad = FrontendParams{};
     bad.features.lk_window = 4;
