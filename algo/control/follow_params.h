@@ -47,21 +47,14 @@ struct PositionParams {
   // Saturation in cascade form (see position_controller.h): the closing-speed demand
   // h * k1 k2/(k1+k2) |eps - eps_d| is limited to this, so a saturated loop does not overshoot.
   float closing_speed_max_mps = 3.0f;
-  // Beyond the paper: feedforward of the vehicle's aerodynamic drag, a_ff = (c_lin + c_quad |v|) v
-  // at the measured ground velocity v. An acceleration setpoint (PX4 offboard, type_mask 3135)
-  // is turned into a thrust direction with no drag term, so at a steady 3 m/s the vehicle lags
-  // the target by drag / (k1 k2) (0.6 m/s^2 on the sim's 1.5 kg vehicle: 0.27 m). Identify the
-  // coefficients from a log (accel setpoint vs measured acceleration at steady speeds); 0: off.
-  float drag_ff_lin_per_s = 0.0f;
-  float drag_ff_quad_per_m = 0.0f;
   // Velocity output: v_sp = v + tau * a, so that an autopilot whose horizontal velocity loop
   // has time constant tau (PX4: 1/MPC_XY_VEL_P_ACC ~ 0.55 s) produces the acceleration a.
   float autopilot_vel_tau_s = 0.5f;
   float height_min_m = 1.0f;    // below this height the position law holds (lambda = 1/h)
   float eps_v_max = 4.0f;       // |eps^v| above this (target near the horizon): hold
   float min_depth = 0.05f;      // smallest accepted e3' R_c^v eps^c in eq. (13)
-  LosRateSource rate_source = LosRateSource::kTrack;
-  float fd_tau_s = 0.3f;        // kFiniteDiff, kLowPass: low-pass time constant of the target velocity
+  LosRateSource rate_source = LosRateSource::kFiniteDiff;
+  float fd_tau_s = 0.5f;        // kFiniteDiff, kLowPass: low-pass time constant of the target velocity
   // kFiniteDiff: the observer's filter. kLowPass: a first-order low-pass (fd_tau_s) of the
   // one-frame difference. That difference carries the per-frame centroid noise times the frame
   // rate, and a first-order low-pass of a differentiated white noise is flat at high frequency:
@@ -76,13 +69,13 @@ struct PositionParams {
   // given the low-pass estimate (fd_tau_s), updated beside it. That choice is empirical: in
   // kestrel-sim the yaw error was smaller with it (app/sim/scenarios/app/kestrel_sim.yaml),
   // while tests/control's noise-free turn and noisy straight showed no lag or noise reason.
-  FdFilter fd_filter = FdFilter::kLowPass;
-  float fd_omega_rps = 2.0f;
+  FdFilter fd_filter = FdFilter::kAlphaBeta;
+  float fd_omega_rps = 3.0f;
   float fd_zeta = 0.7f;
   // kAlphaBeta: true: eqs. (15)-(19) use the filtered relative position (as eps^v) instead of
   // the measured one; the k1 k2 term then no longer passes the centroid noise straight to the
   // setpoint. The filter follows a constant relative velocity without lag.
-  bool fd_filter_position = false;
+  bool fd_filter_position = true;
   // kFiniteDiff: where the observer starts when following starts (engage, re-acquisition, new
   // track). kDifference: the first one-frame difference of the relative position, whose noise
   // is the per-frame centroid noise times the frame rate (~0.015 x 15 m x 30 Hz ~ 7 m/s); it
@@ -96,7 +89,7 @@ struct PositionParams {
   // that starts from rest has the velocity R-RANSAC fitted to a few frames of a centroid that
   // moves with its membership: kestrel-sim square seed 4 started the observer at 1.7 m/s
   // backwards, and the heading law turned the vehicle towards 3.1 rad.
-  FdSeed fd_seed = FdSeed::kTrack;
+  FdSeed fd_seed = FdSeed::kMeasurement;
   // kFiniteDiff: a coasting track's position is a prediction (it drifts with the vehicle's own
   // rotation: kestrel-sim stop_and_go, a stopped car's coasted track read 6.8 m/s). true: the
   // observer holds its estimate while the followed track coasts and resumes on the next
@@ -110,7 +103,7 @@ struct PositionParams {
   // difference, on every frame with such a measurement. The centroid is differentiated with
   // its membership noise (~0.018 of the plane per frame); the mean flow of 20-60 features is
   // an average of per-feature displacements. 0: off. Values above fd_seed_max_mps are ignored.
-  float fd_meas_vel_tau_s = 0.0f;
+  float fd_meas_vel_tau_s = 0.1f;
   // Theorem 2 assumes a non-rotating virtual frame, but it turns with the vehicle's yaw; eq. (14)
   // then contains the apparent LOS motion -psi_dot e3 x eps^v. true: use
   // eps_dot^v + psi_dot e3 x eps^v (the rate in a non-yawing frame) in eq. (15); false: eq. (14)
@@ -130,14 +123,14 @@ struct PositionParams {
   // square, seeds 1-3, full length: f 0 follow RMS 0.230/0.225/0.241, f 0.5 0.124/0.124/0.149,
   // f 0.7 0.111/0.133/0.154 (losses up to 0.83 s), f 1 lost 4-20 s. psi_dot is the heading
   // law's last yaw-rate setpoint (see follow_controller.cpp). 0: eq. (15) as before.
-  float eps_d_rotation_ff = 0.5f;
+  float eps_d_rotation_ff = 0.85f;
 };
 
 struct HeadingParams {
   float speed_on_mps = 0.7f;     // follow the target's course above this ground speed
   float speed_off_mps = 0.5f;    // ... and hold the last desired yaw below this (hysteresis)
-  float k_yaw = 2.5f;            // 1/s, yaw-rate command per rad of yaw error
-  float yaw_rate_max_rps = 1.0f; // |yaw rate| limit (also the slew rate of the yaw setpoint)
+  float k_yaw = 0.8f;            // 1/s, yaw-rate command per rad of yaw error
+  float yaw_rate_max_rps = 0.3f; // |yaw rate| limit (also the slew rate of the yaw setpoint)
   float vel_tau_s = 0.3f;        // low-pass time constant of the target ground-velocity estimate
   // Beyond the paper: weight of the line-of-sight bearing (vehicle -> target, horizontal) in
   // the desired yaw, psi_d = psi_course + los_weight wrap(psi_bearing - psi_course). 0: eqs.
@@ -151,7 +144,7 @@ struct HeadingParams {
   float los_deadband_rad = 0.0f;
   // While the followed target is coasting (FollowParams::coast_s), hold the heading (yaw rate
   // 0) instead of steering on a course estimate the last, thinning measurements may have bent.
-  bool hold_coasting = false;
+  bool hold_coasting = true;
 };
 
 struct PidGains {
@@ -189,7 +182,7 @@ struct FollowParams {
   OutputMode output = OutputMode::kAccel;
   YawOutput yaw_output = YawOutput::kYawRate;
   float acquire_timeout_s = 10.0f;   // acquire -> hold
-  float lost_timeout_s = 3.0f;       // lost -> hold
+  float lost_timeout_s = 6.0f;       // lost -> hold
   // Beyond the paper: for the first lost_continue_s of `lost` caused by the target alone (no
   // selected target, or a coast past coast_s; never an attitude, height or stale-input fault)
   // the vehicle keeps flying at the target's last estimated ground velocity (velocity setpoint,
@@ -198,12 +191,12 @@ struct FollowParams {
   // follow episode of at least lost_continue_after_s on the same target (an established track):
   // kestrel-sim gusts seed 2 followed a false track for a moment before the car moved, lost it
   // and flew on at its velocity, 20 m away from the car, which it never found (75 s lost).
-  float lost_continue_s = 0.0f;
-  float lost_continue_after_s = 2.0f;
+  float lost_continue_s = 3.0f;
+  float lost_continue_after_s = 4.0f;
   // The velocity decays as exp(-t/decay) over those seconds (0: constant): a stopped target is
   // lost the same way as a hidden one (not "moving"), and a constant velocity flew past the
   // stopping car in stop_and_go (seed 3: 55.1 s lost against 10.2 with 6 s).
-  float lost_continue_decay_s = 0.0f;
+  float lost_continue_decay_s = 6.0f;
   // The velocity flown is the estimate low-passed with lost_continue_tau_s, and only if the
   // estimate stayed within lost_continue_tol_mps of it for the last lost_continue_tau_s; else
   // the hold. A stopping car thins out to a few features while the vehicle brakes hard. In

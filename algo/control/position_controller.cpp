@@ -48,9 +48,7 @@ void PositionController::step(const Eigen::Vector2f& eps_v, const Eigen::Vector2
   const Eigen::Vector3f a_n = r_nv * Eigen::Vector3f(out.a_v.x(), out.a_v.y(), 0.0f);
   const Eigen::Vector2f v = (vel_meas_ned != nullptr) ? Eigen::Vector2f(vel_meas_ned->head<2>())
                                                       : Eigen::Vector2f(v_int_.head<2>());
-  Eigen::Vector2f a_cmd = a_n.head<2>();
-  if (vel_meas_ned != nullptr && v.allFinite())  // drag feedforward (follow_params.h)
-    a_cmd += (p_.drag_ff_lin_per_s + p_.drag_ff_quad_per_m * v.norm()) * v;
+  const Eigen::Vector2f a_cmd = a_n.head<2>();
   bool sat = false;
   Eigen::Vector2f a = clamp_norm(a_cmd, p_.accel_max_mps2, sat);
   // Velocity limit.

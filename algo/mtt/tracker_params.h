@@ -99,7 +99,7 @@ struct TrackerParams {
   // part of the target only (half under a tree, or half labelled static), and its centre is
   // uncertain by about d/2 there: partial_var_scale * d^2 is added to that axis' variance for
   // the gate and the update. 0: off.
-  double partial_var_scale = 0.0;
+  double partial_var_scale = 10.0;
   double extent_shrink_alpha = 0.02;
   // A new track's velocity: R-RANSAC fits it to the window's positions, and the box midpoint of
   // a car that starts moving (half of it labelled moving yet) jumps by a third of the car from
@@ -108,7 +108,7 @@ struct TrackerParams {
   // compensated flow: the new track's velocity is updated with its current measurement's, with
   // this variance per axis, (1/s)^2. 0: off (positions only, as the paper). Only at birth: the
   // same update on every scan (variance 4e-4) lost 622 s over the 49 sim runs, against 149.6.
-  double birth_meas_vel_var = 0.0;
+  double birth_meas_vel_var = 4e-4;
 
   // --- track management ---
   double track_timeout_s = 1.0;           // remove a track with no measurement for this long (T)

@@ -1,5 +1,6 @@
 #include "app/core/app_config.h"
 
+#include <algorithm>
 #include <cmath>
 #include <set>
 
@@ -126,12 +127,16 @@ void read_camera(Section s, CameraConfig& c) {
   s.finish();
 }
 
+bool supported_baud(int baud) {
+  static const std::set<int> kBauds{9600, 19200, 38400, 57600, 115200, 230400, 460800, 500000, 576000, 921600, 1000000, 1500000, 2000000};
+  return kBauds.count(baud) != 0;
+}
+
 void read_fcu(Section s, FcuConfigFile& f) {
   s.text("port", f.port);
   int baud = f.baud;
   s.num("baud", baud, 1200, 3000000);
-  static const std::set<int> kBauds{9600, 19200, 38400, 57600, 115200, 230400, 460800, 500000, 576000, 921600, 1000000, 1500000, 2000000};
-  if (kBauds.count(baud)) {
+  if (supported_baud(baud)) {
     f.baud = baud;
   } else {
     s.error("baud", std::to_string(baud) + " is not a supported baud rate (9600 .. 2000000, e.g. 57600, 115200, 921600)");
@@ -155,8 +160,6 @@ void read_control(Section s, algo::FollowParams& p, bool& auto_engage) {
   s.num("accel_max_mps2", p.position.accel_max_mps2, 0.1, 20);
   s.num("vel_max_mps", p.position.vel_max_mps, 0.1, 30);
   s.num("closing_speed_max_mps", p.position.closing_speed_max_mps, 0.1, 30);
-  s.num("drag_ff_lin_per_s", p.position.drag_ff_lin_per_s, 0, 5);
-  s.num("drag_ff_quad_per_m", p.position.drag_ff_quad_per_m, 0, 5);
   s.num("eps_d_rotation_ff", p.position.eps_d_rotation_ff, 0, 1);
   s.num("fd_tau_s", p.position.fd_tau_s, 0.01, 5);
   s.flag("fd_hold_coasting", p.position.fd_hold_coasting);
@@ -232,9 +235,10 @@ void read_frontend(Section s, algo::FrontendParams& f) {
   s.num("fb_gate_px", f.features.fb_gate_px, 0, 10);
   s.num("refresh_cells", f.features.refresh_cells, 0, algo::kMaxGridCells);
   if (int i = s.choice("classifier", {"paper", "parallax"}); i >= 0) f.seg.mode = static_cast<algo::MotionSegMode>(i);
-  s.num("eta1_px", f.eta1_px, 0.1, 50);
+  s.num("eta1_sigmas", f.eta1_sigmas, 1, 20);
+  s.num("eta1_min_px", f.eta1_min_px, 0.05, 20);
   s.num("eta2_px", f.eta2_px, 0.1, 50);
-  s.num("noise_px", f.noise_px, 0.01, 10);
+  s.num("noise_min_px", f.noise_min_px, 0.01, 10);
   s.num("homography_threshold_px", f.homography_threshold_px, 0.1, 50);
   s.num("max_structure_height_m", f.seg.max_structure_height_m, 0, 500);
   if (int i = s.choice("measurements", {"clusters", "difference"}); i >= 0) f.source = static_cast<algo::MeasurementSource>(i);
@@ -276,8 +280,11 @@ bool load_app_config(const std::string& path, AppConfig& cfg, std::vector<std::s
     static const std::set<std::string> kSections{"camera", "mount", "fcu", "rangefinder", "control",
                                                  "selection", "tracker", "frontend", "stationary",
                                                  "realtime", "recorder"};
+    std::set<std::string> seen;
     for (auto it = root.begin(); it != root.end(); ++it) {
       if (!kSections.count((*it).name())) errors.push_back((*it).name() + ": unknown section");
+      // cv::FileStorage keeps both and a lookup returns one of them: the other would be ignored.
+      else if (!seen.insert((*it).name()).second) errors.push_back((*it).name() + ": section given more than once");
     }
     read_camera(Section(root["camera"], "camera", errors), cfg.camera);
     {
@@ -350,7 +357,72 @@ bool load_app_config(const std::string& path, AppConfig& cfg, std::vector<std::s
     errors.push_back(path + ": " + e.what());
   }
   apply_mount(cfg);
+  if (errors.size() == before) check_cross_fields(cfg, errors);
   return errors.size() == before;
+}
+
+void check_cross_fields(const AppConfig& cfg, std::vector<std::string>& errors) {
+  auto err = [&](const std::string& key, const std::string& what) { errors.push_back(key + ": " + what); };
+  const auto& ft = cfg.frontend.features;
+  if (ft.lk_window % 2 == 0) err("frontend.lk_window", std::to_string(ft.lk_window) + " must be odd");
+  const int side = std::min(cfg.camera.width, cfg.camera.height) >> (ft.pyramid_levels - 1);
+  if (side < ft.lk_window)
+    err("frontend.pyramid_levels", std::to_string(ft.pyramid_levels) + " levels of a " + std::to_string(cfg.camera.width) +
+                                       "x" + std::to_string(cfg.camera.height) + " image leave a coarsest level of " +
+                                       std::to_string(side) + " px, smaller than frontend.lk_window " +
+                                       std::to_string(ft.lk_window));
+  if (ft.grid_cols * ft.grid_rows > static_cast<int>(algo::kMaxGridCells))
+    err("frontend.grid_cols", "grid_cols x grid_rows = " + std::to_string(ft.grid_cols * ft.grid_rows) +
+                                  " exceeds the compiled maximum of " + std::to_string(algo::kMaxGridCells) + " cells");
+  if (ft.refresh_cells > ft.grid_cols * ft.grid_rows)
+    err("frontend.refresh_cells", "more than the grid's grid_cols x grid_rows cells");
+  const auto& c = cfg.control;
+  if (!(c.position.height_min_m < c.height.height_sp_m))
+    err("control.height_min_m", "must be below control.height_sp_m (" + std::to_string(c.height.height_sp_m) + ")");
+  if (!(c.height.height_sp_m < c.height.range_max_m))
+    err("control.height_sp_m", "must be below control.range_max_m (the rangefinder could not see the ground)");
+  if (c.heading.speed_on_mps < c.heading.speed_off_mps)
+    err("control.heading_speed_on_mps", "must be at least control.heading_speed_off_mps (hysteresis)");
+  if (c.view.keep_in_view && !(c.view.margin < 0.5f))
+    err("control.view_margin", "must leave part of the image (below 0.5) when control.keep_in_view is on");
+  const auto& t = cfg.tracker;
+  if (t.min_init_score > t.window_scans)
+    err("tracker.min_init_score", "must not exceed tracker.window_scans (" + std::to_string(t.window_scans) + ")");
+  if (t.early_stop_score < t.min_init_score || t.early_stop_score > t.window_scans)
+    err("tracker.early_stop_score", "must lie in tracker.min_init_score .. tracker.window_scans");
+  if (t.keep_inlier_ratio > t.good_inlier_ratio)
+    err("tracker.keep_inlier_ratio", "must not exceed tracker.good_inlier_ratio");
+  if (!supported_baud(cfg.rangefinder.baud))
+    err("rangefinder.baud", std::to_string(cfg.rangefinder.baud) + " is not a supported baud rate");
+}
+
+void check_hardware_only(const std::string& path, std::vector<std::string>& errors) {
+  // section -> keys ("*": every key of the section).
+  static const std::vector<std::pair<std::string, std::set<std::string>>> kHardware{
+      {"camera", {"*"}}, {"mount", {"*"}}, {"rangefinder", {"*"}}, {"fcu", {"port", "baud", "time_sync"}}};
+  try {
+    cv::FileStorage fs(path, cv::FileStorage::READ | cv::FileStorage::FORMAT_YAML);
+    if (!fs.isOpened()) {
+      errors.push_back(path + ": cannot open or parse");
+      return;
+    }
+    const cv::FileNode root = fs.root();
+    for (auto it = root.begin(); it != root.end(); ++it) {
+      const std::string sec = (*it).name();
+      const auto hw = std::find_if(kHardware.begin(), kHardware.end(), [&](const auto& e) { return e.first == sec; });
+      if (hw == kHardware.end()) {
+        errors.push_back(sec + ": not a hardware section (only camera, mount, rangefinder and fcu.port/baud/time_sync "
+                               "describe the simulated vehicle; behaviour comes from Kestrel's own YAML)");
+        continue;
+      }
+      if (hw->second.count("*") || !(*it).isMap()) continue;
+      for (auto k = (*it).begin(); k != (*it).end(); ++k) {
+        if (!hw->second.count((*k).name())) errors.push_back(sec + "." + (*k).name() + ": not a hardware key");
+      }
+    }
+  } catch (const cv::Exception& e) {
+    errors.push_back(path + ": " + e.what());
+  }
 }
 
 bool resolve_intrinsics(const AppConfig& cfg, algo::CameraIntrinsics& k, std::string& err) {

@@ -109,6 +109,16 @@ struct AppConfig {
 // per problem in `errors`. Calibration files named in it are not read here.
 bool load_app_config(const std::string& path, AppConfig& cfg, std::vector<std::string>& errors);
 
+// Rules between keys (load_app_config applies them once every key is valid): odd LK window, a
+// pyramid whose coarsest level still holds it, height floor below the setpoint, hysteresis,
+// tracker scores within its window, ... Each error names the key.
+void check_cross_fields(const AppConfig& cfg, std::vector<std::string>& errors);
+
+// A simulated or replayed vehicle's own file (a kestrel-sim scenario's app_config) may describe
+// the hardware only: camera, mount, rangefinder and the FCU's serial link. Adds one error per
+// key outside that set (a front-end, tracker, selection or controller behaviour key).
+void check_hardware_only(const std::string& path, std::vector<std::string>& errors);
+
 // Applies the mount to the modules that need it (controller's body->camera rotation, front
 // end's camera->body attitude prior). Called by load_app_config and by code that builds an
 // AppConfig by hand.

@@ -55,7 +55,7 @@ control:
   # line-of-sight rate in eq. (14): track (the tracker's velocity, as the paper) | finite_diff
   # (target-velocity observer on the relative position; kestrel-sim uses it, see
   # app/sim/scenarios/app/kestrel_sim.yaml)
-  los_rate: track
+  los_rate: finite_diff
   # eq. (15) gains, 1/s; tested range 0.8 .. 3.0
   k1: 1.5
   k2: 1.5
@@ -72,20 +72,16 @@ control:
   # camera kept the car in view 13.6 s instead of 4 s, but could not keep up either way
   keep_in_view: false
   view_margin: 0.1
-  # drag feedforward a = (lin + quad |v|) v, 1/s and 1/m (acceleration setpoints carry no
-  # drag term); identify from a log: accel setpoint vs measured accel at steady speeds. 0: off
-  drag_ff_lin_per_s: 0.0
-  drag_ff_quad_per_m: 0.0
   # beyond the paper: feedforward (0..1) of the desired line of sight turning with the
   # vehicle's yaw (algo/control/follow_params.h); 0: eq. (15) as printed
-  eps_d_rotation_ff: 0.5
+  eps_d_rotation_ff: 0.85
   # finite_diff los_rate only: low-pass time constant of the target-velocity observer, s
-  fd_tau_s: 0.3
+  fd_tau_s: 0.5
   # finite_diff only: the observer's start when following starts: track (the tracker's
   # ground-relative velocity) | vehicle (zero relative velocity) | difference (the first
   # one-frame difference: ~7 m/s of noise at 15 m, 30 Hz) | measurement (the measurement's own
   # flow velocity, see fd_meas_vel_tau_s; track when it has none)
-  fd_seed: track
+  fd_seed: measurement
   # finite_diff only: hold the estimate while the followed track coasts (a prediction is not
   # a measurement)
   fd_hold_coasting: true
@@ -95,14 +91,14 @@ control:
   # off (tests/control: 2.6x smaller frame-to-frame setpoint steps, 6.7x with fd_filter_position),
   # and a target accelerating at a is followed with a velocity lag of 2 zeta a / omega. The
   # heading law keeps the low-pass estimate (fd_tau_s) in both modes.
-  fd_filter: lowpass
-  fd_omega_rps: 2.0
+  fd_filter: alpha_beta
+  fd_omega_rps: 3.0
   fd_zeta: 0.7
   # alpha_beta only: the position law uses the filtered relative position as eps^v
-  fd_filter_position: false
+  fd_filter_position: true
   # finite_diff only: the measurement's own velocity (the clusters' mean compensated flow,
   # mapped to the ground) corrects the observer by dt / (tau + dt) per frame, s; 0: off
-  fd_meas_vel_tau_s: 0.0
+  fd_meas_vel_tau_s: 0.1
   height_min_m: 1.0
   # height hold above ground (rangefinder)
   height_sp_m: 10.0
@@ -110,8 +106,8 @@ control:
   # the rangefinder reports the slant range along the body z axis (PX4/ArduPilot
   # DISTANCE_SENSOR, TFmini): multiply by cos(roll) cos(pitch) for the height
   range_tilt_compensate: true
-  yaw_rate_max_rps: 1.0
-  k_yaw: 2.5
+  yaw_rate_max_rps: 0.3
+  k_yaw: 0.8
   # beyond the paper: weight (0..1) of the bearing to the target in the desired yaw (0: align
   # with the target's course, eqs. 16-19), counted beyond a deadband (rad)
   yaw_los_weight: 0.0
@@ -120,22 +116,22 @@ control:
   heading_speed_on_mps: 0.7
   heading_speed_off_mps: 0.5
   acquire_timeout_s: 10.0
-  lost_timeout_s: 3.0
+  lost_timeout_s: 6.0
   # keep following a coasting (predicted, no measurement) target this long before "lost"
   coast_s: 0.7
   # hold the heading (yaw rate 0) while the followed target coasts, instead of turning on a
   # course estimate the last, thinning measurements may have bent (a car going under a tree)
-  yaw_hold_coasting: false
+  yaw_hold_coasting: true
   # beyond the paper: for this long after the target is lost (target faults only; a stale
   # attitude or rangefinder holds at once) fly on at the target's last estimated ground velocity
   # (velocity setpoint, yaw rate 0, no climb), then hold; 0: hold at once. For targets that
   # pass under cover in open terrain; the vehicle flies blind meanwhile
-  lost_continue_s: 0.0
+  lost_continue_s: 3.0
   # ... only after following the same target this long (not a track followed for a moment)
-  lost_continue_after_s: 2.0
+  lost_continue_after_s: 4.0
   # ... its velocity decaying as exp(-t / decay) (0: constant); a stopped target is lost like a
   # hidden one, and a constant velocity flies past it
-  lost_continue_decay_s: 0.0
+  lost_continue_decay_s: 6.0
   # ... the velocity low-passed with this time constant, and flown only if the estimate stayed
   # within lost_continue_tol_mps of it for that long (else hold): a stopping car's estimate can
   # jump sideways while the vehicle brakes (0: the last estimate, unchecked)
@@ -176,11 +172,11 @@ tracker:
   # a measurement whose box is narrower than its track's extent (a car half under a tree) is
   # partial: partial_var_scale x the missing width^2 (height^2) is added to its variance
   # (0: off); the extent shrinks towards a smaller box by extent_shrink_alpha per update
-  partial_var_scale: 0.0
+  partial_var_scale: 10.0
   extent_shrink_alpha: 0.02
   # a new track's velocity is updated with its measurement's own (the cluster's mean flow) with
   # this variance, (1/s)^2, against R-RANSAC's fit to a few jumping positions (0: off)
-  birth_meas_vel_var: 0.0
+  birth_meas_vel_var: 0.0004
   track_timeout_s: 1.0
   good_inlier_ratio: 0.75
   keep_inlier_ratio: 0.35
@@ -220,10 +216,15 @@ frontend:
   refresh_cells: 2
   # parallax (plane + parallax, keeps targets moving along epipolar lines) | paper
   classifier: parallax
-  eta1_px: 2.0
+  # the paper's eta1 (homography transfer threshold) follows the frame's residual noise sigma_r
+  # (per-axis transfer residual of the homography's inliers): eta1 = max(eta1_min_px,
+  # eta1_sigmas sigma_r)
+  eta1_sigmas: 3.7
+  eta1_min_px: 0.5
+  # the paper's eta2 (epipolar threshold), pixels
   eta2_px: 1.0
-  # per-point image noise of the parallax test, pixels
-  noise_px: 0.5
+  # floor of the parallax test's per-point noise (sigma_r / sqrt 2), pixels
+  noise_min_px: 0.2
   homography_threshold_px: 1.5
   max_structure_height_m: 15.0
   # clusters (of moving features) | difference (homography-compensated differencing)
@@ -231,17 +232,17 @@ frontend:
   cluster_radius_px: 30.0
   # moving features up to cluster_far_px apart join one target when their ground-compensated
   # flows agree within cluster_flow_tol_px per frame (0: off); the ends of a slow car move alike
-  cluster_far_px: 0.0
+  cluster_far_px: 60.0
   cluster_flow_tol_px: 0.7
   # a measurement's position: 0 the centroid of its moving features (the paper), 1 the midpoint
   # of their extent (a box seen from behind has most features on its near face)
-  cluster_box_weight: 0.0
+  cluster_box_weight: 1.0
   min_cluster_size: 3
   use_essential: true
   # plane+parallax only: accumulate each feature's parallax over frames (finds slow movers
   # along the epipolar lines); a feature turns moving when its accumulated distance beyond the
   # static interval exceeds multi_view_sigmas (one-sided; 3: 0.13 % for a static point at a bound)
-  multi_view: true
+  multi_view: false
   multi_view_sigmas: 3.0
 realtime:
   # 1..99: SCHED_FIFO (needs root or CAP_SYS_NICE); 0: normal scheduling

@@ -27,6 +27,16 @@
 
 namespace {
 
+// --check-config: the modules are initialised as at start-up, with no device opened.
+class CheckCamera final : public kestrel::hal::Camera {
+ public:
+  kestrel::hal::CameraStatus grab(kestrel::hal::FrameBuffer&, std::int64_t) override {
+    return kestrel::hal::CameraStatus::kNoFrame;
+  }
+  kestrel::hal::CameraInfo info() const override { return {}; }
+  const char* last_error() const override { return "no camera (--check-config)"; }
+};
+
 volatile std::sig_atomic_t g_stop = 0;
 void on_signal(int) { g_stop = 1; }
 
@@ -107,6 +117,19 @@ int main(int argc, char** argv) {
     return 2;
   }
   if (check_only) {
+    // Everything start-up refuses, without opening a device or a log file.
+    app::AppConfig probe = cfg;
+    probe.recorder.enabled = false;
+    static rt::PosixClock check_clock;
+    static CheckCamera check_camera;
+    app::AppHal check_hal;
+    check_hal.camera = &check_camera;
+    check_hal.clock = &check_clock;
+    auto check_app = std::make_unique<app::Application>(probe, check_hal);
+    if (!check_app->init(err)) {
+      std::fprintf(stderr, "kestrel: config %s: start-up would refuse it: %s\n", config_path.c_str(), err.c_str());
+      return 2;
+    }
     std::printf("kestrel: %s is valid (camera %dx%d, fx %.1f, %s)\n", config_path.c_str(), k.width, k.height, k.fx,
                 cfg.camera.calibration.empty() ? "pinhole from hfov_deg" : cfg.camera.calibration.c_str());
     return 0;

@@ -1,8 +1,11 @@
 #include <catch2/catch.hpp>
 
+#include <filesystem>
 #include <fstream>
 #include <string>
 #include <vector>
+
+#include <opencv2/core.hpp>
 
 #include "app/core/app_config.h"
 
@@ -240,4 +243,54 @@ TEST_CASE("the stationary section: the example gives the firmware defaults, valu
   REQUIRE(has(errs, "stationary.min_members:"));
   REQUIRE(has(errs, "stationary.alive_frac:"));
   REQUIRE(has(errs, "stationary.ncc: unknown key"));
+}
+
+TEST_CASE("cross-field rules and duplicate sections are errors that name the key") {
+  struct Case {
+    const char* body;
+    const char* key;
+  };
+  const Case cases[] = {
+      {"frontend:\n  lk_window: 12\n", "frontend.lk_window"},
+      {"frontend:\n  pyramid_levels: 6\n  lk_window: 31\n", "frontend.pyramid_levels"},
+      {"control:\n  keep_in_view: true\n  view_margin: 0.5\n", "control.view_margin"},
+      {"rangefinder:\n  baud: 12345\n", "rangefinder.baud"},
+      {"control:\n  height_min_m: 12\n  height_sp_m: 10\n", "control.height_min_m"},
+      {"tracker:\n  window_scans: 10\n  min_init_score: 12\n", "tracker.min_init_score"},
+      {"control:\n  heading_speed_on_mps: 0.4\n  heading_speed_off_mps: 0.5\n", "control.heading_speed_on_mps"},
+      {"fcu:\n  baud: 57600\nfcu:\n  baud: 115200\n", "fcu: section given more than once"},
+  };
+  int i = 0;
+  for (const auto& c : cases) {
+    app::AppConfig cfg;
+    std::vector<std::string> errs;
+    INFO(c.body);
+    CHECK_FALSE(app::load_app_config(write("cross" + std::to_string(i++), c.body), cfg, errs));
+    CHECK(has(errs, c.key));
+  }
+}
+
+TEST_CASE("a simulated vehicle's file may set hardware keys only") {
+  std::vector<std::string> errs;
+  app::check_hardware_only(write("hw_ok", "camera:\n  width: 640\nmount:\n  pitch_down_deg: 30\nfcu:\n  baud: 57600\n"), errs);
+  CHECK(errs.empty());
+  errs.clear();
+  app::check_hardware_only(write("hw_bad", "camera:\n  width: 640\ncontrol:\n  k1: 2\nfcu:\n  dry_run: true\n"), errs);
+  CHECK(has(errs, "control: not a hardware section"));
+  CHECK(has(errs, "fcu.dry_run: not a hardware key"));
+}
+
+TEST_CASE("no bundled scenario changes a behaviour key") {
+  // kestrel-sim refuses to run such a scenario; this names the file at once.
+  std::vector<std::string> errs;
+  for (const auto& e : std::filesystem::directory_iterator("app/sim/scenarios")) {
+    if (e.path().extension() != ".yaml") continue;
+    cv::FileStorage fs(e.path().string(), cv::FileStorage::READ);
+    REQUIRE(fs.isOpened());
+    const cv::FileNode n = fs["app_config"];
+    if (n.empty()) continue;
+    app::check_hardware_only((e.path().parent_path() / static_cast<std::string>(n)).string(), errs);
+  }
+  INFO(errs.size() << " behaviour keys");
+  CHECK(errs.empty());
 }

@@ -8,13 +8,16 @@
 #include <random>
 
 #include "algo/control/follow_controller.h"
+#include "tests/control/base_params.h"
 #include "tests/control/follow_sim.h"
 #include "tests/support/alloc_guard.h"
 
 using namespace kestrel::algo;
 using kestrel::test::FollowSim;
+using kestrel::test::base_params;
 
 namespace {
+
 
 constexpr float kDt = 1.0f / 30.0f;
 
@@ -74,7 +77,7 @@ void start_on_target(FollowController& c, FollowSim& sim, const FollowParams& p,
 // The finite-difference observer with the given seed, engaged over a hovering vehicle on a
 // target moving at vt.
 void start_observer_hovering(FollowController& c, FollowSim& sim, FdSeed seed, const Eigen::Vector3f& vt) {
-  FollowParams p;
+  FollowParams p = base_params();
   p.position.rate_source = LosRateSource::kFiniteDiff;
   p.position.fd_seed = seed;
   REQUIRE(c.init(p) == ControlStatus::kOk);
@@ -99,7 +102,7 @@ TEST_CASE("closed loop: eps^v converges to eps_d within 10 s for k1, k2 in the d
   for (const auto& k : gains) {
     for (std::size_t si = 0; si < std::size(starts); ++si) {
       for (int vel_mode = 0; vel_mode < 2; ++vel_mode) {
-        FollowParams p;
+        FollowParams p = base_params();
         p.position.k1 = k[0];
         p.position.k2 = k[1];
         p.output = vel_mode ? OutputMode::kVelocity : OutputMode::kAccel;
@@ -141,7 +144,7 @@ TEST_CASE("closed loop: eps^v converges to eps_d within 10 s for k1, k2 in the d
 }
 
 TEST_CASE("closed loop without a vehicle-velocity input (integrated command) still converges") {
-  FollowParams p;
+  FollowParams p = base_params();
   FollowController c;
   REQUIRE(c.init(p) == ControlStatus::kOk);
   FollowSim sim;
@@ -158,7 +161,7 @@ TEST_CASE("closed loop without a vehicle-velocity input (integrated command) sti
 }
 
 TEST_CASE("finite-difference LOS rate source also converges") {
-  FollowParams p;
+  FollowParams p = base_params();
   p.position.rate_source = LosRateSource::kFiniteDiff;
   FollowController c;
   REQUIRE(c.init(p) == ControlStatus::kOk);
@@ -233,7 +236,7 @@ TEST_CASE("finite-difference observer seeded from the measurement's own velocity
 
 TEST_CASE("finite-difference observer holds its estimate while the followed track coasts") {
   for (const bool hold : {true, false}) {
-    FollowParams p;
+    FollowParams p = base_params();
     p.position.rate_source = LosRateSource::kFiniteDiff;
     p.position.fd_hold_coasting = hold;
     FollowController c;
@@ -274,7 +277,7 @@ TEST_CASE("alpha-beta observer: smaller setpoint steps on a noisy centroid, same
     float step_rms = 0, mean_err = 0, vel_err_after_step = 0;
   };
   auto run = [](FdFilter f, bool filter_position) {
-    FollowParams p;
+    FollowParams p = base_params();
     p.position.rate_source = LosRateSource::kFiniteDiff;
     p.position.fd_tau_s = 0.5f;
     p.position.fd_filter = f;
@@ -337,7 +340,7 @@ TEST_CASE("alpha-beta observer: the heading law is given the low-pass estimate, 
   // heading laws' target-velocity input is the same low-pass estimate. (kestrel-sim, 29 runs:
   // heading on the alpha-beta estimate, mean yaw RMS 0.280 rad; on the low-pass one 0.204; see
   // app/sim/scenarios/app/kestrel_sim.yaml.)
-  FollowParams pl, pa;
+  FollowParams pl = base_params(), pa = base_params();
   pl.position.rate_source = pa.position.rate_source = LosRateSource::kFiniteDiff;
   pl.position.fd_tau_s = pa.position.fd_tau_s = 0.5f;
   pa.position.fd_filter = FdFilter::kAlphaBeta;
@@ -370,31 +373,9 @@ TEST_CASE("alpha-beta observer: the heading law is given the low-pass estimate, 
   CHECK(v_diff < 1e-4f);   // ... the heading laws see the same estimate
 }
 
-TEST_CASE("drag feedforward removes the steady trailing error of an uncompensated drag") {
-  // Vehicle with 0.2 /s of linear drag (acceleration setpoints ignore it, as PX4's do), target
-  // at a steady 3 m/s: the law trails by drag v / (k1 k2) = 0.27 m, 0.027 of the normalized
-  // plane at 10 m; with the matching feedforward the offset goes.
-  float err[2] = {0, 0};
-  for (int ff = 0; ff < 2; ++ff) {
-    FollowParams p;
-    p.position.drag_ff_lin_per_s = ff ? 0.2f : 0.0f;
-    FollowController c;
-    REQUIRE(c.init(p) == ControlStatus::kOk);
-    FollowSim sim;
-    sim.drag_per_s = 0.2f;
-    start_on_target(c, sim, p, Eigen::Vector3f(3.0f, 0, 0), true);
-    for (int i = 0; i < 20 * 30; ++i) cycle(c, sim);
-    REQUIRE(c.state() == FollowState::kFollow);
-    err[ff] = (sim.true_eps_v() - p.position.eps_d_v).norm();
-  }
-  INFO("steady error without " << err[0] << ", with feedforward " << err[1]);
-  CHECK(err[0] > 0.02f);
-  CHECK(err[1] < 0.005f);
-}
-
 TEST_CASE("heading: after the target turns 90 deg the yaw error is < 0.05 rad within 3 s; limits hold") {
   for (int dir = -1; dir <= 1; dir += 2) {
-    FollowParams p;
+    FollowParams p = base_params();
     FollowController c;
     REQUIRE(c.init(p) == ControlStatus::kOk);
     FollowSim sim;
@@ -483,7 +464,7 @@ TEST_CASE("position law signs (eq. 15, eps_ddot = -lambda a)") {
 }
 
 TEST_CASE("state machine: lost track gives hold in the same cycle, re-acquire, lost timeout -> hold") {
-  FollowParams p;
+  FollowParams p = base_params();
   FollowController c;
   REQUIRE(c.init(p) == ControlStatus::kOk);
   FollowSim sim;
@@ -529,7 +510,7 @@ TEST_CASE("state machine: lost track gives hold in the same cycle, re-acquire, l
 }
 
 TEST_CASE("state machine: acquire timeout -> hold") {
-  FollowParams p;
+  FollowParams p = base_params();
   p.acquire_timeout_s = 1.0f;
   FollowController c;
   REQUIRE(c.init(p) == ControlStatus::kOk);
@@ -543,7 +524,7 @@ TEST_CASE("state machine: acquire timeout -> hold") {
 }
 
 TEST_CASE("failsafes: stale attitude, stale rangefinder, time going backwards -> hold") {
-  FollowParams p;
+  FollowParams p = base_params();
   FollowController c;
   REQUIRE(c.init(p) == ControlStatus::kOk);
   FollowSim sim;
@@ -620,7 +601,7 @@ TEST_CASE("failsafes: stale attitude, stale rangefinder, time going backwards ->
 }
 
 TEST_CASE("NaN / inf / garbage inputs: every setpoint is finite and within limits") {
-  FollowParams p;
+  FollowParams p = base_params();
   FollowController c;
   REQUIRE(c.init(p) == ControlStatus::kOk);
   FollowSim sim;
@@ -666,7 +647,7 @@ TEST_CASE("NaN / inf / garbage inputs: every setpoint is finite and within limit
 
 TEST_CASE("init rejects bad parameters") {
   FollowController c;
-  FollowParams p;
+  FollowParams p = base_params();
   p.position.k1 = 0.0f;
   CHECK(c.init(p) == ControlStatus::kInvalidArgument);
   p = FollowParams{};
@@ -705,7 +686,7 @@ TEST_CASE("allocation guard: 10 000 control steps allocate nothing") {
   // mode 2: every option beyond the paper on (kestrel-sim's set, plus keep-in-view and the LOS
   // bearing in the heading law), so that their paths run under the guard too.
   for (int mode = 0; mode < 3; ++mode) {
-    FollowParams p;
+    FollowParams p = base_params();
     p.output = mode == 1 ? OutputMode::kVelocity : OutputMode::kAccel;
     p.position.rate_source = mode ? LosRateSource::kFiniteDiff : LosRateSource::kTrack;
     if (mode == 2) {
@@ -748,7 +729,7 @@ TEST_CASE("allocation guard: 10 000 control steps allocate nothing") {
 }
 
 TEST_CASE("coasting: a coasting target is followed with the law for <= coast_s, then lost (hold)") {
-  FollowParams p;
+  FollowParams p = base_params();
   p.coast_s = 0.49f;
   FollowController c;
   REQUIRE(c.init(p) == ControlStatus::kOk);
@@ -805,7 +786,7 @@ TEST_CASE("coasting: a coasting target is followed with the law for <= coast_s, 
 }
 
 TEST_CASE("coasting: failsafes still hold in the same cycle; coast_s 0 = lost at once; no acquisition") {
-  FollowParams p;
+  FollowParams p = base_params();
   FollowController c;
   REQUIRE(c.init(p) == ControlStatus::kOk);
   FollowSim sim;
@@ -853,7 +834,7 @@ TEST_CASE("coasting: failsafes still hold in the same cycle; coast_s 0 = lost at
   vs = sim.velocity();
   CHECK(c0.step({&tr, sim.t_ns}, sim.attitude(), sim.height(), &vs, sim.t_ns).reason == SetpointReason::kTargetLost);
   CHECK(c0.state() == FollowState::kLost);
-  FollowParams pn;
+  FollowParams pn = base_params();
   pn.coast_s = -1.0f;
   CHECK(FollowController().init(pn) == ControlStatus::kInvalidArgument);
 }
@@ -889,7 +870,7 @@ TEST_CASE("heading: line-of-sight weight blends the target's bearing into psi_d 
   h.reset(0.0f);
   for (int i = 0; i < 30; ++i) h.step(v_north, 0.0f, kDt, o, std::numeric_limits<float>::quiet_NaN());
   CHECK(o.yaw_desired_rad == Approx(0.0f).margin(1e-5));
-  FollowParams bad;
+  FollowParams bad = base_params();
   bad.heading.los_weight = 1.5f;
   CHECK(FollowController().init(bad) == ControlStatus::kInvalidArgument);
 }
@@ -900,7 +881,7 @@ TEST_CASE("rotating eps_d feedforward: the LOS error through a 90-deg turn shrin
   // the full kinematic feedforward (1) removes most of the lag, 0.5 about half of it
   // (measured: 0.366 -> 0.179 -> 0.100 with the finite-difference rate source).
   auto worst_error = [](float ff, int dir, LosRateSource src) {
-    FollowParams p;
+    FollowParams p = base_params();
     p.position.eps_d_rotation_ff = ff;
     p.position.rate_source = src;
     p.position.accel_max_mps2 = 12.0f;
@@ -935,7 +916,7 @@ TEST_CASE("rotating eps_d feedforward: the LOS error through a 90-deg turn shrin
 
 TEST_CASE("lost_continue_s: a lost target is flown after at its last velocity, then held; other faults hold at once") {
   for (const bool finite_diff : {false, true}) {
-    FollowParams p;
+    FollowParams p = base_params();
     p.lost_continue_s = 2.0f;
     p.lost_timeout_s = 4.0f;
     p.height.height_sp_m = 10.0f;
@@ -968,7 +949,7 @@ TEST_CASE("lost_continue_s: a lost target is flown after at its last velocity, t
   }
   // With lost_continue_decay_s the velocity decays as exp(-t / decay).
   {
-    FollowParams p;
+    FollowParams p = base_params();
     p.lost_continue_s = 2.0f;
     p.lost_continue_decay_s = 1.0f;
     FollowController c;
@@ -981,7 +962,7 @@ TEST_CASE("lost_continue_s: a lost target is flown after at its last velocity, t
     CHECK(s.vel_ned.x() == Approx(v0 * std::exp(-1.0f)).epsilon(0.02));
   }
   // Not for faults of the vehicle's own inputs: a stale attitude while following holds at once.
-  FollowParams p;
+  FollowParams p = base_params();
   p.lost_continue_s = 2.0f;
   FollowController c;
   FollowSim sim;
@@ -995,7 +976,7 @@ TEST_CASE("lost_continue_s: a lost target is flown after at its last velocity, t
   CHECK(s.reason == SetpointReason::kAttitudeStale);
   // A follow episode shorter than lost_continue_after_s (2 s): not an established track, hold.
   {
-    FollowParams ps;
+    FollowParams ps = base_params();
     ps.lost_continue_s = 2.0f;
     FollowController cs;
     FollowSim ss;
@@ -1015,7 +996,7 @@ TEST_CASE("lost_continue_s: a lost target is flown after at its last velocity, t
 TEST_CASE("lost_continue_tau_s: a velocity estimate that just jumped is not flown; a steady one is, low-passed") {
   // steady_s of the target at (3, 0), then jump_s at (0, -3), then hidden.
   auto first_lost = [](float steady_s, float jump_s, bool finite_diff, float tau = 1.0f) {
-    FollowParams p;
+    FollowParams p = base_params();
     p.lost_continue_s = 2.0f;
     p.lost_continue_tau_s = tau;
     p.lost_continue_tol_mps = 1.0f;
@@ -1043,7 +1024,7 @@ TEST_CASE("lost_continue_tau_s: a velocity estimate that just jumped is not flow
   }
   // Without the check (tau 0) the jumped estimate is flown.
   CHECK(first_lost(5.0f, 0.3f, false, 0.0f).mode == SetpointMode::kVelocity);
-  FollowParams p;
+  FollowParams p = base_params();
   FollowController c;
   p.lost_continue_tau_s = -1.0f;
   CHECK(c.init(p) == ControlStatus::kInvalidArgument);
@@ -1054,7 +1035,7 @@ TEST_CASE("lost_continue_tau_s: a velocity estimate that just jumped is not flow
 
 TEST_CASE("heading.hold_coasting: the heading is held while the followed target coasts") {
   auto run = [](bool hold) {
-    FollowParams p;
+    FollowParams p = base_params();
     p.heading.hold_coasting = hold;
     p.coast_s = 1.0f;
     FollowController c;
@@ -1090,7 +1071,7 @@ TEST_CASE("observer: the measurement's own velocity corrects it, a turn is picke
   // the clusters' compensated flow measures), with its own noise. Relative-velocity error of
   // the estimate (h eps_dot^v against the truth, virtual frame) 0.3-1.0 s after the turn.
   auto run = [](float tau, int bad) {
-    FollowParams p;
+    FollowParams p = base_params();
     p.position.rate_source = LosRateSource::kFiniteDiff;
     p.position.fd_filter = FdFilter::kAlphaBeta;
     p.position.fd_omega_rps = 2.0f;
@@ -1128,7 +1109,7 @@ TEST_CASE("observer: the measurement's own velocity corrects it, a turn is picke
     return static_cast<float>(std::sqrt(sq / n));
   };
   for (const float bad_tau : {-0.1f, std::numeric_limits<float>::quiet_NaN()}) {
-    FollowParams p;
+    FollowParams p = base_params();
     p.position.fd_meas_vel_tau_s = bad_tau;
     FollowController c;
     CHECK(c.init(p) != ControlStatus::kOk);

@@ -7,10 +7,12 @@
 
 #include "algo/control/follow_controller.h"
 #include "algo/control/view_limit.h"
+#include "tests/control/base_params.h"
 #include "tests/control/follow_sim.h"
 
 using namespace kestrel::algo;
 using kestrel::test::FollowSim;
+using kestrel::test::base_params;
 
 namespace {
 
@@ -95,7 +97,7 @@ TEST_CASE("view limit, closed loop: a target accelerating away stays in the imag
   // The target, on eps_d, drives off at 5 m/s^2 from a hovering vehicle; accel_max 8 m/s^2
   // (39 deg) lets eq. (15) pitch the camera past the top of a 4:3, 70-deg-wide image.
   auto run = [](bool keep, float& y_min_seen, int& lost_cycles) {
-    FollowParams p;
+    FollowParams p = base_params();
     p.position.accel_max_mps2 = 8.0f;
     p.position.vel_max_mps = 15.0f;
     p.position.closing_speed_max_mps = 6.0f;

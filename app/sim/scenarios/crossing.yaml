@@ -4,7 +4,6 @@
 # walking person far off: selection must stay on the followed target (no ID switch).
 name: crossing
 description: "followed car on a straight road, a distractor crosses in front of it"
-app_config: app/kestrel_sim.yaml
 duration_s: 45
 seed: 4
 settle_s: 8

@@ -3,7 +3,6 @@
 # An 8 m/s car on a 60 m square (large fillets so the car can turn at speed).
 name: fast
 description: "single target at 8 m/s on a 60 m square"
-app_config: app/kestrel_sim.yaml
 duration_s: 60
 seed: 6
 settle_s: 8

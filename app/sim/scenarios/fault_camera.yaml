@@ -3,7 +3,6 @@
 # Camera faults on the square: 30 % frame drops for 5 s, a 1.5 s stall, an exposure jump.
 name: fault_camera
 description: "square with camera frame drops, a stall and an exposure change"
-app_config: app/kestrel_sim.yaml
 duration_s: 60
 seed: 9
 settle_s: 8

@@ -5,7 +5,6 @@
 # setpoints). The operator re-engages at 36 s (restart_follow_s): following must resume.
 name: fault_link
 description: "square with UART byte loss/corruption and an FCU heartbeat loss"
-app_config: app/kestrel_sim.yaml
 duration_s: 50
 seed: 10
 settle_s: 8

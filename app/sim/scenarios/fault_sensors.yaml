@@ -4,7 +4,6 @@
 # the followed target hidden (occlusion fault) for 2 s.
 name: fault_sensors
 description: "square with rangefinder outliers/dropouts, stale attitude/IMU and a 2 s target occlusion"
-app_config: app/kestrel_sim.yaml
 duration_s: 60
 seed: 11
 settle_s: 8

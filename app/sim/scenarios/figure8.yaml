@@ -4,7 +4,6 @@
 # controller is always catching up (yaw is not a pass criterion here).
 name: figure8
 description: "single target on a 50 m figure-eight at 3 m/s"
-app_config: app/kestrel_sim.yaml
 duration_s: 70
 seed: 2
 settle_s: 8

@@ -4,7 +4,6 @@
 # virtual-frame controller must reject.
 name: gusts
 description: "paper square in 4 m/s wind with 1.5 m/s gusts"
-app_config: app/kestrel_sim.yaml
 duration_s: 75
 seed: 7
 settle_s: 8

@@ -5,7 +5,6 @@
 # reported separately in summary.json).
 name: occlusion
 description: "straight road under a row of trees (target hidden under canopies)"
-app_config: app/kestrel_sim.yaml
 duration_s: 45
 seed: 5
 settle_s: 8

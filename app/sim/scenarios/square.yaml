@@ -5,7 +5,6 @@
 # starts moving (ground command at 3 s, target starts at 8 s).
 name: square
 description: "paper Results: single target on a 40 m square at 3 m/s, 15 m, camera 45 deg down"
-app_config: app/kestrel_sim.yaml
 duration_s: 75
 seed: 1
 settle_s: 8

@@ -4,7 +4,6 @@
 # target (no motion, no moving features) and re-detect it when it drives off.
 name: stop_and_go
 description: "30 m square, 3 m/s, 4 s stop at every corner"
-app_config: app/kestrel_sim.yaml
 duration_s: 80
 seed: 3
 settle_s: 8

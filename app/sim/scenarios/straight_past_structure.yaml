@@ -4,7 +4,6 @@
 # strong parallax (static features off the ground plane) that must not become targets.
 name: straight_past_structure
 description: "straight road past 15-25 m buildings and poles (parallax)"
-app_config: app/kestrel_sim.yaml
 duration_s: 45
 seed: 8
 settle_s: 8
