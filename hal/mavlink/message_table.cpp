@@ -6,12 +6,19 @@ namespace kestrel::hal::mavlink {
 namespace {
 
 // Lengths and CRC_EXTRA from MAVLink common.xml (minimal.xml for HEARTBEAT).
-constexpr std::array<MessageInfo, 15> kTable{{
+constexpr std::array<MessageInfo, 23> kTable{{
     {0, 9, 9, 50, "HEARTBEAT"},
+    {1, 31, 43, 124, "SYS_STATUS"},
     {11, 6, 6, 89, "SET_MODE"},
+    {20, 20, 20, 214, "PARAM_REQUEST_READ"},
+    {21, 2, 2, 159, "PARAM_REQUEST_LIST"},
+    {22, 25, 25, 220, "PARAM_VALUE"},
+    {23, 23, 23, 168, "PARAM_SET"},
     {30, 28, 28, 39, "ATTITUDE"},
     {31, 32, 48, 246, "ATTITUDE_QUATERNION"},
     {32, 28, 28, 185, "LOCAL_POSITION_NED"},
+    {33, 28, 28, 104, "GLOBAL_POSITION_INT"},
+    {75, 35, 35, 158, "COMMAND_INT"},
     {76, 33, 33, 152, "COMMAND_LONG"},
     {77, 3, 10, 143, "COMMAND_ACK"},
     {84, 53, 53, 143, "SET_POSITION_TARGET_LOCAL_NED"},
@@ -21,6 +28,7 @@ constexpr std::array<MessageInfo, 15> kTable{{
     {245, 2, 2, 130, "EXTENDED_SYS_STATE"},
     {250, 30, 30, 49, "DEBUG_VECT"},
     {253, 51, 54, 83, "STATUSTEXT"},
+    {259, 235, 237, 92, "CAMERA_INFORMATION"},
     {275, 31, 32, 126, "CAMERA_TRACKING_IMAGE_STATUS"},
 }};
 

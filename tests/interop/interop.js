@@ -140,7 +140,7 @@ function kestrelDecode(hexLines) {
 
 function nodeToKestrel() {
   const rand = rng(1213);
-  const kestrelIds = Object.values(REGISTRY).filter((c) => [0, 11, 30, 31, 32, 76, 77, 84, 85, 105, 132, 245, 250, 253, 275].includes(c.MSG_ID));
+  const kestrelIds = Object.values(REGISTRY).filter((c) => [0, 1, 11, 20, 21, 22, 23, 30, 31, 32, 33, 75, 76, 77, 84, 85, 105, 132, 245, 250, 253, 259, 275].includes(c.MSG_ID));
   const cases = [];
   const key = MavLinkPacketSignature.key('kestrel interop');
   let seq = 0;

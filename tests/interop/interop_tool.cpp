@@ -15,6 +15,7 @@
 
 #include "hal/mavlink/frame.h"
 #include "hal/mavlink/messages.h"
+#include "hal/mavlink/messages_gcs.h"
 #include "hal/mavlink/parser.h"
 
 using namespace kestrel::hal::mavlink;
@@ -102,6 +103,55 @@ template <typename V> void fields(CameraTrackingImageStatus& m, V&& v) {
   v("camera_device_id", m.camera_device_id);
 }
 
+template <typename V> void fields(SysStatus& m, V&& v) {
+  v("onboard_control_sensors_present", m.onboard_control_sensors_present);
+  v("onboard_control_sensors_enabled", m.onboard_control_sensors_enabled);
+  v("onboard_control_sensors_health", m.onboard_control_sensors_health); v("load", m.load);
+  v("voltage_battery", m.voltage_battery); v("current_battery", m.current_battery);
+  v("drop_rate_comm", m.drop_rate_comm); v("errors_comm", m.errors_comm);
+  v("errors_count1", m.errors_count1); v("errors_count2", m.errors_count2);
+  v("errors_count3", m.errors_count3); v("errors_count4", m.errors_count4);
+  v("battery_remaining", m.battery_remaining);
+  v("onboard_control_sensors_present_extended", m.present_extended);
+  v("onboard_control_sensors_enabled_extended", m.enabled_extended);
+  v("onboard_control_sensors_health_extended", m.health_extended);
+}
+template <typename V> void fields(ParamRequestRead& m, V&& v) {
+  v("param_index", m.param_index); v("target_system", m.target_system);
+  v("target_component", m.target_component); Chars c{m.param_id, 16}; v("param_id", c);
+}
+template <typename V> void fields(ParamRequestList& m, V&& v) {
+  v("target_system", m.target_system); v("target_component", m.target_component);
+}
+template <typename V> void fields(ParamValue& m, V&& v) {
+  v("param_value", m.param_value); v("param_count", m.param_count); v("param_index", m.param_index);
+  Chars c{m.param_id, 16}; v("param_id", c); v("param_type", m.param_type);
+}
+template <typename V> void fields(ParamSet& m, V&& v) {
+  v("param_value", m.param_value); v("target_system", m.target_system);
+  v("target_component", m.target_component); Chars c{m.param_id, 16}; v("param_id", c);
+  v("param_type", m.param_type);
+}
+template <typename V> void fields(GlobalPositionInt& m, V&& v) {
+  v("time_boot_ms", m.time_boot_ms); v("lat", m.lat); v("lon", m.lon); v("alt", m.alt);
+  v("relative_alt", m.relative_alt); v("vx", m.vx); v("vy", m.vy); v("vz", m.vz); v("hdg", m.hdg);
+}
+template <typename V> void fields(CommandInt& m, V&& v) {
+  v("param1", m.param1); v("param2", m.param2); v("param3", m.param3); v("param4", m.param4);
+  v("x", m.x); v("y", m.y); v("z", m.z); v("command", m.command);
+  v("target_system", m.target_system); v("target_component", m.target_component);
+  v("frame", m.frame); v("current", m.current); v("autocontinue", m.autocontinue);
+}
+template <typename V> void fields(CameraInformation& m, V&& v) {
+  v("time_boot_ms", m.time_boot_ms); v("firmware_version", m.firmware_version);
+  v("focal_length", m.focal_length); v("sensor_size_h", m.sensor_size_h);
+  v("sensor_size_v", m.sensor_size_v); v("flags", m.flags); v("resolution_h", m.resolution_h);
+  v("resolution_v", m.resolution_v); v("cam_definition_version", m.cam_definition_version);
+  v("vendor_name", m.vendor_name); v("model_name", m.model_name); v("lens_id", m.lens_id);
+  Chars c{m.cam_definition_uri, 140}; v("cam_definition_uri", c);
+  v("gimbal_device_id", m.gimbal_device_id); v("camera_device_id", m.camera_device_id);
+}
+
 // --- JSON writer --------------------------------------------------------------------------
 struct Json {
   std::string s = "{";
@@ -138,6 +188,15 @@ struct Json {
   }
   template <typename I>
   void operator()(const char* k, I& i) { key(k); s += std::to_string(i); }
+  void operator()(const char* k, std::uint8_t (&a)[32]) {
+    key(k);
+    s += "[";
+    for (int i = 0; i < 32; ++i) {
+      if (i) s += ",";
+      s += std::to_string(a[i]);
+    }
+    s += "]";
+  }
   void operator()(const char* k, Chars& c) {
     key(k);
     s += "\"";
@@ -166,6 +225,7 @@ struct Random {
     for (std::size_t i = 0; i < c.n; ++i) c.s[i] = i < n ? static_cast<char>('a' + rng() % 26) : '\0';
     c.s[c.n] = '\0';
   }
+  void operator()(const char* k, std::uint8_t (&a)[32]) { for (auto& x : a) (*this)(k, x); }
   template <typename I>
   void operator()(const char*, I& i) {
     if (zero()) { i = 0; return; }
@@ -218,7 +278,9 @@ void print_any(const Frame& f) {
 #define KESTREL_ALL_MESSAGES                                                               \
   Heartbeat, SetMode, AttitudeMsg, AttitudeQuaternion, LocalPositionNed, CommandLong,      \
       CommandAck, SetPositionTargetLocalNed, PositionTargetLocalNed, HighresImu,           \
-      DistanceSensor, ExtendedSysState, DebugVect, StatusText, CameraTrackingImageStatus
+      DistanceSensor, ExtendedSysState, DebugVect, StatusText, CameraTrackingImageStatus,      \
+      SysStatus, ParamRequestRead, ParamRequestList, ParamValue, ParamSet, GlobalPositionInt,  \
+      CommandInt, CameraInformation
 
 template <typename... M>
 void encode_all(std::mt19937& rng, LinkEncoder& link, int count) {
