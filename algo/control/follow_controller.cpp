@@ -54,9 +54,10 @@ Eigen::Vector2f eps_d_for_image_point(const Eigen::Matrix3f& mount_r_cb, const E
   return u.head<2>() / u.z();
 }
 
-ControlStatus FollowController::init(const FollowParams& p) {
+namespace {
+bool params_valid(const FollowParams& p) {
   const auto& pp = p.position;
-  const bool ok = pp.k1 > 0 && pp.k2 > 0 && std::isfinite(pp.k1) && std::isfinite(pp.k2) &&
+  return pp.k1 > 0 && pp.k2 > 0 && std::isfinite(pp.k1) && std::isfinite(pp.k2) &&
                   pp.eps_d_v.allFinite() && pp.accel_max_mps2 > 0 && pp.vel_max_mps > 0 &&
                   pp.height_min_m > 0 && pp.closing_speed_max_mps > 0 && pp.drag_ff_lin_per_s >= 0 && pp.drag_ff_quad_per_m >= 0 && pp.autopilot_vel_tau_s >= 0 && pp.eps_v_max > 0 && p.heading.yaw_rate_max_rps > 0 &&
                   p.heading.k_yaw > 0 && pp.eps_d_rotation_ff >= 0 && pp.eps_d_rotation_ff <= 1 && p.heading.los_weight >= 0 && p.heading.los_weight <= 1 && p.heading.vel_tau_s >= 0 && p.height.accel.out_max > 0 &&
@@ -67,9 +68,17 @@ ControlStatus FollowController::init(const FollowParams& p) {
                   std::isfinite(pp.fd_meas_vel_tau_s) && pp.fd_meas_vel_tau_s >= 0 &&
                   (!p.view.keep_in_view || (p.view.margin >= 0 && std::isfinite(p.view.y_top) &&
                                             p.view.y_top < 0 && p.view.y_top + p.view.margin < 0));
+}
+}  // namespace
+
+ControlStatus FollowController::retune(const FollowParams& p) {
+  if (!init_) return ControlStatus::kInvalidArgument;
+  return set_params(p);
+}
+
+ControlStatus FollowController::set_params(const FollowParams& p) {
   Eigen::Matrix3f r_hv;
-  if (!ok || virtual_from_mount(p.mount_r_cb, r_hv) != VirtualFrameStatus::kOk) {
-    init_ = false;
+  if (!params_valid(p) || virtual_from_mount(p.mount_r_cb, r_hv) != VirtualFrameStatus::kOk) {
     return ControlStatus::kInvalidArgument;
   }
   p_ = p;
@@ -77,6 +86,14 @@ ControlStatus FollowController::init(const FollowParams& p) {
   pos_.set_params(p.position);
   head_.set_params(p.heading);
   height_.set_params(p.height);
+  return ControlStatus::kOk;
+}
+
+ControlStatus FollowController::init(const FollowParams& p) {
+  if (set_params(p) != ControlStatus::kOk) {
+    init_ = false;
+    return ControlStatus::kInvalidArgument;
+  }
   height_.reset();
   pos_.reset(Eigen::Vector3f::Zero());
   head_.reset(0.0f);

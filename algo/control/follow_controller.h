@@ -71,6 +71,9 @@ struct FollowStatus {
 class FollowController {
  public:
   ControlStatus init(const FollowParams& p);
+  // New gains and limits between two steps (parameters tuned in flight), keeping the state
+  // machine and the filters; the same checks as init(). kInvalidArgument: nothing changed.
+  ControlStatus retune(const FollowParams& p);
   const FollowParams& params() const { return p_; }
   void engage(std::int64_t t_ns);     // idle/hold -> acquire
   void disengage(std::int64_t t_ns);  // any -> idle
@@ -81,6 +84,7 @@ class FollowController {
   FollowState state() const { return st_.state; }
 
  private:
+  ControlStatus set_params(const FollowParams& p);  // checks, then takes p (no reset)
   void enter(FollowState s, std::int64_t t_ns);
   const Setpoint& hold(SetpointReason r, std::int64_t t_ns);
   // In lost: continue at the target's last velocity (lost_continue_s) or hold.

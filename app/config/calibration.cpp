@@ -1,74 +1,139 @@
 #include "app/config/calibration.h"
 
 #include <cmath>
+#include <fstream>
+#include <iterator>
+#include <vector>
+
 #include <opencv2/core.hpp>
 
 namespace kestrel::app {
+namespace {
+
+// rows x cols numbers of a matrix node: OpenCV's !!opencv-matrix (rows, cols, dt, data) and
+// ROS camera_calibration's plain mapping (rows, cols, data) alike.
+bool read_matrix(const cv::FileNode& n, int& rows, int& cols, std::vector<double>& data) {
+  if (n.empty() || !n.isMap()) return false;
+  const cv::FileNode r = n["rows"], c = n["cols"], d = n["data"];
+  if (!r.isInt() || !c.isInt() || !d.isSeq()) return false;
+  rows = static_cast<int>(r);
+  cols = static_cast<int>(c);
+  if (rows <= 0 || cols <= 0 || static_cast<std::size_t>(rows) * static_cast<std::size_t>(cols) != d.size()) return false;
+  data.clear();
+  for (auto it = d.begin(); it != d.end(); ++it) {
+    if (!(*it).isReal() && !(*it).isInt()) return false;
+    data.push_back(static_cast<double>(*it));
+  }
+  return true;
+}
+
+// cv::FileStorage wants a "%YAML:1.0" first line; ROS writes plain YAML without it.
+std::string with_yaml_header(const std::string& text) {
+  std::size_t i = 0;
+  while (i < text.size() && (text[i] == ' ' || text[i] == '\t' || text[i] == '\n' || text[i] == '\r')) ++i;
+  if (text.compare(i, 5, "%YAML") == 0 || text.compare(i, 1, "<") == 0) return text;  // OpenCV YAML, XML
+  return "%YAML:1.0\n---\n" + text;
+}
+
+}  // namespace
 
 bool load_calibration(const std::string& path, algo::CameraIntrinsics& out, std::string& err) {
+  const std::string where = "calibration '" + path + "': ";
   try {
-    cv::FileStorage fs(path, cv::FileStorage::READ);
+    std::ifstream in(path, std::ios::binary);
+    if (!in) {
+      err = where + "cannot open the file";
+      return false;
+    }
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    cv::FileStorage fs(with_yaml_header(text), cv::FileStorage::READ | cv::FileStorage::MEMORY);
     if (!fs.isOpened()) {
-      err = "calibration '" + path + "': cannot open or parse the file";
+      err = where + "cannot parse the file";
       return false;
     }
     algo::CameraIntrinsics k;
     const cv::FileNode w = fs["image_width"], h = fs["image_height"];
     if (w.empty() || h.empty() || !w.isInt() || !h.isInt()) {
-      err = "calibration '" + path + "': image_width and image_height must be integers";
+      err = where + "image_width and image_height must be integers";
       return false;
     }
     k.width = static_cast<int>(w);
     k.height = static_cast<int>(h);
-    cv::Mat K, D;
-    fs["camera_matrix"] >> K;
-    fs["distortion_coefficients"] >> D;
-    if (K.rows != 3 || K.cols != 3) {
-      err = "calibration '" + path + "': camera_matrix must be a 3x3 opencv-matrix";
+    int rows = 0, cols = 0;
+    std::vector<double> K;
+    if (!read_matrix(fs["camera_matrix"], rows, cols, K) || rows != 3 || cols != 3) {
+      err = where + "camera_matrix must be a 3x3 matrix (rows, cols, data)";
       return false;
     }
-    K.convertTo(K, CV_64F);
-    k.fx = K.at<double>(0, 0);
-    k.fy = K.at<double>(1, 1);
-    k.cx = K.at<double>(0, 2);
-    k.cy = K.at<double>(1, 2);
-    if (std::abs(K.at<double>(0, 1)) > 1e-9 * k.fx) {
-      err = "calibration '" + path + "': camera_matrix has a non-zero skew, which Kestrel does not model";
+    k.fx = K[0];
+    k.fy = K[4];
+    k.cx = K[2];
+    k.cy = K[5];
+    if (std::abs(K[1]) > 1e-9 * std::abs(k.fx)) {
+      err = where + "camera_matrix has a non-zero skew, which Kestrel does not model";
       return false;
     }
-    if (!D.empty()) {
-      if (D.rows != 1 && D.cols != 1) {
-        err = "calibration '" + path + "': distortion_coefficients must be a 1xN or Nx1 matrix";
+    // distortion_model (ROS): plumb_bob = k1 k2 p1 p2 k3; rational_polynomial adds k4 k5 k6 in
+    // the denominator, which Kestrel's Brown-Conrady model takes only when they are zero;
+    // equidistant (fisheye) is a different projection altogether. Without the key (OpenCV's
+    // files) the coefficients are OpenCV's k1 k2 p1 p2 [k3 [k4 k5 k6 [s1..s4 [tx ty]]]].
+    std::string model;
+    if (const cv::FileNode m = fs["distortion_model"]; !m.empty()) {
+      if (!m.isString()) {
+        err = where + "distortion_model must be a string";
         return false;
       }
-      D = D.reshape(1, 1);
-      D.convertTo(D, CV_64F);
-      const int n = D.cols;
-      if (n != 4 && n != 5 && n != 8 && n != 12 && n != 14) {
-        err = "calibration '" + path + "': distortion_coefficients has " + std::to_string(n) +
-              " terms (expected 4, 5, 8, 12 or 14)";
+      model = static_cast<std::string>(m);
+      if (model == "equidistant" || model == "fisheye" || model == "kannala_brandt") {
+        err = where + "distortion_model '" + model +
+              "' (fisheye) is not supported: Kestrel models the pinhole + Brown-Conrady lens (plumb_bob); "
+              "calibrate with the plumb_bob model";
+        return false;
+      }
+      if (model != "plumb_bob" && model != "rational_polynomial") {
+        err = where + "distortion_model '" + model + "' is not one of plumb_bob | rational_polynomial";
+        return false;
+      }
+    }
+    std::vector<double> D;
+    if (const cv::FileNode d = fs["distortion_coefficients"]; !d.empty()) {
+      if (!read_matrix(d, rows, cols, D) || (rows != 1 && cols != 1)) {
+        err = where + "distortion_coefficients must be a 1xN or Nx1 matrix";
+        return false;
+      }
+      const int n = static_cast<int>(D.size());
+      const bool ok_n = model == "plumb_bob"             ? (n == 4 || n == 5)
+                        : model == "rational_polynomial" ? n == 8
+                                                         : (n == 4 || n == 5 || n == 8 || n == 12 || n == 14);
+      if (!ok_n) {
+        err = where + "distortion_coefficients has " + std::to_string(n) + " terms (expected " +
+              (model == "plumb_bob" ? "5" : model == "rational_polynomial" ? "8" : "4, 5, 8, 12 or 14") + ")";
         return false;
       }
       for (int i = 0; i < n; ++i) {
-        const double v = D.at<double>(0, i);
+        if (!std::isfinite(D[static_cast<std::size_t>(i)])) {
+          err = where + "distortion term " + std::to_string(i) + " is not a finite number";
+          return false;
+        }
         if (i < 5) {
-          k.dist[static_cast<std::size_t>(i)] = v;
-        } else if (v != 0.0) {
-          err = "calibration '" + path + "': distortion term " + std::to_string(i) +
-                " is non-zero; Kestrel models k1 k2 p1 p2 k3 only";
+          k.dist[static_cast<std::size_t>(i)] = D[static_cast<std::size_t>(i)];
+        } else if (D[static_cast<std::size_t>(i)] != 0.0) {
+          err = where + "distortion term " + std::to_string(i) + " is non-zero" +
+                (model == "rational_polynomial" ? " (rational_polynomial k4..k6)" : "") +
+                "; Kestrel models k1 k2 p1 p2 k3 only: calibrate with the 5-term (plumb_bob) model";
           return false;
         }
       }
     }
     algo::CameraModel m;
     if (m.init(k) != algo::CameraStatus::kOk) {
-      err = "calibration '" + path + "': sizes and focal lengths must be positive and finite";
+      err = where + "sizes and focal lengths must be positive and finite";
       return false;
     }
     out = k;
     return true;
   } catch (const cv::Exception& e) {
-    err = "calibration '" + path + "': " + e.what();
+    err = where + e.what();
     return false;
   }
 }

@@ -1,10 +1,13 @@
-// Camera calibration in OpenCV's calibration file format (what calibrateCamera samples and
-// ROS camera_calibration's OpenCV export write): YAML or XML read with cv::FileStorage, keys
+// Camera calibration files: OpenCV's format (what calibrateCamera samples write; YAML or XML,
+// camera_matrix / distortion_coefficients as !!opencv-matrix) and ROS camera_calibration's
+// ost.yaml (plain YAML without the %YAML header; rows / cols / data mappings; distortion_model).
+// Keys:
 //   image_width, image_height            (int)
-//   camera_matrix                         (opencv-matrix 3x3: fx 0 cx; 0 fy cy; 0 0 1)
-//   distortion_coefficients               (opencv-matrix 1xN or Nx1, N = 4, 5, 8, 12 or 14;
-//                                          k1 k2 p1 p2 [k3 [k4 k5 k6 ...]]; the rational and
-//                                          thin-prism terms must be zero: Kestrel's model is 5-term)
+//   camera_matrix                         (3x3: fx 0 cx; 0 fy cy; 0 0 1)
+//   distortion_coefficients               (1xN or Nx1: k1 k2 p1 p2 [k3 [k4 k5 k6 ...]]; Kestrel's
+//                                          model is 5-term Brown-Conrady: higher terms must be 0)
+//   distortion_model (ROS, optional)      plumb_bob (5 terms) | rational_polynomial (8 terms,
+//                                          k4..k6 must be 0); equidistant (fisheye) is refused
 // Errors come back as false plus a message naming the file and the key.
 #pragma once
 #include <string>

@@ -1,6 +1,7 @@
 #include "app/core/app_config.h"
 
 #include <cmath>
+#include <cstdlib>
 #include <set>
 
 #include <opencv2/core.hpp>
@@ -140,6 +141,8 @@ void read_fcu(Section s, FcuConfigFile& f) {
   s.flag("dry_run", f.dry_run);
   s.flag("allow_mode_switch", f.allow_mode_switch);
   s.flag("allow_arm", f.allow_arm);
+  if (int i = s.choice("on_stop_mode", {"none", "loiter", "position", "altitude"}); i >= 0)
+    f.on_stop_mode = static_cast<hal::mavlink::StopMode>(i);
   s.flag("time_sync", f.time_sync);
   s.text("tlog", f.tlog);
   s.finish();
@@ -252,6 +255,22 @@ void read_frontend(Section s, algo::FrontendParams& f) {
   s.finish();
 }
 
+void read_gcs(Section s, GcsConfigFile& g) {
+  s.text("udp", g.udp);
+  if (!g.udp.empty()) {
+    const std::size_t colon = g.udp.rfind(':');
+    const std::string port = colon == std::string::npos ? "" : g.udp.substr(colon + 1);
+    char* end = nullptr;
+    const long p = port.empty() ? 0 : std::strtol(port.c_str(), &end, 10);
+    if (colon == 0 || colon == std::string::npos || end == nullptr || *end != '\0' || p < 1 || p > 65535)
+      s.error("udp", "'" + g.udp + "' is not HOST:PORT (e.g. 192.168.1.10:14550)");
+  }
+  s.num("camera_component_id", g.camera_component_id, 100, 105);
+  s.text("params_file", g.params_file);
+  s.num("tlog_max_mib", g.tlog_max_mib, 1, 4096);
+  s.finish();
+}
+
 }  // namespace
 
 void apply_mount(AppConfig& cfg) {
@@ -275,7 +294,7 @@ bool load_app_config(const std::string& path, AppConfig& cfg, std::vector<std::s
     const cv::FileNode root = fs.root();
     static const std::set<std::string> kSections{"camera", "mount", "fcu", "rangefinder", "control",
                                                  "selection", "tracker", "frontend", "stationary",
-                                                 "realtime", "recorder"};
+                                                 "realtime", "recorder", "gcs"};
     for (auto it = root.begin(); it != root.end(); ++it) {
       if (!kSections.count((*it).name())) errors.push_back((*it).name() + ": unknown section");
     }
@@ -288,6 +307,7 @@ bool load_app_config(const std::string& path, AppConfig& cfg, std::vector<std::s
       s.finish();
     }
     read_fcu(Section(root["fcu"], "fcu", errors), cfg.fcu);
+    read_gcs(Section(root["gcs"], "gcs", errors), cfg.gcs);
     {
       Section s(root["rangefinder"], "rangefinder", errors);
       if (int i = s.choice("source", {"fcu", "tfmini"}); i >= 0) cfg.rangefinder.source = static_cast<RangefinderSource>(i);

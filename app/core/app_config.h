@@ -3,7 +3,9 @@
 //   camera      source (v4l2 | y4m), device, width, height, fps, pixel_format, calibration, hfov_deg
 //   mount       pitch_down_deg (camera pitched down from the body x axis), roll_deg, yaw_deg
 //   fcu         port, baud, system_id, dry_run,
-//               allow_mode_switch, allow_arm, tlog, time_sync
+//               allow_mode_switch, allow_arm, on_stop_mode, tlog, time_sync
+//   gcs         udp (HOST:PORT of a ground station), camera_component_id, params_file,
+//               tlog_max_mib
 //   rangefinder source (fcu | tfmini), port, baud
 //   control     output (acceleration | velocity), auto_engage, gains, desired line of sight,
 //               limits, height hold, timeouts
@@ -26,6 +28,7 @@
 #include "algo/mtt/tracker_params.h"
 #include "algo/select/track_selector.h"
 #include "algo/stationary/stationary_check.h"
+#include "hal/mavlink/mode_manager.h"
 
 namespace kestrel::app {
 
@@ -53,8 +56,20 @@ struct FcuConfigFile {
   bool dry_run = false;
   bool allow_mode_switch = false;
   bool allow_arm = false;
+  // Mode requested when following stops while the autopilot is in OFFBOARD/GUIDED (with
+  // allow_mode_switch); until it is confirmed, or without one, the hold keeps streaming.
+  hal::mavlink::StopMode on_stop_mode = hal::mavlink::StopMode::kLoiter;
   bool time_sync = true;  // stamp telemetry with the FCU's sample times (FcuClockSync)
   std::string tlog;  // empty: no telemetry log
+};
+
+// The ground-station side: a UDP endpoint besides the FCU's UART, Kestrel's camera component
+// (QGroundControl's tracking UI), the tuned-parameter file, .tlog rotation.
+struct GcsConfigFile {
+  std::string udp;                // "HOST:PORT" (IPv4) of a ground station; empty: none
+  int camera_component_id = 100;  // MAV_COMP_ID_CAMERA .. CAMERA6 (100..105)
+  std::string params_file;        // PARAM_SET values persisted here; empty: not persisted
+  int tlog_max_mib = 64;          // .tlog rotation: a new file when this size is reached
 };
 
 struct RangefinderConfig {
@@ -89,6 +104,7 @@ struct AppConfig {
   CameraConfig camera;
   MountConfig mount;
   FcuConfigFile fcu;
+  GcsConfigFile gcs;
   RangefinderConfig rangefinder;
   algo::FollowParams control{};
   algo::SelectParams select{};

@@ -29,14 +29,31 @@ class NullLink final : public hal::FcuLink {
 NullLink g_null_link;
 rt::VirtualClock g_null_clock;
 
-hal::mavlink::FcuConfig fcu_config(const AppConfig& c) {
+hal::mavlink::FcuConfig fcu_config(const AppConfig& c, const AppHal& h) {
   hal::mavlink::FcuConfig f;
+  f.tlog_offset_us = h.tlog_epoch_offset_us;
   f.system_id = static_cast<std::uint8_t>(c.fcu.system_id);
   f.dry_run = c.fcu.dry_run;
   f.allow_mode_switch = c.fcu.allow_mode_switch;
   f.allow_arm = c.fcu.allow_arm;
   f.time_sync = c.fcu.time_sync;
   return f;
+}
+
+hal::mavlink::ModeConfig mode_config(const AppConfig& c) {
+  hal::mavlink::ModeConfig m;
+  m.allow_mode_switch = c.fcu.allow_mode_switch;
+  m.allow_arm = c.fcu.allow_arm;
+  m.on_stop = c.fcu.on_stop_mode;
+  return m;
+}
+
+hal::mavlink::GcsConfig gcs_config(const AppConfig& c) {
+  hal::mavlink::GcsConfig g;
+  g.camera_component_id = static_cast<std::uint8_t>(c.gcs.camera_component_id);
+  g.image_width = static_cast<std::uint16_t>(c.camera.width);
+  g.image_height = static_cast<std::uint16_t>(c.camera.height);
+  return g;
 }
 
 VisionParams vision_params(const AppConfig& c) {
@@ -104,7 +121,11 @@ Application::Application(const AppConfig& cfg, const AppHal& hal)
     : cfg_(cfg),
       recorder_(make_recorder(cfg)),
       hal_(recorder_ ? recorder_->wrap(hal) : hal),
-      fcu_(hal_.fcu_link ? *hal_.fcu_link : g_null_link, hal_.clock ? *hal_.clock : g_null_clock, fcu_config(cfg), hal.tlog),
+      fcu_(hal_.fcu_link ? *hal_.fcu_link : g_null_link, hal_.clock ? *hal_.clock : g_null_clock, fcu_config(cfg, hal), hal.tlog),
+      mode_(fcu_, mode_config(cfg)),
+      gcs_(fcu_, hal_.clock ? *hal_.clock : g_null_clock, gcs_config(cfg), hal_.gcs_link),
+      params_(cfg.control),
+      param_server_(params_),
       fcu_imu_(fcu_),
       fcu_range_(fcu_),
       vision_(vision_params(cfg)),
@@ -143,6 +164,12 @@ bool Application::init(std::string& err) {
     return false;
   }
   algo::FollowParams fp = cfg_.control;
+  // What a ground station tuned (PARAM_SET) in an earlier run overrides the YAML.
+  if (!cfg_.gcs.params_file.empty()) {
+    if (!params_.load(cfg_.gcs.params_file, err)) return false;
+    params_.apply(fp);
+  }
+  gcs_.set_param_server(&param_server_);
   if (fp.view.keep_in_view && !view_top(k, fp.view)) {
     err = "control.keep_in_view: the calibration gives no usable top image edge (principal point above the image?)";
     return false;
@@ -188,6 +215,7 @@ void Application::task_fcu_rx(void* self, const rt::TaskTick&) {
   auto& a = *static_cast<Application*>(self);
   if (a.hal_.on_fcu_rx) a.hal_.on_fcu_rx(a.hal_.hook_ctx);
   a.fcu_.poll_rx();
+  a.gcs_.poll_rx();  // the UDP ground station (non-blocking, bounded)
   a.record_attitude();
   a.handle_commands(a.clock().now_ns());
 }
@@ -229,6 +257,7 @@ algo::Attitude Application::attitude_at(std::int64_t t_ns) const {
 void Application::task_recorder(void* self, const rt::TaskTick&) {
   auto& a = *static_cast<Application*>(self);
   if (a.recorder_) (void)a.recorder_->flush();  // bounded: at most recorder.flush_kib
+  if (!a.cfg_.gcs.params_file.empty()) (void)a.params_.save_if_dirty(a.cfg_.gcs.params_file.c_str());
   if (a.hal_.on_recorder) a.hal_.on_recorder(a.hal_.hook_ctx);
 }
 
@@ -247,6 +276,17 @@ void Application::handle_commands(std::int64_t now) {
       case hal::mavlink::GroundCommandType::kSelectTrack:
         pending_select_ = {algo::SelectCommand::Kind::kSelectId, c.track_id, cfg_.select.policy};
         break;
+      case hal::mavlink::GroundCommandType::kSelectInBox: {
+        // The ground station's box around the target to follow (QGroundControl's drag).
+        const std::uint32_t id = track_in_box(c.x01, c.y01, c.x1_01, c.y1_01);
+        if (id == 0) {
+          (void)fcu_.send_statustext(hal::mavlink::kMavSeverityWarning, "Kestrel: no target in the box");
+          break;
+        }
+        pending_select_ = {algo::SelectCommand::Kind::kSelectId, id, cfg_.select.policy};
+        if (c.engage) follow_.engage(now);
+        break;
+      }
       case hal::mavlink::GroundCommandType::kSelectAtPoint: {
         // Nearest track to the image point (0..1) given by the ground station.
         const auto& cam = vision_.camera();
@@ -263,11 +303,37 @@ void Application::handle_commands(std::int64_t now) {
             }
           }
           if (id != 0) pending_select_ = {algo::SelectCommand::Kind::kSelectId, id, cfg_.select.policy};
+          if (id != 0 && c.engage) follow_.engage(now);
         }
         break;
       }
     }
   }
+}
+
+// The good track whose image position (normalized 0..1 of the frame) lies in the box, the one
+// nearest its centre if several; else the nearest within kBoxSlack of the box; 0: none.
+std::uint32_t Application::track_in_box(float x0, float y0, float x1, float y1) const {
+  constexpr float kBoxSlack = 0.05f;
+  const auto& cam = vision_.camera();
+  if (!cam.valid()) return 0;
+  const auto& k = cam.intrinsics();
+  const float cx = 0.5f * (x0 + x1), cy = 0.5f * (y0 + y1);
+  std::uint32_t best_id = 0;
+  float best_out = 1e9f, best_centre = 1e9f;
+  for (const auto& tr : vision_.output().tracks.tracks) {
+    if (!tr.good) continue;
+    const Eigen::Vector2d px = cam.project({tr.pos.x(), tr.pos.y()});
+    const float u = static_cast<float>(px.x() / k.width), v = static_cast<float>(px.y() / k.height);
+    const float dx = std::max({x0 - u, 0.0f, u - x1}), dy = std::max({y0 - v, 0.0f, v - y1});
+    const float out = std::hypot(dx, dy), centre = std::hypot(u - cx, v - cy);
+    if (out < best_out - 1e-6f || (std::abs(out - best_out) <= 1e-6f && centre < best_centre)) {
+      best_out = out;
+      best_centre = centre;
+      best_id = tr.id;
+    }
+  }
+  return best_out <= kBoxSlack ? best_id : 0;
 }
 
 algo::Attitude Application::attitude_now() const {
@@ -344,6 +410,12 @@ void Application::task_vision(void* self, const rt::TaskTick&) {
 void Application::task_control(void* self, const rt::TaskTick&) {
   auto& a = *static_cast<Application*>(self);
   const std::int64_t now = a.clock().now_ns();
+  // The safe point for tuned parameters: between two controller steps.
+  if (a.params_.take_changed()) {
+    algo::FollowParams p = a.follow_.params();
+    a.params_.apply(p);
+    if (a.follow_.retune(p) != algo::ControlStatus::kOk) a.params_.read_from(a.follow_.params());
+  }
   const VisionOutput& v = a.vision_.output();
   algo::TargetInput target;
   target.track = v.selection.target_ptr();
@@ -365,17 +437,24 @@ void Application::task_control(void* self, const rt::TaskTick&) {
   // The target's line of sight is rotated with the attitude at the frame's capture time.
   const algo::Attitude att = target.track != nullptr ? a.attitude_at(target.t_ns) : a.attitude_now();
   const algo::Setpoint& sp = a.follow_.step(target, att, a.height_now(), vel.valid ? &vel : nullptr, now);
-  a.send_setpoint(sp);
+  const bool sent = a.send_setpoint(sp);
+  // Mode switch / arming while engaged, hand-over (or the hold kept streaming) once stopped.
+  const bool engaged = sp.state == algo::FollowState::kAcquire || sp.state == algo::FollowState::kFollow ||
+                       sp.state == algo::FollowState::kLost;
+  a.mode_.step(now, engaged, sent);
   if (a.recorder_ || a.hal_.on_output)
     a.emit(AppRecordType::kAppSetpoint, now, encode_setpoint_record(sp, a.out_buf_.data()));
 }
 
-void Application::send_setpoint(const algo::Setpoint& sp) {
-  // Only engaged states command the vehicle; idle sends nothing (the autopilot keeps its mode).
-  if (sp.state == algo::FollowState::kIdle) return;
+bool Application::send_setpoint(const algo::Setpoint& sp) {
+  // Engaged states command the vehicle. Idle sends nothing, unless following stopped while the
+  // autopilot is still in OFFBOARD/GUIDED: then the hold keeps streaming (PX4 would fire its
+  // offboard-loss failsafe) until the autopilot is out of it (ModeManager).
+  const bool idle = sp.state == algo::FollowState::kIdle;
+  if (idle && !mode_.keep_streaming()) return false;
   hal::mavlink::SetpointInput in;
   bool ok = true;
-  if (sp.mode == algo::SetpointMode::kAccel) {
+  if (sp.mode == algo::SetpointMode::kAccel && !idle) {
     // With the heading law's yaw rate when it gives one (type_mask 1087), else accel only.
     const bool rate = sp.yaw_rate_valid && std::isfinite(sp.yaw_rate_rps);
     in.mode = rate ? hal::mavlink::SetpointMode::kAccelerationYawRate : hal::mavlink::SetpointMode::kAcceleration;
@@ -385,7 +464,7 @@ void Application::send_setpoint(const algo::Setpoint& sp) {
   } else {
     // kVelocity, and kHold as zero velocity + zero yaw rate (holds position, type_mask 1479).
     in.mode = hal::mavlink::SetpointMode::kVelocityYawRate;
-    const bool hold = sp.mode == algo::SetpointMode::kHold;
+    const bool hold = sp.mode == algo::SetpointMode::kHold || idle;
     for (int i = 0; i < 3; ++i) in.vel_ned_m_s[i] = hold ? 0.0f : sp.vel_ned[i];
     in.yaw_rate_rad_s = hold ? 0.0f : sp.yaw_rate_rps;
     ok = hold || (finite(sp.vel_ned) && std::isfinite(sp.yaw_rate_rps));
@@ -395,8 +474,8 @@ void Application::send_setpoint(const algo::Setpoint& sp) {
     in.mode = hal::mavlink::SetpointMode::kVelocityYawRate;
   }
   ++counters_.setpoints;
-  if (sp.mode == algo::SetpointMode::kHold || !ok) ++counters_.holds;
-  (void)fcu_.send_setpoint(in);
+  if (sp.mode == algo::SetpointMode::kHold || idle || !ok) ++counters_.holds;
+  return fcu_.send_setpoint(in) == FcuStatus::kOk;
 }
 
 void Application::task_fcu_tx(void* self, const rt::TaskTick&) {
@@ -405,6 +484,7 @@ void Application::task_fcu_tx(void* self, const rt::TaskTick&) {
     a.telemetry_div_ = 0;
     a.publish_telemetry();
   }
+  a.gcs_.step_tx();
   a.fcu_.step_tx();
 }
 
@@ -412,7 +492,8 @@ void Application::publish_telemetry() {
   const VisionOutput& v = vision_.output();
   hal::mavlink::TargetImageStatus st;
   const auto& cam = vision_.camera();
-  if (v.selection.has_target && cam.valid()) {
+  // Tracking, as the camera protocol means it: a selected target that Kestrel follows.
+  if (v.selection.has_target && cam.valid() && follow_.state() != algo::FollowState::kIdle) {
     const auto& k = cam.intrinsics();
     auto px = [&](float x, float y) { return cam.project({x, y}); };
     const Eigen::Vector2d c = px(v.selection.target.pos.x(), v.selection.target.pos.y());
@@ -427,7 +508,7 @@ void Application::publish_telemetry() {
     st.bottom_y = static_cast<float>(br.y() / k.height);
     st.radius = 0.5f * std::abs(st.bottom_x - st.top_x);
   }
-  (void)fcu_.publish_target(st);
+  gcs_.update_target(st);  // CAMERA_TRACKING_IMAGE_STATUS from the camera component, as requested
   for (const auto& tr : v.tracks.tracks) {
     if (tr.good) (void)fcu_.publish_track_debug(tr.id, tr.pos.x(), tr.pos.y(), tr.inlier_ratio);
   }

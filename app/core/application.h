@@ -27,6 +27,7 @@
 
 #include "algo/control/follow_controller.h"
 #include "app/core/app_config.h"
+#include "app/core/app_params.h"
 #include "app/core/app_recorder.h"
 #include "app/core/vision_pipeline.h"
 #include "hal/interfaces/camera.h"
@@ -35,6 +36,8 @@
 #include "hal/interfaces/rangefinder.h"
 #include "hal/mavlink/fcu_protocol.h"
 #include "hal/mavlink/fcu_sensors.h"
+#include "hal/mavlink/gcs_protocol.h"
+#include "hal/mavlink/mode_manager.h"
 #include "rtos_shim/clock/clock.h"
 #include "rtos_shim/executive/executive.h"
 
@@ -46,11 +49,13 @@ constexpr int kMaxFrameW = 1280, kMaxFrameH = 720;
 struct AppHal {
   hal::Camera* camera = nullptr;
   hal::FcuLink* fcu_link = nullptr;
+  hal::FcuLink* gcs_link = nullptr;       // a ground station over UDP (gcs.udp); nullptr: none
   rt::Clock* clock = nullptr;             // schedules the tasks (POSIX on the board, virtual in sim)
   rt::Clock* cost_clock = nullptr;        // measures task cost (default: clock)
   hal::Imu* imu = nullptr;                // nullptr: attitude from the FCU (ATTITUDE_QUATERNION)
   hal::Rangefinder* rangefinder = nullptr;  // nullptr: DISTANCE_SENSOR from the FCU
   hal::mavlink::TlogWriter* tlog = nullptr;
+  std::int64_t tlog_epoch_offset_us = 0;  // clock -> Unix time for .tlog stamps (UTC microseconds)
   std::int64_t (*profile_now_ns)() = nullptr;  // per-stage profiling clock (optional)
   // Platform hooks, called from the task table: on_fcu_rx from fcu_rx (e.g. poll a serial
   // rangefinder), on_recorder from recorder (flush logs). Bounded work only.
@@ -106,6 +111,9 @@ class Application {
   // The controller's parameters as init() gave them (control.* plus what the calibration sets).
   const algo::FollowParams& follow_params() const { return follow_.params(); }
   const hal::mavlink::FcuProtocol& fcu() const { return fcu_; }
+  const hal::mavlink::ModeManager& mode_manager() const { return mode_; }
+  const hal::mavlink::GcsProtocol& gcs() const { return gcs_; }
+  const TunableParams& tunables() const { return params_; }
   const AppCounters& counters() const { return counters_; }
   const hal::FrameView& last_frame() const { return frame_.view(); }
   std::uint64_t vision_frame_seq() const { return counters_.frames; }
@@ -125,9 +133,10 @@ class Application {
   static void task_recorder(void* self, const rt::TaskTick& t);
 
   void handle_commands(std::int64_t now);
+  std::uint32_t track_in_box(float x0, float y0, float x1, float y1) const;
   algo::Attitude attitude_now() const;
   algo::HeightSample height_now() const;
-  void send_setpoint(const algo::Setpoint& sp);
+  bool send_setpoint(const algo::Setpoint& sp);  // true: a setpoint went out
   void publish_telemetry();
   void emit(AppRecordType type, std::int64_t t_ns, std::size_t n);
   rt::Clock& clock() { return *hal_.clock; }
@@ -136,6 +145,10 @@ class Application {
   std::unique_ptr<AppRecorder> recorder_;  // before hal_: hal_ binds its decorators
   AppHal hal_{};
   hal::mavlink::FcuProtocol fcu_;
+  hal::mavlink::ModeManager mode_;
+  hal::mavlink::GcsProtocol gcs_;
+  TunableParams params_;                    // gains a GCS may tune (PARAM_SET), applied in control
+  hal::mavlink::ParamServer param_server_;  // ... served by gcs_ at the camera component
   hal::mavlink::FcuImuSource fcu_imu_;
   hal::mavlink::FcuRangefinder fcu_range_;
   VisionPipeline vision_;

@@ -35,12 +35,27 @@ fcu:
   allow_mode_switch: false
   # may arm
   allow_arm: false
+  # when following stops in OFFBOARD/GUIDED, switch to (with allow_mode_switch):
+  # none | loiter (PX4 AUTO.LOITER, Copter LOITER) | position (POSCTL, POSHOLD) | altitude
+  # (ALTCTL, ALT_HOLD); until then the hold setpoint keeps streaming
+  on_stop_mode: loiter
   # stamp attitude/IMU/position/range with the autopilot's own sample times (time_boot_ms,
   # time_usec) mapped onto the companion clock through the least-delay offset, instead of the
   # time the bytes were read (UART + polling delay, 3-11 ms; see hal/mavlink/fcu_clock_sync.h)
   time_sync: true
-  # path of a .tlog telemetry log (QGroundControl / MAVProxy read it)
+  # .tlog telemetry log (QGroundControl / MAVProxy read it), Unix-epoch stamps; each run
+  # writes a new DIR/NAME-YYYYMMDD-HHMMSS.tlog (UTC), rotated at gcs.tlog_max_mib; "" = off
   tlog: ""
+gcs:
+  # "HOST:PORT" of a ground station over UDP, quoted (e.g. "192.168.1.10:14550" for
+  # QGroundControl); Kestrel sends to it and accepts only from it; empty: the FCU's UART only
+  udp: ""
+  # MAVLink component id of Kestrel's camera (100..105; QGroundControl's tracking UI)
+  camera_component_id: 100
+  # file the parameters set over MAVLink (PARAM_SET) are kept in; empty: not kept
+  params_file: ""
+  # .tlog rotation: a new file when the current one reaches this size
+  tlog_max_mib: 64
 rangefinder:
   # fcu: DISTANCE_SENSOR (downward) from the autopilot | tfmini: serial TFmini
   source: fcu

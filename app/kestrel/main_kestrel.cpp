@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include <csignal>
+#include <ctime>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -19,8 +20,10 @@
 #include "app/core/application.h"
 #include "hal/linux/serial_port.h"
 #include "hal/linux/tfmini.h"
+#include "hal/linux/udp_link.h"
 #include "hal/linux/v4l2_camera.h"
 #include "hal/mavlink/tlog.h"
+#include "hal/mavlink/tlog_file.h"
 #include "hal/replay/y4m_camera.h"
 #include "rtos_shim/clock/clock.h"
 #include "rtos_shim/realtime/realtime.h"
@@ -42,7 +45,7 @@ void usage() {
 
 struct Platform {
   kestrel::hal::mavlink::TlogWriter tlog;
-  int tlog_fd = -1;
+  kestrel::hal::mavlink::TlogFile tlog_file;
   kestrel::hal::linux_hal::Tfmini* tfmini = nullptr;
 };
 
@@ -52,7 +55,7 @@ void poll_hook(void* ctx) {
 }
 void recorder_hook(void* ctx) {
   auto* p = static_cast<Platform*>(ctx);
-  if (p->tlog_fd >= 0 && p->tlog.size() > 0) (void)p->tlog.flush(p->tlog_fd);
+  if (p->tlog_file.is_open() && p->tlog.size() > 0) (void)p->tlog_file.flush(p->tlog);
 }
 
 }  // namespace
@@ -159,6 +162,15 @@ int main(int argc, char** argv) {
   app::AppHal h;
   h.camera = camera.get();
   h.fcu_link = &fcu_port;
+  static hal::linux_hal::UdpLink gcs_udp;
+  if (!cfg.gcs.udp.empty()) {
+    if (const auto us = gcs_udp.open(cfg.gcs.udp.c_str()); us != hal::linux_hal::UdpStatus::kOk) {
+      std::fprintf(stderr, "kestrel: gcs.udp %s: %s (%s)\n", cfg.gcs.udp.c_str(), hal::linux_hal::to_string(us),
+                   std::strerror(gcs_udp.last_errno()));
+      return 1;
+    }
+    h.gcs_link = &gcs_udp;
+  }
   h.clock = &clock;
   h.hook_ctx = &platform;
   h.on_fcu_rx = &poll_hook;
@@ -177,11 +189,20 @@ int main(int argc, char** argv) {
     h.rangefinder = tfmini.get();
   }
   if (!cfg.fcu.tlog.empty()) {
-    platform.tlog_fd = ::open(cfg.fcu.tlog.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
-    if (platform.tlog_fd < 0) {
-      std::fprintf(stderr, "kestrel: cannot open telemetry log %s: %s\n", cfg.fcu.tlog.c_str(), std::strerror(errno));
+    // Stamps in Unix-epoch microseconds (what QGroundControl / MAVProxy expect): the offset of
+    // the realtime clock from the monotonic one the loop runs on, taken once at start.
+    timespec rt_now{}, mono_now{};
+    ::clock_gettime(CLOCK_REALTIME, &rt_now);
+    ::clock_gettime(CLOCK_MONOTONIC, &mono_now);
+    h.tlog_epoch_offset_us = (static_cast<std::int64_t>(rt_now.tv_sec) - mono_now.tv_sec) * 1000000 +
+                             (static_cast<std::int64_t>(rt_now.tv_nsec) - mono_now.tv_nsec) / 1000;
+    if (!platform.tlog_file.open(cfg.fcu.tlog.c_str(), rt_now.tv_sec,
+                                 static_cast<std::uint64_t>(cfg.gcs.tlog_max_mib) << 20)) {
+      std::fprintf(stderr, "kestrel: cannot create telemetry log for %s: %s\n", cfg.fcu.tlog.c_str(),
+                   std::strerror(platform.tlog_file.errno_value()));
       return 1;
     }
+    std::printf("kestrel: telemetry log %s\n", platform.tlog_file.path());
     h.tlog = &platform.tlog;
   }
 
@@ -218,6 +239,6 @@ int main(int argc, char** argv) {
               static_cast<unsigned long long>(c.frames), static_cast<unsigned long long>(c.camera_errors),
               static_cast<unsigned long long>(c.frontend_rejects), static_cast<unsigned long long>(c.setpoints),
               static_cast<unsigned long long>(c.holds), static_cast<unsigned long long>(c.fcu_losses));
-  if (platform.tlog_fd >= 0) ::close(platform.tlog_fd);
+  platform.tlog_file.close();
   return 0;
 }

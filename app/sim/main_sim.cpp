@@ -29,6 +29,7 @@
 #include "app/eval/mot_metrics.h"
 #include "app/sim/malloc_counter.h"
 #include "app/sim/sim_report.h"
+#include "hal/linux/udp_link.h"
 #include "hal/mavlink/tlog.h"
 #include "hal/sim/scenario.h"
 #include "hal/sim/simulator.h"
@@ -48,6 +49,8 @@ struct Options {
   double duration = -1;
   std::string out;
   bool video = true;
+  bool realtime = false;
+  std::string gcs_udp;
 };
 
 void usage() {
@@ -58,6 +61,11 @@ void usage() {
       "  --duration  overrides the scenario's duration, seconds of virtual time\n"
       "  --out       output folder; default out/sim/<scenario>\n"
       "  --no-video  skip the annotated video\n"
+      "  --realtime  pace the virtual time with the wall clock (for a ground station)\n"
+      "  --gcs-udp HOST:PORT  a ground station over UDP, like a SITL: the simulated autopilot's\n"
+      "              streams and Kestrel's camera component; the GCS starts following (no\n"
+      "              scripted start), and the followed car's true image box is printed\n"
+      "              (\"truth t=.. box x0 y0 x1 y1\", normalized 0..1) twice a second\n"
       "  --list      list the bundled scenarios\n",
       KESTREL_SIM_SCENARIO_DIR);
 }
@@ -87,6 +95,8 @@ struct Run {
   std::FILE* trace = nullptr;  // KESTREL_SIM_TRACE=FILE: one line per vision frame (debugging)
   // The trace scores the frame vision processed, which is older than the one just captured.
   std::array<hs::FrameTruth, 4> trace_truth{};
+  bool print_truth = false;  // --gcs-udp: the followed car's image box on stdout
+  double next_truth_s = 0;
 };
 
 void on_frame(void* ctx, const hs::FrameTruth& truth, const hs::Renderer& r) {
@@ -123,6 +133,18 @@ void on_frame(void* ctx, const hs::FrameTruth& truth, const hs::Renderer& r) {
     s.visible = tt.visible;
   }
   s.state = static_cast<int>(run.app->follow_status().state);
+  if (run.print_truth && fi >= 0 && s.t_s >= run.next_truth_s) {
+    rep::HeapPause p;
+    run.next_truth_s = s.t_s + 0.5;
+    const hs::TargetTruth& tt = truth.targets[static_cast<std::size_t>(fi)];
+    const auto& k = r.camera().intrinsics();  // the sim camera is a pinhole unless a scenario says otherwise
+    auto u = [&](double x) { return (k.fx * x + k.cx) / k.width; };
+    auto v = [&](double y) { return (k.fy * y + k.cy) / k.height; };
+    std::printf("truth t=%.2f in_image=%d box %.4f %.4f %.4f %.4f vehicle %.2f %.2f %.2f state %d\n", s.t_s,
+                tt.in_image ? 1 : 0, u(tt.box_min.x()), v(tt.box_min.y()), u(tt.box_max.x()), v(tt.box_max.y()),
+                truth.p_ned.x(), truth.p_ned.y(), truth.p_ned.z(), s.state);
+    std::fflush(stdout);
+  }
   run.rec.on_capture(s, truth, r);
   if (run.trace != nullptr) run.trace_truth[truth.counter % run.trace_truth.size()] = truth;
   // The Application processed a new frame since the last capture: score its tracks.
@@ -225,6 +247,8 @@ int main(int argc, char** argv) {
     else if (a == "--duration") opt.duration = std::atof(need("--duration"));
     else if (a == "--out") opt.out = need("--out");
     else if (a == "--no-video") opt.video = false;
+    else if (a == "--realtime") opt.realtime = true;
+    else if (a == "--gcs-udp") opt.gcs_udp = need("--gcs-udp");
     else if (a == "--list") {
       std::printf("bundled scenarios in %s: square figure8 stop_and_go crossing occlusion fast gusts "
                   "straight_past_structure fault_camera fault_link fault_sensors\n", KESTREL_SIM_SCENARIO_DIR);
@@ -276,6 +300,20 @@ int main(int argc, char** argv) {
   app::apply_mount(cfg);
   if (sc.height_sp_m > 0) cfg.control.height.height_sp_m = static_cast<float>(sc.height_sp_m);
   cfg.fcu.dry_run = false;
+  static hal::linux_hal::UdpLink gcs_udp;
+  if (!opt.gcs_udp.empty()) {
+    // Like a SITL for a ground station: the GCS streams, and the GCS decides when to follow.
+    sc.sim.fcu.gcs_streams = true;
+    sc.sim.fcu.start_follow_s = -1;
+    sc.sim.fcu.restart_follow_s = -1;
+    cfg.auto_engage = false;
+    cfg.gcs.udp = opt.gcs_udp;
+    if (const auto us = gcs_udp.open(opt.gcs_udp.c_str()); us != hal::linux_hal::UdpStatus::kOk) {
+      std::fprintf(stderr, "kestrel-sim: --gcs-udp %s: %s\n", opt.gcs_udp.c_str(), hal::linux_hal::to_string(us));
+      return 2;
+    }
+    run.print_truth = true;
+  }
   for (double d : ki.dist) {
     if (d != 0.0) {
       std::fprintf(stderr, "kestrel-sim: note: the sim camera has lens distortion; Kestrel is configured as a "
@@ -298,6 +336,8 @@ int main(int argc, char** argv) {
   hal.clock = &sim->clock();
   hal.cost_clock = &cost_clock;
   hal.tlog = &tlog;
+  hal.tlog_epoch_offset_us = 1767225600LL * 1000000;  // virtual time 0 = 2026-01-01T00:00:00Z (deterministic)
+  if (gcs_udp.is_open()) hal.gcs_link = &gcs_udp;
   auto application = std::make_unique<app::Application>(cfg, hal);
   std::string err;
   if (!application->init(err)) {
@@ -330,9 +370,15 @@ int main(int argc, char** argv) {
   std::uint64_t heap0 = 0;
   bool armed = false;
   while (done < total) {
-    const std::uint64_t n = std::min(frames_per_s, total - done);
+    // --realtime: one minor frame at a time, then wait for the wall clock to catch up.
+    const std::uint64_t n = opt.realtime ? 1 : std::min(frames_per_s, total - done);
     ex.run_frames(n);
     done += n;
+    if (opt.realtime) {
+      const double ahead = done * app::kMinorUs * 1e-6 - (wall_s() - w0);
+      if (ahead > 0) ::usleep(static_cast<useconds_t>(ahead * 1e6));
+      if (done % frames_per_s != 0 && done < total) continue;
+    }
     if (!armed) {
       heap0 = rep::heap_count();
       rep::heap_counter_arm(true);

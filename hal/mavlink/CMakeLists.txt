@@ -3,5 +3,5 @@ kestrel_add_module(kestrel_hal_mavlink LAYER hal
   SOURCES message_table.cpp messages.cpp messages_gcs.cpp frame.cpp parser.cpp
   DEPS kestrel_rt_containers)
 kestrel_add_module(kestrel_hal_fcu LAYER hal
-  SOURCES fcu_protocol.cpp tlog.cpp
+  SOURCES fcu_protocol.cpp tlog.cpp tlog_file.cpp mode_manager.cpp param_protocol.cpp gcs_protocol.cpp
   DEPS kestrel_hal_mavlink kestrel_hal_interfaces kestrel_rt_clock kestrel_rt_containers)

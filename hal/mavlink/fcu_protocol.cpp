@@ -44,6 +44,15 @@ FcuStatus FcuProtocol::send(const M& m) {
   std::uint8_t buf[kMaxFrameLen];
   const std::size_t n = enc_.encode(m, buf, sizeof buf);
   if (n == 0) return FcuStatus::kInvalid;
+  return queue(M::kId, buf, n);
+}
+
+FcuStatus FcuProtocol::send_raw(const std::uint8_t* frame, std::size_t n) {
+  if (frame == nullptr || n == 0 || n > kMaxFrameLen) return FcuStatus::kInvalid;
+  return queue(0xFFFFFFFFu, frame, n);  // not ours: not shown to the observer again
+}
+
+FcuStatus FcuProtocol::queue(std::uint32_t msgid, const std::uint8_t* buf, std::size_t n) {
   if (tx_n_ + n > tx_.size()) {
     flush_tx();
     if (tx_n_ + n > tx_.size()) {
@@ -55,6 +64,7 @@ FcuStatus FcuProtocol::send(const M& m) {
   tx_n_ += n;
   ++stats_.tx_frames;
   if (tlog_ != nullptr) (void)tlog_->append(tlog_time_us(), buf, n);
+  if (observer_ != nullptr && msgid != 0xFFFFFFFFu) observer_->on_tx_frame(msgid, buf, n);
   flush_tx();
   return FcuStatus::kOk;
 }
@@ -96,6 +106,7 @@ void FcuProtocol::poll_rx() {
     parser_.parse(chunk, n, [this](const Frame& f) {
       if (tlog_ != nullptr) (void)tlog_->append(tlog_time_us(), f.raw.data(), f.raw_len);
       handle(f);
+      if (observer_ != nullptr) observer_->on_rx_frame(f);
     });
   }
 }
@@ -227,6 +238,7 @@ void FcuProtocol::ack(const CommandLong& c, std::uint8_t from_sys, std::uint8_t 
   a.target_system = from_sys;
   a.target_component = from_comp;
   (void)send(a);
+  dedup_.remember(c, from_sys, from_comp, clock_.now_ns(), result);
   if (result == kMavResultAccepted) {
     ++stats_.commands_accepted;
   } else {
@@ -241,6 +253,10 @@ void FcuProtocol::handle_command(const Frame& f) {
   if (c.target_system != me && c.target_system != 0) return;
   if (c.target_component != cfg_.component_id && c.target_component != 0) return;
   const bool to_me = c.target_component == cfg_.component_id;
+  if (std::uint8_t prev = 0; dedup_.retransmission(c, f.sysid, f.compid, clock_.now_ns(), prev)) {
+    ack(c, f.sysid, f.compid, prev);  // acknowledged again, not executed again
+    return;
+  }
   GroundCommand g;
   g.t_ns = clock_.now_ns();
   g.from_sysid = f.sysid;
@@ -384,7 +400,7 @@ FcuStatus FcuProtocol::send_setpoint(const SetpointInput& sp) {
   return s;
 }
 
-FcuStatus FcuProtocol::publish_target(const TargetImageStatus& t) {
+CameraTrackingImageStatus tracking_status_message(const TargetImageStatus& t) {
   CameraTrackingImageStatus m;
   m.target_data = kCameraTrackingTargetDataInStatus;
   if (!t.active) {
@@ -404,8 +420,10 @@ FcuStatus FcuProtocol::publish_target(const TargetImageStatus& t) {
     m.rec_bottom_x = t.bottom_x;
     m.rec_bottom_y = t.bottom_y;
   }
-  return send(m);
+  return m;
 }
+
+FcuStatus FcuProtocol::publish_target(const TargetImageStatus& t) { return send(tracking_status_message(t)); }
 
 FcuStatus FcuProtocol::publish_track_debug(std::uint32_t track_id, float x, float y, float z) {
   DebugVect m;
@@ -435,6 +453,14 @@ FcuStatus FcuProtocol::request_offboard() {
   } else {
     return FcuStatus::kNotConnected;
   }
+  return send_command(kMavCmdDoSetMode, p);
+}
+
+FcuStatus FcuProtocol::request_custom_mode(std::uint32_t mode, std::uint32_t sub_mode) {
+  if (!cfg_.allow_mode_switch) return FcuStatus::kNotPermitted;
+  if (link_state_ != LinkState::kAlive) return FcuStatus::kNotConnected;
+  const float p[7] = {static_cast<float>(kMavModeFlagCustomModeEnabled), static_cast<float>(mode),
+                      static_cast<float>(sub_mode), 0, 0, 0, 0};
   return send_command(kMavCmdDoSetMode, p);
 }
 

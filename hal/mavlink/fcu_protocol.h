@@ -27,6 +27,7 @@
 #include <cstdint>
 
 #include "hal/interfaces/fcu_link.h"
+#include "hal/mavlink/command_dedup.h"
 #include "hal/mavlink/fcu_clock_sync.h"
 #include "hal/mavlink/frame.h"
 #include "hal/mavlink/messages.h"
@@ -136,12 +137,14 @@ struct FcuDistance {
   bool valid = false;  // any sample received
 };
 
-enum class GroundCommandType : std::uint8_t { kStartFollow, kStopFollow, kSelectTrack, kSelectAtPoint };
+enum class GroundCommandType : std::uint8_t { kStartFollow, kStopFollow, kSelectTrack, kSelectAtPoint, kSelectInBox };
 
 struct GroundCommand {
   GroundCommandType type = GroundCommandType::kStopFollow;
   std::uint32_t track_id = 0;   // kStartFollow (0 = any), kSelectTrack
-  float x01 = 0, y01 = 0;       // kSelectAtPoint, image coordinates 0..1
+  float x01 = 0, y01 = 0;       // kSelectAtPoint, image coordinates 0..1; kSelectInBox top left
+  float x1_01 = 0, y1_01 = 0;   // kSelectInBox bottom right
+  bool engage = false;          // kSelectAtPoint / kSelectInBox: and follow it (camera tracking)
   std::int64_t t_ns = 0;
   std::uint8_t from_sysid = 0, from_compid = 0;
 };
@@ -153,6 +156,9 @@ struct TargetImageStatus {
   float top_x = 0, top_y = 0, bottom_x = 0, bottom_y = 0;
 };
 
+// CAMERA_TRACKING_IMAGE_STATUS for t: ACTIVE (rectangle, values in status) or IDLE (NaN fields).
+CameraTrackingImageStatus tracking_status_message(const TargetImageStatus& t);
+
 struct FcuStats {
   std::uint32_t tx_frames = 0;
   std::uint32_t tx_dropped = 0;  // queue full
@@ -163,6 +169,14 @@ struct FcuStats {
   std::uint32_t stream_requests_sent = 0;
   std::uint32_t streams_failed = 0;
   std::uint32_t lost_events = 0;
+};
+
+// Sees every frame on the FCU link (the GCS side: camera component, parameters, forwarding).
+class FcuObserver {
+ public:
+  virtual ~FcuObserver() = default;
+  virtual void on_rx_frame(const Frame& f) = 0;                                          // read from it
+  virtual void on_tx_frame(std::uint32_t msgid, const std::uint8_t* frame, std::size_t n) = 0;  // queued on it
 };
 
 class FcuProtocol {
@@ -183,9 +197,22 @@ class FcuProtocol {
   FcuStatus publish_track_debug(std::uint32_t track_id, float x, float y, float z);
   FcuStatus send_statustext(std::uint8_t severity, const char* text);
   FcuStatus request_offboard();
+  // MAV_CMD_DO_SET_MODE with custom mode `mode` (PX4: main mode, `sub_mode` its sub mode;
+  // ArduPilot: the vehicle's mode number, sub_mode unused). Gated like request_offboard().
+  FcuStatus request_custom_mode(std::uint32_t mode, std::uint32_t sub_mode = 0);
   FcuStatus request_arm(bool arm);
 
   bool pop_command(GroundCommand& out) { return commands_.pop_into(out) == rt::Status::kOk; }
+  // A command taken by another component of Kestrel (camera protocol): queued like ours.
+  bool push_command(const GroundCommand& g) { return commands_.push(g) == rt::Status::kOk; }
+  // Queues an encoded frame (another component's, or forwarded) on the FCU link and the .tlog.
+  FcuStatus send_raw(const std::uint8_t* frame, std::size_t n);
+  void set_observer(FcuObserver* o) { observer_ = o; }
+  // A COMMAND_LONG that arrived over another link (a GCS over UDP): the same checks and
+  // handling as one read from the FCU link (its ack goes out on the FCU link and to observers).
+  void handle_command_frame(const Frame& f) {
+    if (f.msgid == CommandLong::kId) handle_command(f);
+  }
 
   LinkState link_state() const { return link_state_; }
   bool fcu_alive() const { return link_state_ == LinkState::kAlive; }
@@ -206,6 +233,7 @@ class FcuProtocol {
   template <typename M>
   FcuStatus send(const M& m);
   FcuStatus send_command(std::uint16_t command, const float (&params)[7]);
+  FcuStatus queue(std::uint32_t msgid, const std::uint8_t* buf, std::size_t n);
   void flush_tx();
   void handle(const Frame& f);
   void handle_heartbeat(const Frame& f);
@@ -244,6 +272,8 @@ class FcuProtocol {
   FcuClockSync sync_ms_;  // time_boot_ms (attitude, local position, distance)
   FcuClockSync sync_us_;  // HIGHRES_IMU time_usec (its own time base on some autopilots)
   FcuStats stats_;
+  CommandDedup dedup_;
+  FcuObserver* observer_ = nullptr;
 };
 
 }  // namespace kestrel::hal::mavlink

@@ -3,11 +3,14 @@
 #include <algorithm>
 #include <cmath>
 
+#include "hal/mavlink/messages_gcs.h"
+
 namespace kestrel::hal::sim {
 namespace {
 namespace mv = kestrel::hal::mavlink;
 constexpr std::uint32_t kPx4MainPosctl = 3;
 constexpr std::uint32_t kPx4MainOffboard = 6;
+constexpr std::uint32_t kCopterGuided = 4, kCopterLoiter = 5;
 constexpr std::uint8_t kMavFrameBodyNed = 8;
 constexpr std::uint8_t kMavTypeQuadrotor = 2;
 std::int64_t period_of(double hz) { return hz > 0 ? static_cast<std::int64_t>(1e9 / hz) : 0; }
@@ -25,6 +28,8 @@ void SimFcu::init(const SimFcuConfig& cfg, FcuLink& link, const VehicleState& s0
   enc_ = mv::LinkEncoder(cfg.sysid, cfg.compid);
   rng_.reseed(seed, 501);
   mode_ = FcuMode::kHold;
+  hold_mode_ = cfg.autopilot == SimAutopilot::kPx4 ? kPx4MainPosctl << 16 : kCopterLoiter;
+  guided_holding_ = false;
   armed_ = true;
   faults_ = FcuFaultSwitches{};
   stats_ = SimFcuStats{};
@@ -35,8 +40,10 @@ void SimFcu::init(const SimFcuConfig& cfg, FcuLink& link, const VehicleState& s0
   yaw_sp_ = hold_yaw_;
   yaw_ff_ = 0;
   yaw_t_ns_ = -1;
-  const double rates[5] = {cfg.heartbeat_hz, cfg.attitude_hz, cfg.imu_hz, cfg.local_position_hz, cfg.distance_hz};
-  for (std::size_t i = 0; i < 5; ++i) {
+  const double g = cfg.gcs_streams ? 1.0 : 0.0;
+  const double rates[kStreams] = {cfg.heartbeat_hz, cfg.attitude_hz, cfg.imu_hz, cfg.local_position_hz,
+                                  cfg.distance_hz, 4 * g, 4 * g, 1 * g};
+  for (std::size_t i = 0; i < kStreams; ++i) {
     period_ns_[i] = period_of(rates[i]);
     next_ns_[i] = static_cast<std::int64_t>(i) * 1'000'000;  // stagger the streams by 1 ms
   }
@@ -96,6 +103,7 @@ void SimFcu::handle_setpoint(const mv::SetPositionTargetLocalNed& m, std::int64_
   sp_yaw_ = m.yaw;
   sp_yaw_rate_ = m.yaw_rate;
   last_sp_ns_ = now_ns;
+  guided_holding_ = false;
   if (mode_ != FcuMode::kOffboard && cfg_.auto_offboard) {
     mode_ = FcuMode::kOffboard;
     yaw_sp_ = yaw_of(truth.q_nb);
@@ -138,6 +146,20 @@ void SimFcu::handle(const mv::Frame& f, std::int64_t now_ns, const VehicleState&
       period_ns_[static_cast<std::size_t>(slot)] = static_cast<std::int64_t>(c.param2) * 1000;
       next_ns_[static_cast<std::size_t>(slot)] = now_ns;
     }
+  } else if (c.command == mv::kMavCmdDoSetMode && cfg_.autopilot == SimAutopilot::kArduCopter) {
+    const auto mode = static_cast<std::uint32_t>(c.param2);
+    if (mode == kCopterGuided) {
+      if (mode_ != FcuMode::kOffboard) ++stats_.mode_changes;
+      mode_ = FcuMode::kOffboard;
+      yaw_sp_ = yaw_of(truth.q_nb);
+      // GUIDED starts by holding where it is until a setpoint arrives.
+      sp_mask_ = 0xDF8;
+      sp_pos_ = truth.p;
+      guided_holding_ = true;
+    } else {
+      enter_hold(truth);
+      hold_mode_ = mode;
+    }
   } else if (c.command == mv::kMavCmdDoSetMode) {
     const auto main_mode = static_cast<std::uint32_t>(c.param2);
     if (main_mode == kPx4MainOffboard) {
@@ -150,6 +172,7 @@ void SimFcu::handle(const mv::Frame& f, std::int64_t now_ns, const VehicleState&
       }
     } else {
       enter_hold(truth);
+      hold_mode_ = (main_mode << 16) | (static_cast<std::uint32_t>(c.param3) << 24);
     }
   } else if (c.command == mv::kMavCmdComponentArmDisarm) {
     armed_ = c.param1 > 0.5f;
@@ -216,26 +239,34 @@ void SimFcu::step(std::int64_t now_ns, const VehicleState& truth, const World& w
       yaw_sp_ = hold_yaw_;
     }
   }
-  // Offboard loss: hover where we are.
-  if (mode_ == FcuMode::kOffboard &&
+  // Offboard loss: hover where we are (PX4 leaves OFFBOARD; ArduCopter stays in GUIDED).
+  if (mode_ == FcuMode::kOffboard && !guided_holding_ &&
       (last_sp_ns_ < 0 || now_ns - last_sp_ns_ > static_cast<std::int64_t>(cfg_.setpoint_timeout_s * 1e9))) {
-    enter_hold(truth);
+    if (cfg_.autopilot == SimAutopilot::kArduCopter) {
+      sp_mask_ = 0xDF8;  // position only: here
+      sp_pos_ = truth.p;
+      guided_holding_ = true;
+    } else {
+      enter_hold(truth);
+    }
     ++stats_.hold_fallbacks;
   }
   // Transmit due telemetry.
   const auto time_boot_ms = static_cast<std::uint32_t>(now_ns / 1'000'000);
-  for (std::size_t s = 0; s < 5; ++s) {
+  for (std::size_t s = 0; s < kStreams; ++s) {
     if (period_ns_[s] <= 0 || now_ns < next_ns_[s]) continue;
     next_ns_[s] += period_ns_[s];
     if (next_ns_[s] <= now_ns) next_ns_[s] = now_ns + period_ns_[s];
     if (faults_.telemetry_off) continue;
-    if (s == 0) {
+    if (s >= 5) {
+      send_gcs_stream(s, time_boot_ms, truth);
+    } else if (s == 0) {
       if (faults_.heartbeat_off) continue;
       mv::Heartbeat hb;
       hb.type = kMavTypeQuadrotor;
-      hb.autopilot = mv::kMavAutopilotPx4;
+      hb.autopilot = cfg_.autopilot == SimAutopilot::kPx4 ? mv::kMavAutopilotPx4 : mv::kMavAutopilotArdupilot;
       hb.base_mode = static_cast<std::uint8_t>(mv::kMavModeFlagCustomModeEnabled | (armed_ ? mv::kMavModeFlagSafetyArmed : 0));
-      hb.custom_mode = (mode_ == FcuMode::kOffboard ? kPx4MainOffboard : kPx4MainPosctl) << 16;
+      hb.custom_mode = custom_mode();
       hb.system_status = mv::kMavStateActive;
       send(hb);
       ++stats_.heartbeats;
@@ -304,6 +335,53 @@ void SimFcu::step(std::int64_t now_ns, const VehicleState& truth, const World& w
       send(ds);
       ++stats_.distance;
     }
+  }
+}
+
+std::uint32_t SimFcu::custom_mode() const {
+  if (mode_ != FcuMode::kOffboard) return hold_mode_;
+  return cfg_.autopilot == SimAutopilot::kPx4 ? kPx4MainOffboard << 16 : kCopterGuided;
+}
+
+void SimFcu::send_gcs_stream(std::size_t s, std::uint32_t time_boot_ms, const VehicleState& truth) {
+  if (s == 5) {
+    mv::AttitudeMsg a;
+    a.time_boot_ms = time_boot_ms;
+    const Eigen::Matrix3d R = truth.q_nb.toRotationMatrix();
+    a.roll = static_cast<float>(std::atan2(R(2, 1), R(2, 2)));
+    a.pitch = static_cast<float>(-std::asin(std::clamp(R(2, 0), -1.0, 1.0)));
+    a.yaw = static_cast<float>(yaw_of(truth.q_nb));
+    a.rollspeed = static_cast<float>(truth.omega_b.x());
+    a.pitchspeed = static_cast<float>(truth.omega_b.y());
+    a.yawspeed = static_cast<float>(truth.omega_b.z());
+    send(a);
+  } else if (s == 6) {
+    constexpr double kEarthR = 6378137.0, kDeg = 180.0 / 3.14159265358979323846;
+    mv::GlobalPositionInt g;
+    g.time_boot_ms = time_boot_ms;
+    const double lat = cfg_.home_lat_deg + truth.p.x() / kEarthR * kDeg;
+    const double lon = cfg_.home_lon_deg + truth.p.y() / (kEarthR * std::cos(cfg_.home_lat_deg / kDeg)) * kDeg;
+    g.lat = static_cast<std::int32_t>(std::lround(lat * 1e7));
+    g.lon = static_cast<std::int32_t>(std::lround(lon * 1e7));
+    g.relative_alt = static_cast<std::int32_t>(std::lround(-truth.p.z() * 1000));
+    g.alt = static_cast<std::int32_t>(std::lround(cfg_.home_alt_m * 1000)) + g.relative_alt;
+    g.vx = static_cast<std::int16_t>(std::clamp(std::lround(truth.v.x() * 100), -32767L, 32767L));
+    g.vy = static_cast<std::int16_t>(std::clamp(std::lround(truth.v.y() * 100), -32767L, 32767L));
+    g.vz = static_cast<std::int16_t>(std::clamp(std::lround(truth.v.z() * 100), -32767L, 32767L));
+    double hdg = yaw_of(truth.q_nb) * kDeg;
+    if (hdg < 0) hdg += 360;
+    g.hdg = static_cast<std::uint16_t>(std::lround(hdg * 100) % 36000);
+    send(g);
+  } else {
+    mv::SysStatus st;
+    // gyro, accel, mag, abs pressure, GPS, position control, motor outputs, AHRS
+    st.onboard_control_sensors_present = st.onboard_control_sensors_enabled =
+        st.onboard_control_sensors_health = 0x1 | 0x2 | 0x4 | 0x8 | 0x20 | 0x4000 | 0x8000 | 0x200000;
+    st.load = 300;
+    st.voltage_battery = 16200;
+    st.current_battery = 1500;
+    st.battery_remaining = 80;
+    send(st);
   }
 }
 

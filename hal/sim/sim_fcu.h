@@ -44,15 +44,24 @@ struct RangeNoise {
 };
 
 enum class FcuMode : std::uint8_t { kHold, kOffboard };
+// Which autopilot the simulated FCU plays: PX4 (OFFBOARD is custom main mode 6, refused without
+// a setpoint stream; offboard loss falls back to hold) or ArduCopter (GUIDED is mode 4, accepted
+// at once; without setpoints it holds position and stays in GUIDED).
+enum class SimAutopilot : std::uint8_t { kPx4, kArduCopter };
 
 struct SimFcuConfig {
   std::uint8_t sysid = 1, compid = 1;
+  SimAutopilot autopilot = SimAutopilot::kPx4;
   double setpoint_timeout_s = 1.0;
   bool auto_offboard = true;
   double vel_gain = 2.5;     // 1/s: velocity loop
   double pos_gain = 1.0;     // 1/s: position loop (hold, position setpoints)
   double accel_limit_m_s2 = 6.0;
   double heartbeat_hz = 1, attitude_hz = 50, imu_hz = 50, local_position_hz = 30, distance_hz = 20;
+  // What a ground station shows (ATTITUDE, GLOBAL_POSITION_INT at 4 Hz, SYS_STATUS at 1 Hz),
+  // like a SITL; off in the closed-loop scenarios (their UART timing stays as it was).
+  bool gcs_streams = false;
+  double home_lat_deg = 47.397742, home_lon_deg = 8.545594, home_alt_m = 488.0;
   ImuNoise imu;
   RangeNoise range;
   // Ground station relayed by the FCU: MAV_CMD_USER_1 (start following, param1 = track id 0)
@@ -93,6 +102,8 @@ class SimFcu {
   AccelCommand command(const VehicleState& truth) const;
 
   FcuMode mode() const { return mode_; }
+  // The custom_mode the HEARTBEAT reports (PX4: main mode << 16 | sub mode << 24).
+  std::uint32_t custom_mode() const;
   bool armed() const { return armed_; }
   const SimFcuStats& stats() const { return stats_; }
   const mavlink::ParserStats& rx_stats() const { return parser_.stats(); }
@@ -115,6 +126,8 @@ class SimFcu {
   bool follow_sent_ = false, restart_sent_ = false;
   SimRng rng_;
   FcuMode mode_ = FcuMode::kHold;
+  std::uint32_t hold_mode_ = 0;   // custom_mode reported in hold (POSCTL / LOITER at start)
+  bool guided_holding_ = false;   // ArduCopter: GUIDED without setpoints, holding position
   bool armed_ = true;
   FcuFaultSwitches faults_{};
   SimFcuStats stats_{};
@@ -130,9 +143,12 @@ class SimFcu {
   // rate both ignored, e.g. an acceleration-only setpoint, the last yaw setpoint is held).
   double yaw_sp_ = 0, yaw_ff_ = 0;
   std::int64_t yaw_t_ns_ = -1;
-  // Streams: period (ns; 0 = off) and next due time; 0 hb, 1 att, 2 imu, 3 lpos, 4 dist.
-  std::array<std::int64_t, 5> period_ns_{};
-  std::array<std::int64_t, 5> next_ns_{};
+  // Streams: period (ns; 0 = off) and next due time; 0 hb, 1 att, 2 imu, 3 lpos, 4 dist,
+  // 5 ATTITUDE, 6 GLOBAL_POSITION_INT, 7 SYS_STATUS (gcs_streams).
+  static constexpr std::size_t kStreams = 8;
+  std::array<std::int64_t, kStreams> period_ns_{};
+  std::array<std::int64_t, kStreams> next_ns_{};
+  void send_gcs_stream(std::size_t s, std::uint32_t time_boot_ms, const VehicleState& truth);
   // Sensor state.
   Eigen::Vector3d gyro_bias_ = Eigen::Vector3d::Zero(), accel_bias_ = Eigen::Vector3d::Zero();
   mavlink::AttitudeQuaternion last_att_{};

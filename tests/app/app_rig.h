@@ -174,6 +174,7 @@ struct AppRigOptions {
   bool auto_engage = true;
   bool dry_run = false;
   std::string record_dir;  // non-empty: recorder enabled into this folder
+  std::string params_file;  // gcs.params_file
   int max_file_mib = 64, max_files = 8, frame_decimation = 1;
   int flush_kib = 8192;
   int ring_mib = 32;
@@ -199,6 +200,7 @@ struct AppRig {
     cfg.camera.width = o.width;
     cfg.camera.height = o.height;
     cfg.auto_engage = o.auto_engage;
+    cfg.gcs.params_file = o.params_file;
     if (!o.record_dir.empty()) {
       cfg.recorder.enabled = true;
       cfg.recorder.dir = o.record_dir;

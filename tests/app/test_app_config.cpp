@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "app/config/calibration.h"
 #include "app/core/app_config.h"
 
 using namespace kestrel;
@@ -43,6 +44,33 @@ TEST_CASE("the shipped example config loads without errors and matches the modul
   REQUIRE(cfg.control.position.fd_seed == defaults.control.position.fd_seed);
   REQUIRE(cfg.select.reid_enabled);
   REQUIRE(cfg.mount.pitch_down_deg == 45.0);
+  REQUIRE(cfg.fcu.on_stop_mode == defaults.fcu.on_stop_mode);
+  REQUIRE(cfg.gcs.udp == defaults.gcs.udp);
+  REQUIRE(cfg.gcs.camera_component_id == defaults.gcs.camera_component_id);
+  REQUIRE(cfg.gcs.params_file == defaults.gcs.params_file);
+  REQUIRE(cfg.gcs.tlog_max_mib == defaults.gcs.tlog_max_mib);
+}
+
+TEST_CASE("the gcs section and fcu.on_stop_mode: values, errors that name the key") {
+  app::AppConfig cfg;
+  std::vector<std::string> errs;
+  REQUIRE(app::load_app_config(write("gcs_ok", "fcu:\n  on_stop_mode: position\ngcs:\n  udp: \"127.0.0.1:14550\"\n"
+                                               "  camera_component_id: 101\n  params_file: /tmp/p.txt\n"
+                                               "  tlog_max_mib: 8\n"),
+                               cfg, errs));
+  REQUIRE(cfg.fcu.on_stop_mode == kestrel::hal::mavlink::StopMode::kPosition);
+  REQUIRE(cfg.gcs.udp == "127.0.0.1:14550");
+  REQUIRE(cfg.gcs.camera_component_id == 101);
+  REQUIRE(cfg.gcs.params_file == "/tmp/p.txt");
+  REQUIRE(cfg.gcs.tlog_max_mib == 8);
+  app::AppConfig bad;
+  errs.clear();
+  REQUIRE_FALSE(app::load_app_config(write("gcs_bad", "fcu:\n  on_stop_mode: land\ngcs:\n  udp: localhost\n"
+                                                      "  camera_component_id: 191\n"),
+                                     bad, errs));
+  REQUIRE(has(errs, "fcu.on_stop_mode: 'land' is not one of none | loiter | position | altitude"));
+  REQUIRE(has(errs, "gcs.udp: 'localhost' is not HOST:PORT"));
+  REQUIRE(has(errs, "gcs.camera_component_id:"));
 }
 
 TEST_CASE("config values are read with their types") {
@@ -240,4 +268,63 @@ TEST_CASE("the stationary section: the example gives the firmware defaults, valu
   REQUIRE(has(errs, "stationary.min_members:"));
   REQUIRE(has(errs, "stationary.alive_frac:"));
   REQUIRE(has(errs, "stationary.ncc: unknown key"));
+}
+
+TEST_CASE("calibration: ROS camera_calibration ost.yaml (no %YAML header), OpenCV's format, models") {
+  auto file = [](const char* name, const std::string& body) {
+    const std::string p = std::string("/tmp/kestrel_cal_") + name + ".yaml";
+    std::ofstream(p) << body;
+    return p;
+  };
+  const std::string ros_head =
+      "image_width: 640\nimage_height: 480\ncamera_name: narrow_stereo\ncamera_matrix:\n  rows: 3\n  cols: 3\n"
+      "  data: [500.5, 0, 320.25, 0, 501.5, 240.75, 0, 0, 1]\n";
+  const std::string ros_tail =
+      "rectification_matrix:\n  rows: 3\n  cols: 3\n  data: [1, 0, 0, 0, 1, 0, 0, 0, 1]\n"
+      "projection_matrix:\n  rows: 3\n  cols: 4\n  data: [500, 0, 320, 0, 0, 500, 240, 0, 0, 0, 1, 0]\n";
+  algo::CameraIntrinsics k;
+  std::string err;
+  // plumb_bob, as the ROS calibrator writes it.
+  REQUIRE(app::load_calibration(file("ros_pb", ros_head + "distortion_model: plumb_bob\ndistortion_coefficients:\n"
+                                               "  rows: 1\n  cols: 5\n  data: [-0.1, 0.02, 0.001, -0.002, 0.003]\n" + ros_tail),
+                                k, err));
+  REQUIRE(k.width == 640);
+  REQUIRE(k.fx == 500.5);
+  REQUIRE(k.fy == 501.5);
+  REQUIRE(k.cx == 320.25);
+  REQUIRE(k.cy == 240.75);
+  REQUIRE(k.dist[0] == -0.1);
+  REQUIRE(k.dist[4] == 0.003);
+  // rational_polynomial: 8 terms, taken when k4..k6 are zero, refused (clearly) otherwise.
+  REQUIRE(app::load_calibration(file("ros_rp0", ros_head + "distortion_model: rational_polynomial\n"
+                                                "distortion_coefficients:\n  rows: 1\n  cols: 8\n"
+                                                "  data: [-0.1, 0.02, 0, 0, 0.003, 0, 0, 0]\n"),
+                                k, err));
+  REQUIRE(k.dist[4] == 0.003);
+  REQUIRE_FALSE(app::load_calibration(file("ros_rp1", ros_head + "distortion_model: rational_polynomial\n"
+                                                      "distortion_coefficients:\n  rows: 1\n  cols: 8\n"
+                                                      "  data: [-0.1, 0.02, 0, 0, 0.003, 0.5, 0, 0]\n"),
+                                      k, err));
+  REQUIRE(err.find("rational_polynomial k4..k6") != std::string::npos);
+  // equidistant (fisheye): refused with a message that says so, never used as Brown-Conrady.
+  REQUIRE_FALSE(app::load_calibration(file("ros_eq", ros_head + "distortion_model: equidistant\n"
+                                                     "distortion_coefficients:\n  rows: 1\n  cols: 4\n"
+                                                     "  data: [0.1, 0.01, 0.001, 0.0001]\n"),
+                                      k, err));
+  REQUIRE(err.find("equidistant") != std::string::npos);
+  REQUIRE(err.find("fisheye") != std::string::npos);
+  // OpenCV's own format still loads.
+  REQUIRE(app::load_calibration(file("cv", "%YAML:1.0\n---\nimage_width: 640\nimage_height: 480\n"
+                                           "camera_matrix: !!opencv-matrix\n  rows: 3\n  cols: 3\n  dt: d\n"
+                                           "  data: [ 400., 0., 319.5, 0., 400., 239.5, 0., 0., 1. ]\n"
+                                           "distortion_coefficients: !!opencv-matrix\n  rows: 1\n  cols: 5\n  dt: d\n"
+                                           "  data: [ 0.05, -0.01, 0., 0., 0. ]\n"),
+                                k, err));
+  REQUIRE(k.fx == 400.0);
+  REQUIRE(k.dist[0] == 0.05);
+  // A malformed matrix names the key.
+  REQUIRE_FALSE(app::load_calibration(file("bad", "image_width: 640\nimage_height: 480\ncamera_matrix:\n  rows: 3\n"
+                                                  "  cols: 3\n  data: [1, 2]\n"),
+                                      k, err));
+  REQUIRE(err.find("camera_matrix") != std::string::npos);
 }

@@ -30,6 +30,7 @@ using Autopilot = test::RigAutopilot;
 
 struct Outgoing {
   int heartbeats = 0, setpoints = 0, holds = 0, nonfinite = 0, acks_accepted = 0, tracking_status = 0;
+  int camera_heartbeats = 0;  // Kestrel's camera component (GCS side)
   std::uint16_t last_mask = 0;
 };
 
@@ -37,10 +38,11 @@ Outgoing decode(const std::vector<std::uint8_t>& bytes) {
   Outgoing o;
   mav::Parser p;
   p.parse(bytes.data(), bytes.size(), [&](const mav::Frame& f) {
+    if (f.compid == 100 && f.msgid == mav::Heartbeat::kId) ++o.camera_heartbeats;
+    if (f.compid == 100 && f.msgid == 275) ++o.tracking_status;
     if (f.compid != mav::kMavCompIdOnboardComputer) return;
     if (f.msgid == mav::Heartbeat::kId) ++o.heartbeats;
     if (f.msgid == mav::CommandAck::kId && f.as<mav::CommandAck>().result == mav::kMavResultAccepted) ++o.acks_accepted;
-    if (f.msgid == 275) ++o.tracking_status;
     if (f.msgid == mav::SetPositionTargetLocalNed::kId) {
       const auto sp = f.as<mav::SetPositionTargetLocalNed>();
       ++o.setpoints;
@@ -94,7 +96,8 @@ TEST_CASE("dry run: heartbeats and telemetry go out, never a setpoint, even when
   r.run_s(3.0);
   const Outgoing o = decode(r.link.from_kestrel);
   REQUIRE(o.heartbeats >= 3);
-  REQUIRE(o.tracking_status >= 20);
+  REQUIRE(o.camera_heartbeats >= 3);
+  REQUIRE(o.tracking_status == 0);  // CAMERA_TRACKING_IMAGE_STATUS only when a GCS asks for it
   REQUIRE(o.setpoints == 0);
   REQUIRE(r.app->counters().frames >= 110);
   REQUIRE(r.app->executive().totals().frames_skipped == 0);

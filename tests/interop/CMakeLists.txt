@@ -7,3 +7,13 @@ add_test(NAME interop_mavlink
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_interop.sh ${CMAKE_CROSSCOMPILING_EMULATOR}
                  $<TARGET_FILE:interop_tool>)
 set_tests_properties(interop_mavlink PROPERTIES LABELS interop SKIP_RETURN_CODE 77 TIMEOUT 300)
+
+# A ground station (node-mavlink) doing QGroundControl's camera-tracking sequence over UDP on
+# loopback against kestrel-sim --realtime --gcs-udp (gcs_emulator.js says what it checks). Real
+# time: not under emulation or the sanitizers, where the sim cannot keep the pace.
+if(TARGET kestrel-sim AND NOT CMAKE_CROSSCOMPILING AND NOT KESTREL_SANITIZE)
+  add_test(NAME interop_gcs_udp
+           COMMAND ${CMAKE_COMMAND} -E env KESTREL_GCS_OUT=${CMAKE_CURRENT_BINARY_DIR}/out_gcs_udp
+                   bash ${CMAKE_CURRENT_SOURCE_DIR}/run_interop.sh --script gcs_emulator.js $<TARGET_FILE:kestrel-sim>)
+  set_tests_properties(interop_gcs_udp PROPERTIES LABELS interop SKIP_RETURN_CODE 77 TIMEOUT 180)
+endif()

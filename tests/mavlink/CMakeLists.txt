@@ -1,2 +1,2 @@
-kestrel_add_test(test_mavlink SOURCES test_codec.cpp test_fcu_protocol.cpp test_clock_sync.cpp
+kestrel_add_test(test_mavlink SOURCES test_codec.cpp test_fcu_protocol.cpp test_clock_sync.cpp test_mode_manager.cpp test_gcs_protocol.cpp test_tlog_file.cpp
   DEPS kestrel_hal_mavlink kestrel_hal_fcu)

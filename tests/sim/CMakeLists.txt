@@ -1,5 +1,5 @@
 kestrel_add_test(test_sim_world SOURCES test_sim_world.cpp DEPS kestrel_hal_sim)
-kestrel_add_test(test_sim_fcu SOURCES test_sim_fcu.cpp DEPS kestrel_hal_sim kestrel_hal_fcu)
+kestrel_add_test(test_sim_fcu SOURCES test_sim_fcu.cpp test_mode_switch.cpp DEPS kestrel_hal_sim kestrel_hal_fcu)
 
 # Closed-loop scenarios (label `sim`): kestrel-sim on each bundled scenario, shortened, then the
 # figures of its summary.json checked by run_sim_check.cmake. `ctest -L sim` runs them.

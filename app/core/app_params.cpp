@@ -1,0 +1,114 @@
+#include "app/core/app_params.h"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+
+namespace kestrel::app {
+namespace {
+
+struct Def {
+  const char* name;  // <= 16 characters (PARAM_VALUE param_id)
+  float lo, hi;      // the YAML key's range (app_config.cpp read_control)
+};
+// control.k1, k2, k_yaw, accel_max_mps2, vel_max_mps, height_sp_m
+constexpr std::array<Def, TunableParams::kCount> kDefs{{
+    {"KST_K1", 0.05f, 10.0f},
+    {"KST_K2", 0.05f, 10.0f},
+    {"KST_K_YAW", 0.05f, 20.0f},
+    {"KST_ACCEL_MAX", 0.1f, 20.0f},
+    {"KST_VEL_MAX", 0.1f, 30.0f},
+    {"KST_HEIGHT_SP", 0.5f, 120.0f},
+}};
+
+}  // namespace
+
+void TunableParams::read_from(const algo::FollowParams& p) {
+  v_ = {p.position.k1, p.position.k2, p.heading.k_yaw, p.position.accel_max_mps2, p.position.vel_max_mps,
+        p.height.height_sp_m};
+}
+
+void TunableParams::apply(algo::FollowParams& p) const {
+  p.position.k1 = v_[0];
+  p.position.k2 = v_[1];
+  p.heading.k_yaw = v_[2];
+  p.position.accel_max_mps2 = v_[3];
+  p.position.vel_max_mps = v_[4];
+  p.height.height_sp_m = v_[5];
+}
+
+const char* TunableParams::name(std::size_t i) const { return i < kCount ? kDefs[i].name : ""; }
+
+int TunableParams::find(const char* name) const {
+  for (std::size_t i = 0; i < kCount; ++i)
+    if (std::strncmp(name, kDefs[i].name, 16) == 0) return static_cast<int>(i);
+  return -1;
+}
+
+hal::mavlink::ParamSetStatus TunableParams::set(std::size_t i, float v) {
+  if (i >= kCount) return hal::mavlink::ParamSetStatus::kUnknown;
+  if (!(v >= kDefs[i].lo && v <= kDefs[i].hi)) return hal::mavlink::ParamSetStatus::kOutOfRange;  // NaN too
+  if (v != v_[i]) {
+    v_[i] = v;
+    changed_ = dirty_ = true;
+  }
+  return hal::mavlink::ParamSetStatus::kOk;
+}
+
+bool TunableParams::load(const std::string& path, std::string& err) {
+  std::ifstream in(path);
+  if (!in) return true;  // nothing tuned yet
+  std::array<float, kCount> v = v_;
+  std::string line;
+  int no = 0;
+  while (std::getline(in, line)) {
+    ++no;
+    std::istringstream ls(line);
+    std::string name;
+    double x = 0;
+    if (!(ls >> name) || name[0] == '#') continue;
+    const int i = find(name.c_str());
+    if (i < 0 || !(ls >> x) || !(x >= kDefs[static_cast<std::size_t>(i)].lo && x <= kDefs[static_cast<std::size_t>(i)].hi)) {
+      err = path + ":" + std::to_string(no) + ": '" + line + "' is not a known parameter with a value in range";
+      return false;
+    }
+    v[static_cast<std::size_t>(i)] = static_cast<float>(x);
+  }
+  v_ = v;
+  return true;
+}
+
+bool TunableParams::save_if_dirty(const char* path) {
+  if (!dirty_ || path == nullptr || path[0] == '\0') return true;
+  char tmp[512];
+  if (std::snprintf(tmp, sizeof tmp, "%s.tmp", path) >= static_cast<int>(sizeof tmp)) return false;
+  char text[kCount * 48];
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < kCount; ++i)
+    n += static_cast<std::size_t>(std::snprintf(text + n, sizeof text - n, "%s %.9g\n", kDefs[i].name,
+                                                static_cast<double>(v_[i])));
+  const int fd = ::open(tmp, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) return false;
+  std::size_t done = 0;
+  while (done < n) {
+    const ssize_t w = ::write(fd, text + done, n - done);
+    if (w < 0) {
+      ::close(fd);
+      return false;
+    }
+    done += static_cast<std::size_t>(w);
+  }
+  const bool ok = ::fsync(fd) == 0;
+  ::close(fd);
+  if (!ok || ::rename(tmp, path) != 0) return false;
+  dirty_ = false;
+  ++saves_;
+  return true;
+}
+
+}  // namespace kestrel::app
