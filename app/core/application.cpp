@@ -257,6 +257,7 @@ algo::Attitude Application::attitude_at(std::int64_t t_ns) const {
 void Application::task_recorder(void* self, const rt::TaskTick&) {
   auto& a = *static_cast<Application*>(self);
   if (a.recorder_) (void)a.recorder_->flush();  // bounded: at most recorder.flush_kib
+  a.gcs_.flush_udp();  // the UDP ground station's datagrams (socket calls off the FCU tasks)
   if (!a.cfg_.gcs.params_file.empty()) (void)a.params_.save_if_dirty(a.cfg_.gcs.params_file.c_str());
   if (a.hal_.on_recorder) a.hal_.on_recorder(a.hal_.hook_ctx);
 }

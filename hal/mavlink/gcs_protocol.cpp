@@ -42,13 +42,41 @@ GcsProtocol::~GcsProtocol() { fcu_.set_observer(nullptr); }
 void GcsProtocol::write(const std::uint8_t* frame, std::size_t n, Route r) {
   if ((r & kToFcu) != 0) (void)fcu_.send_raw(frame, n);
   if ((r & kToUdp) != 0 && udp_ != nullptr) {
-    std::size_t w = 0;
-    if (udp_->write(frame, n, w) == LinkStatus::kOk && w == n) {
-      ++stats_.udp_tx_frames;
-    } else {
+    if (udp_n_ + n > kUdpQueue) {
       ++stats_.udp_tx_dropped;
+      return;
     }
+    std::memcpy(udp_buf_ + udp_n_, frame, n);
+    udp_n_ += n;
   }
+}
+
+namespace {
+// Length of the MAVLink frame starting at p (whole frames only are ever queued).
+std::size_t frame_length(const std::uint8_t* p) {
+  if (p[0] == kMagicV2) return kHeaderLenV2 + p[1] + kChecksumLen + ((p[2] & kIflagSigned) ? kSignatureLen : 0);
+  return kHeaderLenV1 + p[1] + kChecksumLen;
+}
+}  // namespace
+
+void GcsProtocol::flush_udp() {
+  std::size_t start = 0;
+  while (udp_ != nullptr && start < udp_n_) {
+    std::size_t end = start, frames = 0;
+    while (end < udp_n_ && end - start + frame_length(udp_buf_ + end) <= kDatagram) {
+      end += frame_length(udp_buf_ + end);
+      ++frames;
+    }
+    std::size_t w = 0;
+    if (udp_->write(udp_buf_ + start, end - start, w) == LinkStatus::kOk && w == end - start) {
+      stats_.udp_tx_frames += static_cast<std::uint32_t>(frames);
+      ++stats_.udp_datagrams;
+    } else {
+      stats_.udp_tx_dropped += static_cast<std::uint32_t>(frames);
+    }
+    start = end;
+  }
+  udp_n_ = 0;
 }
 
 template <typename M>

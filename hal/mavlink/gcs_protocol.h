@@ -36,7 +36,7 @@ struct GcsConfig {
 };
 
 struct GcsStats {
-  std::uint32_t udp_rx_frames = 0, udp_tx_frames = 0, udp_tx_dropped = 0;
+  std::uint32_t udp_rx_frames = 0, udp_tx_frames = 0, udp_tx_dropped = 0, udp_datagrams = 0;
   std::uint32_t forwarded_to_fcu = 0, forwarded_to_udp = 0;
   std::uint32_t camera_info_sent = 0, tracking_status_sent = 0;
   std::uint32_t commands_accepted = 0, commands_rejected = 0, retransmissions = 0;
@@ -46,6 +46,8 @@ struct GcsStats {
 class GcsProtocol final : public FcuObserver {
  public:
   static constexpr std::size_t kMaxUdpRxPerPoll = 16 * 1024;
+  static constexpr std::size_t kUdpQueue = 16 * 1024;  // frames waiting for flush_udp()
+  static constexpr std::size_t kDatagram = 1400;       // whole frames per datagram, at most
 
   // udp: the ground station's link (nullptr: none); the FCU protocol's observer is set to this.
   GcsProtocol(FcuProtocol& fcu, const rt::Clock& clock, const GcsConfig& cfg, FcuLink* udp = nullptr);
@@ -56,6 +58,10 @@ class GcsProtocol final : public FcuObserver {
   void set_param_server(ParamServer* p) { params_ = p; }
   void poll_rx();  // the UDP link: read, parse, handle (bounded)
   void step_tx();  // camera HEARTBEAT, tracking status and parameter list when due
+  // Sends the frames queued for the UDP link as datagrams of whole frames (<= kDatagram bytes).
+  // Sockets cost CPU per call (a loopback send does the receiver's work too): call it from a
+  // low-priority task (the Application's recorder task, 10 Hz), not from fcu_rx / fcu_tx.
+  void flush_udp();
   // The followed target now (image coordinates 0..1); sent per the requested interval.
   void update_target(const TargetImageStatus& t) { target_ = t; }
 
@@ -96,6 +102,11 @@ class GcsProtocol final : public FcuObserver {
   Route status_route_ = kToBoth;
   std::int64_t next_hb_ns_ = 0;
   GcsStats stats_{};
+  // Frames for the UDP link wait here (whole frames) until flush_udp(); a full queue drops the
+  // frame (counted in udp_tx_dropped), never blocks. 16 KiB: 1.6 s of the forwarded streams.
+  static_assert(kMaxFrameLen <= kDatagram);
+  std::uint8_t udp_buf_[kUdpQueue] = {};
+  std::size_t udp_n_ = 0;
 };
 
 }  // namespace kestrel::hal::mavlink

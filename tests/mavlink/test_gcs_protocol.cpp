@@ -92,6 +92,7 @@ struct Rig {
       g->poll_rx();
       g->step_tx();
       fcu->step_tx();
+      g->flush_udp();
       clock.advance_ns(10 * rt::kNsPerMs);
     }
   }
