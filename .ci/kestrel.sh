@@ -16,7 +16,7 @@ log() { printf '\n\033[1m== %s\033[0m  (%s)\n' "$*" "$(date +%T)"; }
 
 host_pkgs=(build-essential cmake ninja-build pkg-config libeigen3-dev libopencv-core-dev
            libopencv-imgproc-dev libopencv-video-dev libopencv-calib3d-dev catch2 valgrind)
-test_pkgs=(clang-14 libclang-rt-14-dev nodejs npm qemu-user
+test_pkgs=(clang-14 libclang-rt-14-dev nodejs npm qemu-user ffmpeg
            crossbuild-essential-arm64 crossbuild-essential-armhf
            libopencv-core-dev:arm64 libopencv-imgproc-dev:arm64 libopencv-video-dev:arm64
            libopencv-core-dev:armhf libopencv-imgproc-dev:armhf libopencv-video-dev:armhf)

@@ -62,6 +62,8 @@ Tracker::Tracker(const TrackerParams& params) : p_(params), window_(kMaxWindowSc
   if (!(std::isfinite(p_.partial_var_scale) && p_.partial_var_scale >= 0.0)) { p_.partial_var_scale = d.partial_var_scale; bad = true; }
   if (!(p_.extent_shrink_alpha > 0.0 && p_.extent_shrink_alpha <= 1.0)) { p_.extent_shrink_alpha = d.extent_shrink_alpha; bad = true; }
   if (!(std::isfinite(p_.birth_meas_vel_var) && p_.birth_meas_vel_var >= 0.0)) { p_.birth_meas_vel_var = d.birth_meas_vel_var; bad = true; }
+  if (!(std::isfinite(p_.designated_max_area) && p_.designated_max_area > 0.0)) { p_.designated_max_area = d.designated_max_area; bad = true; }
+  if (!(std::isfinite(p_.designated_consume_scale) && p_.designated_consume_scale > 0.0)) { p_.designated_consume_scale = d.designated_consume_scale; bad = true; }
   if (!(std::isfinite(p_.meas_var_floor) && p_.meas_var_floor >= 0.0)) { p_.meas_var_floor = d.meas_var_floor; bad = true; }
   if (!(p_.pda_detection_prob > 0.0 && p_.pda_detection_prob <= 1.0)) { p_.pda_detection_prob = d.pda_detection_prob; bad = true; }
   if (!(p_.good_inlier_ratio >= 0.0 && p_.good_inlier_ratio <= 1.0)) { p_.good_inlier_ratio = d.good_inlier_ratio; bad = true; }
@@ -179,12 +181,29 @@ Mat2 Tracker::meas_cov(const Track& t, const ScanMeas& m) const {
   return R;
 }
 
+int Tracker::find_id(std::uint32_t id) const {
+  if (id == 0) return -1;
+  for (std::size_t i = 0; i < bank_.size(); ++i)
+    if (bank_[i].id == id) return static_cast<int>(i);
+  return -1;
+}
+
+bool Tracker::fits_designated(const Track& t, const ScanMeas& m) const {
+  if (t.id == 0 || t.id != designated_id_) return true;
+  if (designated_box_ == nullptr) return false;
+  const Box& b = *designated_box_;
+  const double a = static_cast<double>(m.box.x1 - m.box.x0) * static_cast<double>(m.box.y1 - m.box.y0);
+  return m.z.x() >= b.x0 && m.z.x() <= b.x1 && m.z.y() >= b.y0 && m.z.y() <= b.y1 &&
+         a <= p_.designated_max_area * static_cast<double>(b.width()) * static_cast<double>(b.height());
+}
+
 void Tracker::associate_gnn(std::int64_t t_ns) {
   const std::size_t rows = bank_.size(), cols = meas_.size();
   if (rows == 0 || cols == 0) return;
   (void)gnn_.reset(rows, cols);  // sizes are within the capacities by construction
   for (std::size_t i = 0; i < rows; ++i) {
     for (std::size_t j = 0; j < cols; ++j) {
+      if (!fits_designated(bank_[i], meas_[j])) continue;
       Vec2 nu;
       Mat2 S;
       kf_innovation(bank_[i].x, bank_[i].P, meas_[j].z, meas_cov(bank_[i], meas_[j]), nu, S);
@@ -218,6 +237,7 @@ void Tracker::associate_pda(std::int64_t t_ns) {
     std::size_t best_j = 0;
     Mat2 S = t.P.topLeftCorner<2, 2>();
     for (std::size_t j = 0; j < meas_.size(); ++j) {
+      if (!fits_designated(t, meas_[j])) continue;
       Vec2 nu;
       kf_innovation(t.x, t.P, meas_[j].z, meas_cov(t, meas_[j]), nu, S);
       const double d2 = mahalanobis2(nu, S);
@@ -297,13 +317,14 @@ bool Tracker::initialize(std::int64_t t_ns, bool& bank_full) {
   std::size_t worst = 0;
   double worst_rating = 1e300;
   for (std::size_t i = 0; i < bank_.size(); ++i) {
+    if (bank_[i].id != 0 && bank_[i].id == designated_id_) continue;  // the user's target stays
     const double r = rating(bank_[i], t_ns);
     if (r < worst_rating) {
       worst_rating = r;
       worst = i;
     }
   }
-  if (rating(tr, t_ns) > worst_rating) {
+  if (worst_rating < 1e300 && rating(tr, t_ns) > worst_rating) {
     bank_[worst] = tr;
     ++stats_.tracks_pruned;
     ++stats_.tracks_born;
@@ -354,7 +375,8 @@ void Tracker::manage(std::int64_t t_ns) {
       const Track& a = bank_[i];
       const Track& b = bank_[j];
       bool keep_i;
-      if (a.id != 0 && b.id != 0) keep_i = a.id < b.id;
+      if (designated_id_ != 0 && (a.id == designated_id_ || b.id == designated_id_)) keep_i = a.id == designated_id_;
+      else if (a.id != 0 && b.id != 0) keep_i = a.id < b.id;
       else if (a.id != 0 || b.id != 0) keep_i = a.id != 0;
       else keep_i = rating(a, t_ns) >= rating(b, t_ns);
       Track merged = keep_i ? a : b;
@@ -445,7 +467,58 @@ bool Tracker::hold_stationary(std::uint32_t id, const Eigen::Vector2f& pos, Trac
   return false;
 }
 
-Status Tracker::step(const MeasurementScan& scan, const FrameMotion& motion, TrackList& out) {
+std::uint32_t Tracker::designate(const Measurement& m, std::int64_t t_ns, TrackList& out) {
+  if (!m.pos.allFinite() || !m.cov.allFinite() || !box_finite(m.box)) return 0;
+  if (!have_last_) {  // the first scan is the designation's
+    last_t_ns_ = t_ns;
+    have_last_ = true;
+  }
+  Track tr;
+  tr.x.setZero();
+  tr.x.segment<2>(0) = m.pos.cast<double>();
+  tr.P.setZero();
+  tr.P.topLeftCorner<2, 2>() = m.cov.cast<double>() + Mat2::Identity() * p_.meas_var_floor;
+  tr.P(2, 2) = tr.P(3, 3) = p_.init_vel_var;
+  tr.P(4, 4) = tr.P(5, 5) = p_.init_acc_var;
+  tr.t_birth_ns = last_t_ns_;
+  tr.t_update_ns = last_t_ns_;
+  tr.hits = 1ull;
+  tr.scans_alive = 1;
+  tr.box = m.box;
+  tr.box_ref = tr.x.segment<2>(0);
+  tr.extent = Vec2(static_cast<double>(m.box.x1 - m.box.x0), static_cast<double>(m.box.y1 - m.box.y0));
+  tr.extent_ok = tr.extent.minCoeff() >= 0.0;
+  tr.id = next_id_++;
+  tr.good = true;
+  ++stats_.ids_issued;
+  ++stats_.tracks_born;
+  if (bank_.size() >= p_.max_tracks) {
+    // Room for it: the lowest-rated track goes.
+    std::size_t worst = 0;
+    double worst_rating = 1e300;
+    for (std::size_t i = 0; i < bank_.size(); ++i) {
+      const double r = rating(bank_[i], last_t_ns_);
+      if (r < worst_rating) {
+        worst_rating = r;
+        worst = i;
+      }
+    }
+    (void)bank_.erase(worst);
+    ++stats_.tracks_pruned;
+  }
+  (void)bank_.push_back(tr);
+  designated_id_ = tr.id;
+  report(last_t_ns_, out);
+  return tr.id;
+}
+
+bool Tracker::set_designated(std::uint32_t id) {
+  if (find_id(id) < 0) return false;
+  designated_id_ = id;
+  return true;
+}
+
+Status Tracker::step(const MeasurementScan& scan, const FrameMotion& motion, TrackList& out, const Measurement* designated) {
   const std::int64_t t_ns = scan.t_ns;
   if (have_last_ && t_ns <= last_t_ns_) {
     ++stats_.time_not_increasing;
@@ -495,9 +568,34 @@ Status Tracker::step(const MeasurementScan& scan, const FrameMotion& motion, Tra
     s->used = false;
   }
 
-  // 3. Associate and update.
+  // 3. Associate and update; the designated track by its appearance measurement when given.
+  const int d = find_id(designated_id_);
+  if (d < 0) designated_id_ = 0;  // its track is gone (the designation waits for a new one)
+  const bool aided = d >= 0 && designated != nullptr && designated->pos.allFinite() && designated->cov.allFinite() &&
+                     box_finite(designated->box);
+  designated_box_ = aided ? &designated->box : nullptr;
   if (p_.association == Association::kProbabilisticData) associate_pda(t_ns);
   else associate_gnn(t_ns);
+  if (aided) {
+    Track& t = bank_[static_cast<std::size_t>(d)];
+    ScanMeas am;
+    am.z = designated->pos.cast<double>();
+    am.R = designated->cov.cast<double>() + Mat2::Identity() * p_.meas_var_floor;
+    am.R = 0.5 * (am.R + am.R.transpose());
+    am.box = designated->box;
+    Vec2 nu;
+    Mat2 S;
+    kf_innovation(t.x, t.P, am.z, am.R, nu, S);
+    const double nis = mahalanobis2(nu, S);
+    if (kf_update(t.x, t.P, am.z, am.R)) assign(t, am, t_ns, nis);
+    // The target's own motion measurements are its: not free to start another track.
+    const Eigen::Vector2f c = designated->box.center();
+    const float hw = 0.5f * static_cast<float>(p_.designated_consume_scale) * designated->box.width();
+    const float hh = 0.5f * static_cast<float>(p_.designated_consume_scale) * designated->box.height();
+    for (ScanMeas& m : meas_)
+      if (std::abs(static_cast<float>(m.z.x()) - c.x()) <= hw && std::abs(static_cast<float>(m.z.y()) - c.y()) <= hh) m.used = true;
+  }
+  designated_box_ = nullptr;
 
   // 4. Store the scan in the window (associated measurements flagged used).
   (void)window_.push_scan(t_ns);

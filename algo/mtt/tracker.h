@@ -59,7 +59,25 @@ class Tracker {
   explicit Tracker(const TrackerParams& params);
 
   // Processes one scan. `out` receives every track of the bank (good or not; id 0 until good).
-  Status step(const MeasurementScan& scan, const FrameMotion& motion, TrackList& out);
+  // designated: the appearance model's measurement of the designated track (algo/target) for
+  // this scan, or nullptr. Motion and appearance must agree: with it, that track takes a motion
+  // measurement only if its centre is inside the model's box and its box is at most
+  // designated_max_area times the model's (not the target's group), and then the model's
+  // measurement (its own covariance, its box); the motion measurements centred inside the box
+  // are the same target's (not free to start a duplicate track). Without it the designated
+  // track takes no motion measurement (it coasts while the model searches for it).
+  Status step(const MeasurementScan& scan, const FrameMotion& motion, TrackList& out,
+              const Measurement* designated = nullptr);
+
+  // Designation (the user's chosen target): a new track at m (the current frame, after this
+  // frame's step, at t_ns; before any step t_ns becomes the first scan time), good and with a
+  // new ID at once; it is never pruned for a new track and survives a merge. Returns its ID, 0
+  // if m is not usable. `out` is re-reported.
+  std::uint32_t designate(const Measurement& m, std::int64_t t_ns, TrackList& out);
+  // An existing ID'd track becomes the designated one (false: no such track).
+  bool set_designated(std::uint32_t id);
+  void clear_designated() { designated_id_ = 0; }
+  std::uint32_t designated_id() const { return designated_id_; }
 
   // kOk, or kInvalidParams if the constructor had to clamp a parameter (see params()).
   Status config_status() const { return config_status_; }
@@ -94,6 +112,8 @@ class Tracker {
   void transform_bank(const Eigen::Matrix3d& H);
   void coast_bank();
   void associate_gnn(std::int64_t t_ns);
+  int find_id(std::uint32_t id) const;
+  bool fits_designated(const Track& t, const ScanMeas& m) const;
   void associate_pda(std::int64_t t_ns);
   // A new track's velocity update with its measurement's own (TrackerParams::birth_meas_vel_var);
   // nothing when off or unmeasured.
@@ -115,6 +135,8 @@ class Tracker {
   rt::StaticVector<ScanMeas, kMaxScanMeasurements> meas_;
   GatedAssignment<kMaxBank, kMaxScanMeasurements> gnn_;
   std::uint32_t next_id_ = 1;
+  std::uint32_t designated_id_ = 0;
+  const Box* designated_box_ = nullptr;  // this step's appearance measurement box (nullptr: none)
   std::int64_t last_t_ns_ = 0;
   bool have_last_ = false;
 };

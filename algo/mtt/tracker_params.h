@@ -110,6 +110,12 @@ struct TrackerParams {
   // same update on every scan (variance 4e-4) lost 622 s over the 49 sim runs, against 149.6.
   double birth_meas_vel_var = 0.0;
 
+  // The designated track (Tracker::designate) takes a motion measurement only beside an
+  // appearance measurement whose box holds its centre, and only if its box area is at most this
+  // times the model's box: a group's box around the target is not the target.
+  double designated_max_area = 1.5;
+  double designated_consume_scale = 1.25;  // motion measurements centred in the model box grown by this are its
+
   // --- track management ---
   double track_timeout_s = 1.0;           // remove a track with no measurement for this long (T)
   double merge_gate = 9.49;               // chi2(4) on [p v] difference with P_i + P_j: merge below

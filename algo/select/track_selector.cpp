@@ -74,7 +74,9 @@ void TrackSelector::lock(const TrackReport& tr, bool new_target, std::int64_t t_
 
 void TrackSelector::apply(const SelectCommand& cmd, const TrackList& tracks) {
   switch (cmd.kind) {
-    case SelectCommand::Kind::kNone: break;
+    case SelectCommand::Kind::kNone:
+    case SelectCommand::Kind::kSelectBox:    // resolved to a track ID by the caller (algo/target)
+    case SelectCommand::Kind::kSelectPoint: break;
     case SelectCommand::Kind::kSetPolicy: sel_.policy = cmd.policy; break;
     case SelectCommand::Kind::kClear:
       sel_.state = SelectState::kSearching;

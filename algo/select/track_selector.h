@@ -42,11 +42,18 @@ enum class SelectStatus : std::uint8_t {
   kNoFrame,          // re-identification needed a frame and none (or a bad one) was given
 };
 
+// kSelectBox / kSelectPoint designate a target in the image (a ground station's
+// MAV_CMD_CAMERA_TRACK_RECTANGLE / TRACK_POINT, kestrel-replay --select-box / --select-point):
+// `box` in normalized image coordinates of the frame the command comes with (a point: a box of
+// zero size; algo/select/designation.h builds them from pixels or 0..1 image fractions). The
+// vision pipeline turns them into a designated track (algo/target) and a kSelectId; the
+// selector itself treats them as kSelectId of `id` (0: none yet).
 struct SelectCommand {
-  enum class Kind : std::uint8_t { kNone = 0, kSelectId, kClear, kSetPolicy };
+  enum class Kind : std::uint8_t { kNone = 0, kSelectId, kClear, kSetPolicy, kSelectBox, kSelectPoint };
   Kind kind = Kind::kNone;
   std::uint32_t id = 0;                                 // kSelectId
   SelectPolicy policy = SelectPolicy::kClosestToCenter;  // kSetPolicy
+  Box box{};                                            // kSelectBox / kSelectPoint
 };
 
 struct SelectParams {

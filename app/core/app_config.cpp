@@ -263,6 +263,19 @@ void apply_mount(AppConfig& cfg) {
   cfg.frontend.q_body_cam = Eigen::Quaternionf(cfg.control.mount_r_cb.transpose());
 }
 
+// The designated target's appearance model (algo/target).
+void read_target(Section s, algo::target::TargetParams& t) {
+  s.flag("enabled", t.enabled);
+  s.num("min_score", t.min_score, -0.99, 0.99);
+  s.num("reacquire_score", t.reacquire_score, -0.99, 0.99);
+  s.num("template_px", t.model.template_px, 4, static_cast<double>(algo::target::kTemplateMaxPx));
+  s.num("learn_rate", t.model.learn_rate, 0, 1);
+  s.num("sigma_px", t.sigma_px, 0.01, 100);
+  s.num("lost_timeout_s", t.lost_timeout_s, 0, 3600);
+  s.finish();
+  if (t.reacquire_score < t.min_score) s.error("reacquire_score", "must be at least min_score");
+}
+
 bool load_app_config(const std::string& path, AppConfig& cfg, std::vector<std::string>& errors) {
   const std::size_t before = errors.size();
   cfg.source_path = path;
@@ -275,7 +288,7 @@ bool load_app_config(const std::string& path, AppConfig& cfg, std::vector<std::s
     const cv::FileNode root = fs.root();
     static const std::set<std::string> kSections{"camera", "mount", "fcu", "rangefinder", "control",
                                                  "selection", "tracker", "frontend", "stationary",
-                                                 "realtime", "recorder"};
+                                                 "realtime", "recorder", "target"};
     for (auto it = root.begin(); it != root.end(); ++it) {
       if (!kSections.count((*it).name())) errors.push_back((*it).name() + ": unknown section");
     }
@@ -307,6 +320,7 @@ bool load_app_config(const std::string& path, AppConfig& cfg, std::vector<std::s
       s.finish();
     }
     read_tracker(Section(root["tracker"], "tracker", errors), cfg.tracker);
+    read_target(Section(root["target"], "target", errors), cfg.target);
     read_frontend(Section(root["frontend"], "frontend", errors), cfg.frontend);
     {
       Section s(root["stationary"], "stationary", errors);

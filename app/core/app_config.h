@@ -26,6 +26,7 @@
 #include "algo/mtt/tracker_params.h"
 #include "algo/select/track_selector.h"
 #include "algo/stationary/stationary_check.h"
+#include "algo/target/designated_target.h"
 
 namespace kestrel::app {
 
@@ -96,6 +97,7 @@ struct AppConfig {
   algo::mtt::TrackerParams tracker{};
   algo::FrontendParams frontend{};
   algo::StationaryParams stationary{};
+  algo::target::TargetParams target{};
   RealtimeConfig realtime;
   RecorderConfigFile recorder;
   std::string source_path;  // the file it was read from

@@ -45,6 +45,7 @@ VisionParams vision_params(const AppConfig& c) {
   v.tracker = c.tracker;
   v.stationary = c.stationary;
   v.select = c.select;
+  v.target = c.target;
   return v;
 }
 

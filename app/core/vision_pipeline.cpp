@@ -27,6 +27,10 @@ bool VisionPipeline::init(const algo::CameraIntrinsics& k, const char** why) {
     if (why) *why = "track selection parameters are invalid";
     return false;
   }
+  if (!target_.init(p_.target, cam_)) {
+    if (why) *why = "target model parameters are invalid";
+    return false;
+  }
   if (!stationary_.init(p_.stationary)) {
     if (why) *why = "stationary-target check parameters are invalid";
     return false;
@@ -42,6 +46,7 @@ void VisionPipeline::reset() {
   frontend_.reset();
   tracker_.reset();
   stationary_.reset();
+  target_.reset();
   out_ = VisionOutput{};
   last_scan_t_ns_ = 0;
 }
@@ -56,13 +61,17 @@ const VisionOutput& VisionPipeline::process(const cv::Mat& grey, std::int64_t t_
   const std::int64_t t0 = now_ns ? now_ns() : 0;
   out_.frontend_status = frontend_.process(grey, t_ns, ctx, out_.motion, out_.scan, debug);
   const std::int64_t t1 = now_ns ? now_ns() : 0;
+  std::int64_t target_ns = 0;
   // The tracker needs strictly increasing scan times. A frame rejected for its time (or
   // before the first good frame) does not step it; any other failure steps it with an empty
   // scan and an invalid motion so the tracks coast.
   if (out_.frontend_status != algo::FrontendStatus::kBadTime && t_ns > last_scan_t_ns_) {
     out_.scan.t_ns = t_ns;
     out_.motion.t_ns = t_ns;
-    out_.tracker_status = tracker_.step(out_.scan, out_.motion, out_.tracks);
+    const std::int64_t ta = now_ns ? now_ns() : 0;
+    const algo::Measurement* dm = target_.measure(grey, out_.motion, out_.tracks, t_ns);
+    target_ns += (now_ns ? now_ns() : 0) - ta;
+    out_.tracker_status = tracker_.step(out_.scan, out_.motion, out_.tracks, dm);
     last_scan_t_ns_ = t_ns;
     // The followed track (last frame's selection): a stopped target is held where it stands.
     std::size_t n = 0;
@@ -90,11 +99,15 @@ const VisionOutput& VisionPipeline::process(const cv::Mat& grey, std::int64_t t_
         if (t.id == out_.stationary.id) frontend_.request_density(t.pos);
   }
   const std::int64_t t2 = now_ns ? now_ns() : 0;
-  out_.selection = selector_.step(out_.tracks, appearance, cmd, out_.tracks.t_ns);
+  const algo::SelectCommand sel_cmd = target_.after_step(grey, tracker_, out_.tracks, cmd, out_.tracks.t_ns);
+  out_.target = target_.status();
+  target_ns += (now_ns ? now_ns() : 0) - t2;
+  out_.selection = selector_.step(out_.tracks, appearance, sel_cmd, out_.tracks.t_ns);
   const std::int64_t t3 = now_ns ? now_ns() : 0;
   out_.frontend_ns = t1 - t0;
   out_.tracker_ns = t2 - t1;
   out_.select_ns = t3 - t2;
+  out_.target_ns = target_ns;
   return out_;
 }
 

@@ -3,6 +3,8 @@
 //                              -> mtt::Tracker::step -> TrackList
 //                              -> StationaryCheck (the followed track: stopped? then held)
 //                              -> TrackSelector::step (policy, hysteresis, re-identification)
+// The designated target (algo/target) measures its track by appearance before the tracker step
+// and turns designations (box, point, ID) into the selector's command after it.
 // Control is a separate stage the Application runs on the selection (kestrel-replay stops here). Everything is owned by value and sized at compile time: construct once at
 // init (statically or with one new at start-up; about 0.5 MB), then process() never allocates.
 // A frame the front end cannot use still steps the tracker (tracks coast) so a bad frame never
@@ -18,6 +20,7 @@
 #include "algo/mtt/tracker.h"
 #include "algo/select/track_selector.h"
 #include "algo/stationary/stationary_check.h"
+#include "algo/target/designated_target.h"
 #include "algo/types/types.h"
 
 namespace kestrel::app {
@@ -27,6 +30,7 @@ struct VisionParams {
   algo::mtt::TrackerParams tracker{};
   algo::SelectParams select{};
   algo::StationaryParams stationary{};
+  algo::target::TargetParams target{};
 };
 
 struct VisionOutput {
@@ -40,6 +44,8 @@ struct VisionOutput {
   std::int64_t frontend_ns = 0;  // wall time of each stage when a profiling clock is given
   std::int64_t tracker_ns = 0;
   std::int64_t select_ns = 0;
+  std::int64_t target_ns = 0;  // the designated target's model (inside tracker_ns and select_ns)
+  algo::target::TargetStatus target{};
 };
 
 class VisionPipeline {
@@ -60,6 +66,7 @@ class VisionPipeline {
   const algo::Frontend& frontend() const { return frontend_; }
   const algo::mtt::Tracker& tracker() const { return tracker_; }
   const algo::TrackSelector& selector() const { return selector_; }
+  const algo::target::DesignatedTarget& target() const { return target_; }
   void reset();
 
  private:
@@ -70,6 +77,7 @@ class VisionPipeline {
   algo::StationaryCheck stationary_;
   std::array<algo::FeatureObs, algo::kMaxFeatures> obs_{};  // the check's view of the front end's features
   algo::TrackSelector selector_;
+  algo::target::DesignatedTarget target_;
   VisionOutput out_;
   bool ready_ = false;
   std::int64_t last_scan_t_ns_ = 0;

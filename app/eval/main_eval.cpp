@@ -20,7 +20,10 @@ void usage(FILE* f) {
                "  --center-dist PX ... when the box centres are at most PX pixels apart instead\n"
                "  --single-target  GT has one box per frame: UAV123 'x,y,w,h' lines (line n = frame n)\n"
                "                   or an 'idx,src_frame,x,y,w,h' CSV; NaN = target not visible.\n"
-               "                   Reports coverage, longest covered run and the dominant track ID.\n");
+               "                   A box counts when its centre is inside the GT box or IoU >= 0.3\n"
+               "                   (unless --iou or --center-dist is given). Reports coverage, mean IoU,\n"
+               "                   longest covered run, ID changes, the dominant track ID and the\n"
+               "                   visible frames to re-acquire after each loss (-1: never).\n");
 }
 
 bool parse_positive(const char* s, double& v) {
@@ -91,6 +94,10 @@ int main(int argc, char** argv) {
     return 1;
   }
   if (single) {
+    if (!iou_given && !dist_given) {
+      opt.metric = MatchMetric::kCentreOrIou;
+      opt.iou_min = 0.3;
+    }
     SingleTargetGt gt;
     if (!load_single_target_gt(gt_path, gt, err)) {
       std::fprintf(stderr, "kestrel-eval: ground truth %s\n", err.c_str());

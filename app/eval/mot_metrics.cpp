@@ -226,6 +226,13 @@ bool match_cost(const BoxPx& gt, const BoxPx& hyp, const MatchOptions& o, double
     cost = 1.0 - v;
     return v > 0 && v >= o.iou_min;
   }
+  if (o.metric == MatchMetric::kCentreOrIou) {
+    const double v = iou(gt, hyp);
+    cost = 1.0 - v;
+    const double cx = hyp.x + 0.5 * hyp.w, cy = hyp.y + 0.5 * hyp.h;
+    const bool inside = cx >= gt.x && cx <= gt.x + gt.w && cy >= gt.y && cy <= gt.y + gt.h;
+    return inside || (v > 0 && v >= o.iou_min);
+  }
   cost = center_distance(gt, hyp);
   return cost <= o.center_max_px;
 }
@@ -380,8 +387,10 @@ SingleTargetResult evaluate_single_target(const SingleTargetGt& gt, const std::v
   const auto H = by_frame(hyp);
   std::map<int, int> frames_by_id;
   int run = 0, prev_id = 0;
-  double cost_sum = 0;
+  double cost_sum = 0, iou_sum = 0;
   long others = 0;
+  bool ever_covered = false, in_loss = false;
+  int loss_frames = 0;
   for (std::size_t k = 0; k < gt.frame.size(); ++k) {
     ++r.frames;
     const auto hit = H.find(gt.frame[k]);
@@ -403,18 +412,33 @@ SingleTargetResult evaluate_single_target(const SingleTargetGt& gt, const std::v
       }
     }
     if (best < kForbidden) {
+      if (in_loss) r.reacquire_frames.push_back(loss_frames);
+      in_loss = false;
+      ever_covered = true;
       ++r.covered_frames;
       cost_sum += best;
+      for (const MotRow* h : hit->second)
+        if (h->id == best_id) {
+          iou_sum += iou(gt.box[k], h->box);
+          break;
+        }
       ++frames_by_id[best_id];
       if (prev_id != 0 && best_id != prev_id) ++r.id_changes;
       prev_id = best_id;
       r.longest_run = std::max(r.longest_run, ++run);
       others += nh - 1;
     } else {
+      if (ever_covered && !in_loss) {
+        in_loss = true;
+        loss_frames = 0;
+      }
+      if (in_loss) ++loss_frames;
       run = 0;
       others += nh;
     }
   }
+  if (in_loss) r.reacquire_frames.push_back(-1);
+  r.mean_iou = r.covered_frames > 0 ? iou_sum / r.covered_frames : 0.0;
   r.coverage = r.visible_frames > 0 ? static_cast<double>(r.covered_frames) / r.visible_frames : 0.0;
   r.distinct_ids = static_cast<int>(frames_by_id.size());
   for (const auto& kv : frames_by_id)
@@ -443,6 +467,7 @@ std::string fmt(double v, int prec = 4) {
   return b;
 }
 std::string threshold_text(const MatchOptions& o) {
+  if (o.metric == MatchMetric::kCentreOrIou) return "centre inside or iou >= " + fmt(o.iou_min, 3);
   return o.metric == MatchMetric::kIou ? "iou >= " + fmt(o.iou_min, 3) : "centre distance <= " + fmt(o.center_max_px, 2) + " px";
 }
 }  // namespace
@@ -489,8 +514,12 @@ std::string format_single_target(const SingleTargetResult& r, const MatchOptions
     << "distinct_ids: " << r.distinct_ids << "\n"
     << "id_changes: " << r.id_changes << "\n"
     << "mean_other_tracks: " << fmt(r.mean_other_tracks, 3) << "\n"
-    << (o.metric == MatchMetric::kIou ? "mean_iou: " : "mean_centre_dist_px: ")
-    << fmt(o.metric == MatchMetric::kIou ? (r.covered_frames ? 1.0 - r.mean_cost : 0.0) : r.mean_cost) << "\n";
+    << "mean_iou: " << fmt(r.mean_iou) << "\n";
+  if (o.metric == MatchMetric::kCenterDistance) s << "mean_centre_dist_px: " << fmt(r.mean_cost) << "\n";
+  s << "losses: " << r.reacquire_frames.size() << "\n"
+    << "reacquire_frames: [";
+  for (std::size_t i = 0; i < r.reacquire_frames.size(); ++i) s << (i ? ", " : "") << r.reacquire_frames[i];
+  s << "]\n";
   return s.str();
 }
 

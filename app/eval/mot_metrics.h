@@ -53,7 +53,10 @@ bool load_single_target_gt(const std::string& path, SingleTargetGt& out, std::st
 bool parse_single_target_gt(const std::string& text, const std::string& name, SingleTargetGt& out,
                             std::string& err);
 
-enum class MatchMetric { kIou, kCenterDistance };
+// kCentreOrIou (single target): a box counts when its centre is inside the ground-truth box or
+// its IoU is at least iou_min (kestrel-eval --single-target uses it with 0.3 unless --iou or
+// --center-dist is given); its cost is 1 - IoU.
+enum class MatchMetric { kIou, kCenterDistance, kCentreOrIou };
 struct MatchOptions {
   MatchMetric metric = MatchMetric::kIou;
   double iou_min = 0.5;          // kIou: a pair matches when IoU >= iou_min
@@ -101,6 +104,10 @@ struct SingleTargetResult {
   int id_changes = 0;           // changes of the best-matching ID between covered frames
   double mean_other_tracks = 0; // mean number of unmatched tracks per ground-truth frame
   double mean_cost = 0;         // mean 1-IoU or centre distance of the covering matches
+  double mean_iou = 0;          // mean IoU of the covering matches (every metric)
+  // Each loss (a covered frame followed by an uncovered visible one): the visible frames until
+  // the target is covered again (-1: never again).
+  std::vector<int> reacquire_frames;
 };
 
 SingleTargetResult evaluate_single_target(const SingleTargetGt& gt, const std::vector<MotRow>& hyp,

@@ -205,6 +205,22 @@ stationary:
   # a stopping target slows down first; one that is occluded goes at speed
   max_speed: 0.09
   max_hold_s: 30.0
+target:
+  # The designated target (a box or point from the ground station, MAV_CMD_CAMERA_TRACK_RECTANGLE /
+  # TRACK_POINT): a grey template matched by normalized cross-correlation where the homography
+  # and its track predict it, the appearance measurement of its track (algo/target).
+  enabled: true
+  # NCC that keeps the target; NCC that re-finds it once lost
+  min_score: 0.45
+  reacquire_score: 0.7
+  # template's longer side, pixels at the model's scale (cost per frame grows with its square)
+  template_px: 24
+  # template blending weight per frame while it matches
+  learn_rate: 0.1
+  # measurement standard deviation of a perfect match, pixels
+  sigma_px: 1.5
+  # lost this long (no match): the designation ends
+  lost_timeout_s: 20.0
 frontend:
   features: 500
   grid_cols: 16

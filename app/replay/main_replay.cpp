@@ -8,6 +8,7 @@
 //     re-runs the application on a flight log (app/replay/log_replay.h).
 // Exit: 0 ok, 1 input error (missing/malformed file, unsupported video, calibration mismatch),
 // 2 usage error, 3 output error.
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -34,11 +35,15 @@ void usage(FILE* f) {
       "  --max-speed V        tracker's fastest target, normalized units per second\n"
       "  --max-coast S        tracker: report a track this long without a measurement\n"
       "                       (default 0.15 s, i.e. 1.5 frames at 10 fps)\n"
+      "  --select-box X,Y,W,H designate the target to follow by its box (pixels) ...\n"
+      "  --select-point X,Y   ... or by a point on it (the track there)\n"
+      "  --select-frame K     on frame K (1-based, default 1)\n"
       "  --max-frames N       stop after N frames\n"
       "  --no-video           do not write annotated.y4m / .mp4\n"
       "  --no-mp4             do not run ffmpeg\n"
       "  --progress / --no-progress   progress bar (default: only on a TTY)\n"
-      "outputs in DIR: tracks.txt (MOTChallenge, pixels, 1-based frames), annotated.y4m[.mp4],\n"
+      "outputs in DIR: tracks.txt (MOTChallenge, pixels, 1-based frames), followed.txt (the\n"
+      "followed target, same format), annotated.y4m[.mp4],\n"
       "summary.json\n");
 }
 
@@ -53,6 +58,22 @@ bool to_double(const char* s, double& v) {
   char* e = nullptr;
   v = std::strtod(s, &e);
   return e != s && *e == '\0' && v == v;
+}
+// n comma-separated finite numbers.
+bool to_doubles(const char* s, double* v, int n) {
+  const char* p = s;
+  for (int i = 0; i < n; ++i) {
+    char* e = nullptr;
+    v[i] = std::strtod(p, &e);
+    if (e == p || !std::isfinite(v[i])) return false;
+    if (i + 1 < n) {
+      if (*e != ',') return false;
+      p = e + 1;
+    } else if (*e != '\0') {
+      return false;
+    }
+  }
+  return true;
 }
 
 }  // namespace
@@ -89,6 +110,9 @@ int main(int argc, char** argv) {
     else if (a == "--cluster-radius") { const char* v = val(); if (!to_double(v, o.cluster_radius_px)) bad(v); }
     else if (a == "--max-speed") { const char* v = val(); if (!to_double(v, o.max_speed)) bad(v); }
     else if (a == "--max-coast") { const char* v = val(); if (!to_double(v, o.max_coast_s) || o.max_coast_s < 0) bad(v); }
+    else if (a == "--select-box") { const char* v = val(); if (!to_doubles(v, o.select_box_px, 4) || !(o.select_box_px[2] > 0) || !(o.select_box_px[3] > 0)) bad(v); o.select_box = true; }
+    else if (a == "--select-point") { const char* v = val(); if (!to_doubles(v, o.select_point_px, 2)) bad(v); o.select_point = true; }
+    else if (a == "--select-frame") { const char* v = val(); if (!to_int(v, o.select_frame) || o.select_frame < 1) bad(v); }
     else if (a == "--max-frames") { const char* v = val(); if (!to_int(v, o.max_frames)) bad(v); }
     else if (a == "--no-video") o.write_video = false;
     else if (a == "--no-mp4") o.mp4 = false;
@@ -118,8 +142,8 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "kestrel-replay: %s\n", err.c_str());
     return rc;
   }
-  std::printf("frames: %d\nframes_with_tracks: %d\ntracks: %s\nsummary: %s\n", r.frames, r.frames_with_tracks,
-              r.tracks_path.c_str(), r.summary_path.c_str());
+  std::printf("frames: %d\nframes_with_tracks: %d\nframes_followed: %d\ntracks: %s\nfollowed: %s\nsummary: %s\n", r.frames,
+              r.frames_with_tracks, r.frames_followed, r.tracks_path.c_str(), r.followed_path.c_str(), r.summary_path.c_str());
   if (!r.video_path.empty()) std::printf("annotated: %s\n", r.video_path.c_str());
   if (!r.mp4_path.empty()) std::printf("mp4: %s\n", r.mp4_path.c_str());
   return 0;

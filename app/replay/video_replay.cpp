@@ -16,6 +16,7 @@
 #include "algo/camera/camera_model.h"
 #include "app/config/calibration.h"
 #include "app/core/app_config.h"
+#include "algo/select/designation.h"
 #include "app/replay/annotate.h"
 #include <opencv2/imgproc.hpp>
 #include "app/replay/y4m_file.h"
@@ -205,6 +206,7 @@ bool video_params(const VideoReplayOptions& o, VisionParams& p, std::string& err
   p.frontend = cfg.frontend;
   p.tracker = cfg.tracker;
   p.stationary = cfg.stationary;
+  p.target = cfg.target;
   if (o.pyramid_levels > 0) p.frontend.features.pyramid_levels = o.pyramid_levels;
   if (o.lk_window > 0) p.frontend.features.lk_window = o.lk_window;
   if (o.features > 0) p.frontend.features.target_features = o.features;
@@ -272,10 +274,11 @@ int run_video_replay(const VideoReplayOptions& o, VideoReplayResult& r, std::str
   }
   r.tracks_path = o.out_dir + "/tracks.txt";
   r.summary_path = o.out_dir + "/summary.json";
+  r.followed_path = o.out_dir + "/followed.txt";
   r.video_path = o.write_video ? o.out_dir + "/annotated.y4m" : "";
   r.mp4_path.clear();
   // Stale results of an earlier run must not pass for this one's.
-  for (const std::string& p : {r.tracks_path, r.summary_path, o.out_dir + "/annotated.y4m", o.out_dir + "/annotated.mp4"})
+  for (const std::string& p : {r.tracks_path, r.followed_path, r.summary_path, o.out_dir + "/annotated.y4m", o.out_dir + "/annotated.mp4"})
     fs::remove(p, ec);
   const std::string tracks_tmp = r.tracks_path + ".partial", video_tmp = r.video_path + ".partial",
                     summary_tmp = r.summary_path + ".partial";
@@ -284,14 +287,21 @@ int run_video_replay(const VideoReplayOptions& o, VideoReplayResult& r, std::str
     err = "'" + tracks_tmp + "': cannot create the file";
     return 3;
   }
+  const std::string followed_tmp = r.followed_path + ".partial";
+  std::ofstream followed(followed_tmp, std::ios::binary);
+  if (!followed) {
+    err = "'" + followed_tmp + "': cannot create the file";
+    return 3;
+  }
   Y4mWriter vout;
   if (o.write_video && !vout.open(video_tmp, vi.width, vi.height, vi.fps_num, vi.fps_den, err)) return 3;
 
   const bool progress = o.progress < 0 ? ::isatty(STDERR_FILENO) != 0 : o.progress > 0;
   auto fd = std::make_unique<algo::FrontendDebug>();
   cv::Mat bgr;
-  Stat t_frontend, t_tracker, t_select, t_total, t_track, t_homography, t_essential, t_classify, t_measure;
-  std::vector<int> n_features, n_moving, n_meas, n_tracks, n_good, selected;
+  Stat t_target, t_frontend, t_tracker, t_select, t_total, t_track, t_homography, t_essential, t_classify, t_measure;
+  std::vector<int> n_features, n_moving, n_meas, n_tracks, n_good, selected, target_state;
+  std::vector<double> target_score;
   std::map<std::string, int> statuses;
   Y4mFrame fr;
   const std::size_t cw = static_cast<std::size_t>((vi.width + 1) / 2), chh = static_cast<std::size_t>((vi.height + 1) / 2);
@@ -344,12 +354,28 @@ int run_video_replay(const VideoReplayOptions& o, VideoReplayResult& r, std::str
         cv::cvtColor(grey, bgr, cv::COLOR_GRAY2BGR);  // odd sizes: grey appearance only
       }
     }
-    const VisionOutput& out = pipeline->process(grey, t_ns, ctx, &bgr, algo::SelectCommand{}, fd.get(), &steady_now_ns);
+    algo::SelectCommand cmd;
+    if (frame == o.select_frame && o.select_box)
+      cmd = algo::designate_box_px(cam, o.select_box_px[0], o.select_box_px[1], o.select_box_px[2], o.select_box_px[3]);
+    else if (frame == o.select_frame && o.select_point)
+      cmd = algo::designate_point_px(cam, o.select_point_px[0], o.select_point_px[1]);
+    const VisionOutput& out = pipeline->process(grey, t_ns, ctx, &bgr, cmd, fd.get(), &steady_now_ns);
     const std::int64_t t2 = steady_now_ns();
     const int sel = out.selection.has_target ? static_cast<int>(out.selection.selected_id) : 0;
     t_frontend.add(1e-6 * static_cast<double>(out.frontend_ns));
     t_tracker.add(1e-6 * static_cast<double>(out.tracker_ns));
     t_select.add(1e-6 * static_cast<double>(out.select_ns));
+    t_target.add(1e-6 * static_cast<double>(out.target_ns));
+    target_state.push_back(static_cast<int>(out.target.state) * (out.target.measured ? 1 : -1));
+    target_score.push_back(std::round(1000.0 * out.target.score) / 1000.0);
+    if (out.selection.has_target) {
+      const PxBox b = to_pixels(cam, out.selection.target.box);
+      char line[200];
+      std::snprintf(line, sizeof line, "%d,%u,%.2f,%.2f,%.2f,%.2f,1,-1,-1,-1\n", frame, out.selection.selected_id, b.x0, b.y0,
+                    std::max(1.0, b.x1 - b.x0), std::max(1.0, b.y1 - b.y0));
+      followed << line;
+      ++r.frames_followed;
+    }
     t_total.add(1e-6 * static_cast<double>(t2 - t0));
     const algo::FrontendTimings& ft = pipeline->frontend().timings();
     t_track.add(1e-6 * static_cast<double>(ft.track_ns));
@@ -415,8 +441,10 @@ int run_video_replay(const VideoReplayOptions& o, VideoReplayResult& r, std::str
   if (progress) std::fprintf(stderr, "\n");
   r.frames = frame;
   tracks.flush();
-  const bool tracks_ok = static_cast<bool>(tracks);
+  followed.flush();
+  const bool tracks_ok = static_cast<bool>(tracks) && static_cast<bool>(followed);
   tracks.close();
+  followed.close();
   const bool video_ok = !o.write_video || vout.close();
 
   // summary.json
@@ -446,7 +474,8 @@ int run_video_replay(const VideoReplayOptions& o, VideoReplayResult& r, std::str
      << "    \"frontend_classify\": " << t_classify.json() << ",\n"
      << "    \"frontend_measure\": " << t_measure.json() << ",\n"
      << "    \"tracker\": " << t_tracker.json() << ",\n"
-     << "    \"selection\": " << t_select.json() << "\n"
+     << "    \"selection\": " << t_select.json() << ",\n"
+     << "    \"target_model\": " << t_target.json() << "\n"
      << "  },\n"
      << "  \"frontend_status\": {";
   bool first = true;
@@ -462,7 +491,9 @@ int run_video_replay(const VideoReplayOptions& o, VideoReplayResult& r, std::str
      << "    \"measurements\": " << json_array(n_meas) << ",\n"
      << "    \"tracks\": " << json_array(n_tracks) << ",\n"
      << "    \"good_tracks\": " << json_array(n_good) << ",\n"
-     << "    \"selected_id\": " << json_array(selected) << "\n"
+     << "    \"selected_id\": " << json_array(selected) << ",\n"
+     << "    \"target_state\": " << json_array(target_state) << ",\n"
+     << "    \"target_score\": " << json_array(target_score) << "\n"
      << "  }\n"
      << "}\n";
   js.flush();
@@ -478,6 +509,7 @@ int run_video_replay(const VideoReplayOptions& o, VideoReplayResult& r, std::str
     return 3;
   }
   fs::rename(tracks_tmp, r.tracks_path, ec);
+  if (!ec) fs::rename(followed_tmp, r.followed_path, ec);
   if (!ec && o.write_video) fs::rename(video_tmp, r.video_path, ec);
   if (!ec) fs::rename(summary_tmp, r.summary_path, ec);
   if (ec) {

@@ -7,6 +7,8 @@
 //   annotated.y4m   the input with features (green: static, red: moving), measurements (cyan),
 //                   tracks with IDs (yellow; grey while not yet good) and the selected target
 //                   (magenta); annotated.mp4 too when `ffmpeg` is on PATH
+//   followed.txt    MOTChallenge rows `frame,id,x,y,w,h,1,-1,-1,-1` (pixels) of the followed
+//                   target (the selection), one per frame on which there is one
 //   summary.json    per-stage timing (median / p99 / max, ms), features, moving features,
 //                   measurements and tracks per frame, front-end statuses, parameters used
 // Camera: the calibration file (must match the frame size), else the documented default, a
@@ -47,12 +49,20 @@ struct VideoReplayOptions {
   double cluster_radius_px = -1;
   double max_speed = -1;
   double max_coast_s = -1;  // tracker good_max_coast_s: how long a track may coast and still be reported
+  // Designation as a ground station makes it (algo/select/designation.h), on frame select_frame
+  // (1-based): a box (x, y, w, h, pixels) or a point (x, y, pixels).
+  bool select_box = false;
+  double select_box_px[4] = {0, 0, 0, 0};
+  bool select_point = false;
+  double select_point_px[2] = {0, 0};
+  int select_frame = 1;
 };
 
 struct VideoReplayResult {
   int frames = 0;
   int frames_with_tracks = 0;
-  std::string tracks_path, summary_path, video_path, mp4_path;
+  int frames_followed = 0;
+  std::string tracks_path, followed_path, summary_path, video_path, mp4_path;
 };
 
 // 0 on success; otherwise an exit code (1 input error, 3 output error) and `err` says what

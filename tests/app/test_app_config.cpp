@@ -241,3 +241,37 @@ TEST_CASE("the stationary section: the example gives the firmware defaults, valu
   REQUIRE(has(errs, "stationary.alive_frac:"));
   REQUIRE(has(errs, "stationary.ncc: unknown key"));
 }
+
+TEST_CASE("the target section: the example gives the firmware defaults, values are read, errors name the key") {
+  app::AppConfig ex;
+  std::vector<std::string> errs;
+  REQUIRE(app::load_app_config("app/kestrel/kestrel.example.yaml", ex, errs));
+  const algo::target::TargetParams d;
+  REQUIRE(ex.target.enabled == d.enabled);
+  REQUIRE(ex.target.min_score == Approx(d.min_score));
+  REQUIRE(ex.target.reacquire_score == Approx(d.reacquire_score));
+  REQUIRE(ex.target.model.template_px == d.model.template_px);
+  REQUIRE(ex.target.model.learn_rate == Approx(d.model.learn_rate));
+  REQUIRE(ex.target.sigma_px == Approx(d.sigma_px));
+  REQUIRE(ex.target.lost_timeout_s == Approx(d.lost_timeout_s));
+
+  app::AppConfig cfg;
+  errs.clear();
+  REQUIRE(app::load_app_config(write("tg_ok", "target:\n  enabled: false\n  min_score: 0.5\n  reacquire_score: 0.8\n"
+                                              "  template_px: 16\n  learn_rate: 0.2\n  sigma_px: 2\n  lost_timeout_s: 5\n"),
+                               cfg, errs));
+  REQUIRE_FALSE(cfg.target.enabled);
+  REQUIRE(cfg.target.min_score == Approx(0.5));
+  REQUIRE(cfg.target.reacquire_score == Approx(0.8));
+  REQUIRE(cfg.target.model.template_px == 16);
+  REQUIRE(cfg.target.model.learn_rate == Approx(0.2));
+  REQUIRE(cfg.target.sigma_px == Approx(2.0));
+  REQUIRE(cfg.target.lost_timeout_s == Approx(5.0));
+
+  app::AppConfig bad;
+  errs.clear();
+  REQUIRE_FALSE(app::load_app_config(write("tg_bad", "target:\n  template_px: 99\n  min_score: 0.9\n  reacquire_score: 0.5\n  hog: 1\n"), bad, errs));
+  REQUIRE(has(errs, "target.template_px:"));
+  REQUIRE(has(errs, "target.reacquire_score: must be at least min_score"));
+  REQUIRE(has(errs, "target.hog: unknown key"));
+}

@@ -28,3 +28,16 @@ if(TARGET kestrel_app_replay)
   set_tests_properties(test_video_replay_car14_full PROPERTIES WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
                        LABELS "real_footage" TIMEOUT 1200)
 endif()
+
+# Each whole shared clip designated from its first GT box (test_video_replay.cpp,
+# designated_check): the followed coverage and mean IoU against the requirement. A clip whose
+# requirement is not met yet is a known gap: registered, disabled, listed by ctest as such.
+if(TARGET kestrel_app_replay)
+  foreach(_clip car14 person12_1 group2_2)
+    add_test(NAME test_video_replay_designated_${_clip} COMMAND test_video_replay "[.designated_${_clip}]")
+    set_tests_properties(test_video_replay_designated_${_clip} PROPERTIES WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+                         LABELS "real_footage" TIMEOUT 1200)
+  endforeach()
+  set_tests_properties(test_video_replay_designated_car14 test_video_replay_designated_person12_1
+                       test_video_replay_designated_group2_2 PROPERTIES DISABLED TRUE)
+endif()

@@ -277,3 +277,69 @@ TEST_CASE("errors: clear message, non-zero exit, nothing half-written under a fi
 TEST_CASE("real footage: UAV123 car14, first 60 frames", "[replay]") { car14_check(60, 0.85); }
 
 TEST_CASE("real footage: UAV123 car14, all 120 frames", "[.car14_full]") { car14_check(120, 0.90); }
+
+namespace {
+
+// A whole shared clip (its mp4 decoded to a y4m with ffmpeg), designated as a ground station
+// would at the first frame the ground truth shows the target, from its GT box; the followed
+// target (followed.txt) scored per GT-visible frame: a box counts when its centre is inside the
+// GT box or IoU >= 0.3. Requirement: coverage >= 0.9 and >= CSRT's from the same box, mean
+// IoU >= 0.5.
+void designated_check(const std::string& folder, const std::string& mp4, double csrt_coverage) {
+  const std::string dir = std::string(KESTREL_SHARED_DIR) + "/data/real/" + folder;
+  const std::string clip_mp4 = dir + "/" + mp4, gt_path = dir + "/gt_all_640x360.csv";
+  if (!fs::exists(clip_mp4) || !fs::exists(gt_path)) {
+    WARN("shared real-footage data not found at " << dir << ": the " << folder << " check did not run");
+    return;
+  }
+  if (std::system("ffmpeg -version > /dev/null 2>&1") != 0) {
+    WARN("ffmpeg not found: the " << folder << " check did not run");
+    return;
+  }
+  const std::string d = tmp("designated_" + folder), y4m = d + "/clip.y4m";
+  REQUIRE(std::system(("ffmpeg -loglevel error -y -i '" + clip_mp4 + "' -pix_fmt yuv420p '" + y4m + "' < /dev/null").c_str()) == 0);
+  std::string err;
+  eval::SingleTargetGt gt;
+  REQUIRE(eval::load_single_target_gt(gt_path, gt, err));
+  std::size_t first = 0;
+  while (first < gt.frame.size() && !gt.visible[first]) ++first;
+  REQUIRE(first < gt.frame.size());
+  replay::VideoReplayOptions o;
+  o.video = y4m;
+  o.out_dir = d + "/out";
+  o.write_video = false;
+  o.progress = 0;
+  o.select_box = true;
+  o.select_frame = gt.frame[first];
+  const eval::BoxPx& b = gt.box[first];
+  o.select_box_px[0] = b.x;
+  o.select_box_px[1] = b.y;
+  o.select_box_px[2] = b.w;
+  o.select_box_px[3] = b.h;
+  replay::VideoReplayResult r;
+  REQUIRE(replay::run_video_replay(o, r, err) == 0);
+  std::vector<eval::MotRow> followed;
+  REQUIRE(eval::load_mot_file(r.followed_path, followed, err, false));
+  eval::MatchOptions m;
+  m.metric = eval::MatchMetric::kCentreOrIou;
+  m.iou_min = 0.3;
+  const eval::SingleTargetResult s = eval::evaluate_single_target(gt, followed, m);
+  INFO(folder << ": coverage " << s.coverage << ", mean IoU " << s.mean_iou << ", longest run " << s.longest_run
+              << ", ID changes " << s.id_changes << ", losses " << s.reacquire_frames.size());
+  CHECK(s.coverage >= 0.9);
+  CHECK(s.coverage >= csrt_coverage);
+  CHECK(s.mean_iou >= 0.5);
+  fs::remove_all(d);
+}
+
+}  // namespace
+
+TEST_CASE("real footage, designated: UAV123 car14, all 443 frames", "[.designated_car14]") {
+  designated_check("uav123_car14", "car14_640x360_10fps_all.mp4", 0.63);
+}
+TEST_CASE("real footage, designated: UAV123 person12_1, all 201 frames", "[.designated_person12_1]") {
+  designated_check("uav123_person12_1", "uav123_person12_1_640x360_10fps_all.mp4", 1.00);
+}
+TEST_CASE("real footage, designated: UAV123 group2_2, all 289 frames", "[.designated_group2_2]") {
+  designated_check("uav123_group2_2", "uav123_group2_2_640x360_10fps_all.mp4", 0.94);
+}

@@ -1,0 +1,1 @@
+kestrel_add_test(test_target SOURCES test_target.cpp DEPS kestrel_algo_target kestrel_algo_mtt kestrel_algo_select kestrel_algo_camera opencv_core opencv_imgproc)
