@@ -7,6 +7,10 @@
 
 namespace kestrel::algo::target {
 
+namespace {
+constexpr float kMinBoxPx = 5.0f;  // smaller boxes hold too little texture to be matched
+}  // namespace
+
 bool DesignatedTarget::init(const TargetParams& p, const CameraModel& cam) {
   init_ = false;
   if (!(p.min_score > -1.0f && p.min_score < 1.0f && p.reacquire_score >= p.min_score && p.reacquire_score < 1.0f &&
@@ -14,7 +18,9 @@ bool DesignatedTarget::init(const TargetParams& p, const CameraModel& cam) {
         std::isfinite(p.min_radius_px) && p.lost_growth >= 0.0f && std::isfinite(p.lost_growth) &&
         p.max_radius_box >= p.radius_box && std::isfinite(p.max_radius_box) && p.wide_period >= 1 && p.sigma_px > 0.0f &&
         std::isfinite(p.sigma_px) && p.lost_timeout_s >= 0.0f && std::isfinite(p.lost_timeout_s) && p.point_radius >= 0.0f &&
-        std::isfinite(p.point_radius) && cam.valid()))
+        std::isfinite(p.point_radius) && p.max_candidates >= 0 && p.max_size_ratio >= 1.0f && std::isfinite(p.max_size_ratio) &&
+        p.size_alpha >= 0.0f && p.size_alpha <= 1.0f &&
+        cam.valid()))
     return false;
   if (!model_.init(p.model)) return false;
   p_ = p;
@@ -73,6 +79,8 @@ bool DesignatedTarget::start(const cv::Mat& grey, const PxRect& r, std::int64_t 
   st_ = TargetStatus{};
   st_.state = TargetState::kTracking;
   last_ = r;
+  ref_w_ = r.w;
+  ref_h_ = r.h;
   vel_n_.setZero();
   found_frames_ = 0;
   last_t_ns_ = t_ns;
@@ -100,20 +108,28 @@ const Measurement* DesignatedTarget::measure(const cv::Mat& grey, const FrameMot
   // Its own motion (while it is being followed or just lost), then the ground's (H).
   const float mv = st_.state == TargetState::kTracking || st_.lost_frames < 10 ? static_cast<float>(dt) : 0.0f;
   b = Box{b.x0 + vel_n_.x() * mv, b.y0 + vel_n_.y() * mv, b.x1 + vel_n_.x() * mv, b.y1 + vel_n_.y() * mv};
-  // The ground's motion: the centre through H, the size by H's local scale there (the bounding
-  // box of the moved corners would grow with every rotation of the view).
+  // The ground's motion: the centre through H. The size is the model's own (its scale search):
+  // the bounding box of the moved corners grows with every rotation of the view, and H's local
+  // scale on the clips shrank a car's box tenfold in 250 frames (a biased ground-plane scale).
   PxRect pred = to_px(b);
   if (motion.valid && mtt::homography_usable(motion.H)) {
     const Eigen::Matrix3d H = motion.H / motion.H(2, 2);
     const mtt::Vec2 c(b.center().x(), b.center().y());
     mtt::Vec2 q;
     if (mtt::transform_point(H, c, q)) {
-      const double det = std::abs(mtt::jacobian_G(H, c).determinant());
-      const float k = std::isfinite(det) && det > 0.0 ? static_cast<float>(std::sqrt(det)) : 1.0f;
       const Eigen::Vector2d px = cam_.project(q);
-      pred = PxRect{static_cast<float>(px.x()), static_cast<float>(px.y()), pred.w * k, pred.h * k};
+      pred.cx = static_cast<float>(px.x());
+      pred.cy = static_cast<float>(px.y());
     }
   }
+  const auto fit_size = [&](PxRect& r) {
+    const float ratio = st_.state == TargetState::kLost ? 2.0f * p_.max_size_ratio : p_.max_size_ratio;
+    const float lo = 1.0f / ratio, hi = ratio;
+    const float f = std::clamp(r.h / std::max(ref_h_, 1e-3f), lo, hi);
+    r.w = std::max(kMinBoxPx, ref_w_ * f);
+    r.h = std::max(kMinBoxPx, ref_h_ * f);
+  };
+  fit_size(pred);
   const bool lost = st_.state == TargetState::kLost;
   const bool wide = lost && (st_.lost_frames % p_.wide_period) == 0;
   ModelMatch m = model_.search(grey, pred, radius(pred), wide);
@@ -121,6 +137,11 @@ const Measurement* DesignatedTarget::measure(const cv::Mat& grey, const FrameMot
   if (m.found && !(m.box.cx >= 0.0f && m.box.cy >= 0.0f && m.box.cx < static_cast<float>(grey.cols) &&
                    m.box.cy < static_cast<float>(grey.rows)))
     m.found = false;
+  if (m.found) fit_size(m.box);
+  if (m.found && m.raw >= p_.min_score) {
+    ref_w_ += p_.size_alpha * (m.box.w - ref_w_);
+    ref_h_ += p_.size_alpha * (m.box.h - ref_h_);
+  }
   st_.score = m.found ? m.raw : 0.0f;
   const bool short_gap = lost && !wide && st_.lost_frames <= p_.short_gap_frames && st_.id != 0;
   const float stored = m.found ? model_.stored_score(grey, m.box) : -1.0f;

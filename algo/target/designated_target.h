@@ -46,8 +46,13 @@ struct TargetParams {
   int wide_period = 4;            // lost: every this many frames, a wide search (more scales)
   float sigma_px = 1.5f;          // measurement standard deviation of a perfect match (pixels)
   float lost_timeout_s = 20.0f;   // lost longer: the designation ends
-  float point_radius = 0.05f;     // kSelectPoint: nearest good track within this (normalized)
+  float point_radius = 0.15f;     // kSelectPoint: nearest good track within this (normalized)
   int max_candidates = 2;         // lost: motion tracks (nearest first) matched per frame
+  // A target's size changes slowly: a reference size starts at the designated box and moves
+  // toward the matched size by size_alpha per match; the model's scale search may differ from
+  // it by max_size_ratio at most (either way; twice that while lost), so it cannot run away.
+  float max_size_ratio = 1.4f;
+  float size_alpha = 0.1f;
 };
 
 enum class TargetState : std::uint8_t { kIdle = 0, kTracking, kLost };
@@ -87,6 +92,7 @@ class DesignatedTarget {
   bool init_ = false;
   TargetStatus st_;
   PxRect last_{};           // the target's last box (pixels, the frame it was seen in, moved by H since)
+  float ref_w_ = 0, ref_h_ = 0;  // the designated box's size moved by H's scale since (pixels)
   Eigen::Vector2f vel_n_ = Eigen::Vector2f::Zero();  // its track's last velocity (normalized / s)
   Measurement meas_{};
   bool have_meas_ = false;  // this frame's measurement (meas_) is valid

@@ -164,9 +164,9 @@ ModelMatch TargetModel::search(const cv::Mat& grey, const PxRect& pred, float ra
     return m;
   const float step0 = pred.h / bh_;
   float best_crit = -1e9f;
-  // Scales: 1, then alternately up and down; wide: down to about 0.6 and up to 1.25.
+  // Scales: 1, then alternately up and down; wide: from about 0.64 to 1.56.
   const int ns = wide ? kMaxScales : p_.scales;
-  const float ws = wide ? 1.12f : p_.scale_step;
+  const float ws = wide ? 1.25f : p_.scale_step;
   for (int k = 0; k < ns; ++k) {
     const int e = (k + 1) / 2 * ((k % 2) == 1 ? 1 : -1);
     const float s = std::pow(ws, static_cast<float>(e));

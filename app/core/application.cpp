@@ -8,6 +8,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "algo/camera/camera_model.h"
+#include "algo/select/designation.h"
 
 namespace kestrel::app {
 namespace {
@@ -248,25 +249,11 @@ void Application::handle_commands(std::int64_t now) {
       case hal::mavlink::GroundCommandType::kSelectTrack:
         pending_select_ = {algo::SelectCommand::Kind::kSelectId, c.track_id, cfg_.select.policy};
         break;
-      case hal::mavlink::GroundCommandType::kSelectAtPoint: {
-        // Nearest track to the image point (0..1) given by the ground station.
-        const auto& cam = vision_.camera();
-        Eigen::Vector2d n;
-        if (cam.unproject({c.x01 * cam.intrinsics().width, c.y01 * cam.intrinsics().height}, n) ==
-            algo::CameraStatus::kOk) {
-          float best = 1e9f;
-          std::uint32_t id = 0;
-          for (const auto& tr : vision_.output().tracks.tracks) {
-            const float d = (tr.pos - n.cast<float>()).norm();
-            if (tr.good && d < best) {
-              best = d;
-              id = tr.id;
-            }
-          }
-          if (id != 0) pending_select_ = {algo::SelectCommand::Kind::kSelectId, id, cfg_.select.policy};
-        }
+      case hal::mavlink::GroundCommandType::kSelectAtPoint:
+        // The image point (0..1) given by the ground station: the vision pipeline designates
+        // the track there (algo/target), the same way for every designation source.
+        pending_select_ = algo::designate_point_01(vision_.camera(), c.x01, c.y01);
         break;
-      }
     }
   }
 }
