@@ -39,6 +39,7 @@ double thread_cpu_ms() {
 struct Result {
   int w = 0, h = 0;
   double model_med = 0, model_p99 = 0, mil_med = 0, mil_p99 = 0;
+  int measured = 0;  // frames on which the model measured its track (it kept the target)
 };
 
 Result run(int w, int h, int frames, std::uint32_t seed) {
@@ -73,6 +74,7 @@ Result run(int w, int h, int frames, std::uint32_t seed) {
   cv::Ptr<cv::TrackerMIL> mil = cv::TrackerMIL::create();
   mil->init(bgr, r);
   Series model, milt;
+  int measured = 0;
   for (int k = 1; k <= frames; ++k) {
     frame_at(k, grey, bgr, r);
     const std::int64_t t = static_cast<std::int64_t>(k) * 100000000;
@@ -90,6 +92,7 @@ Result run(int w, int h, int frames, std::uint32_t seed) {
     (void)dt.after_step(grey, *tracker, tracks, algo::SelectCommand{}, t);
     const double t3 = thread_cpu_ms();
     model.add((t1 - t0) + (t3 - t2));
+    if (dt.status().measured) ++measured;
     cv::Rect mr;
     const double u0 = thread_cpu_ms();
     (void)mil->update(bgr, mr);
@@ -102,6 +105,7 @@ Result run(int w, int h, int frames, std::uint32_t seed) {
   res.model_p99 = model.q(0.99);
   res.mil_med = milt.q(0.5);
   res.mil_p99 = milt.q(0.99);
+  res.measured = measured;
   return res;
 }
 
@@ -118,8 +122,8 @@ int bench_target(int argc, char** argv) {
   for (const Result& r : {a, b}) {
     if (json)
       std::printf("{\"bench\":\"target\",\"width\":%d,\"height\":%d,\"frames\":%d,\"model_median_ms\":%.4f,"
-                  "\"model_p99_ms\":%.4f,\"mil_median_ms\":%.4f,\"mil_p99_ms\":%.4f,\"mil_over_model\":%.2f}\n",
-                  r.w, r.h, frames, r.model_med, r.model_p99, r.mil_med, r.mil_p99, r.mil_med / std::max(r.model_med, 1e-9));
+                  "\"model_p99_ms\":%.4f,\"mil_median_ms\":%.4f,\"mil_p99_ms\":%.4f,\"mil_over_model\":%.2f,\"model_measured_frames\":%d}\n",
+                  r.w, r.h, frames, r.model_med, r.model_p99, r.mil_med, r.mil_p99, r.mil_med / std::max(r.model_med, 1e-9), r.measured);
     else
       std::printf("%4dx%-4d model median %.3f ms p99 %.3f ms | TrackerMIL median %.3f ms p99 %.3f ms | MIL/model %.1fx\n",
                   r.w, r.h, r.model_med, r.model_p99, r.mil_med, r.mil_p99, r.mil_med / std::max(r.model_med, 1e-9));
