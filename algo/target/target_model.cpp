@@ -118,31 +118,23 @@ float TargetModel::correlate(const float* tmpl, float tnorm, int sw, int sh, int
   const int stride = r > 8 ? 2 : 1;
   float best = -1e9f;
   int bu = r, bv = r;
-  for (int v = 0; v < side; v += stride)
-    for (int u = 0; u < side; u += stride) {
-      const float c = ncc_at(u, v);
-      ncc_[static_cast<std::size_t>(v * side + u)] = c;
-      const float sc = penalised(u, v, c);
-      if (sc > best) {
-        best = sc;
-        bu = u;
-        bv = v;
-      }
+  const auto visit = [&](int u, int v) {
+    const float c = ncc_at(u, v);
+    ncc_[static_cast<std::size_t>(v * side + u)] = c;
+    const float sc = penalised(u, v, c);
+    if (sc > best) {
+      best = sc;
+      bu = u;
+      bv = v;
     }
+  };
+  for (int v = 0; v < side; v += stride)
+    for (int u = 0; u < side; u += stride) visit(u, v);
   if (stride > 1) {
     const int cu = bu, cv = bv;
     for (int v = std::max(cv - 1, 0); v <= std::min(cv + 1, side - 1); ++v)
-      for (int u = std::max(cu - 1, 0); u <= std::min(cu + 1, side - 1); ++u) {
-        if ((u % stride) == 0 && (v % stride) == 0) continue;
-        const float c = ncc_at(u, v);
-        ncc_[static_cast<std::size_t>(v * side + u)] = c;
-        const float sc = penalised(u, v, c);
-        if (sc > best) {
-          best = sc;
-          bu = u;
-          bv = v;
-        }
-      }
+      for (int u = std::max(cu - 1, 0); u <= std::min(cu + 1, side - 1); ++u)
+        if ((u % stride) != 0 || (v % stride) != 0) visit(u, v);
   }
   raw = ncc_[static_cast<std::size_t>(bv * side + bu)];
   // Sub-pixel: a parabola through the best score and its neighbours on each axis.
