@@ -2,6 +2,7 @@
 // command line (exit code + message, nothing half-written under a final name), and the real
 // footage check on UAV123 car14 (drone following a car, 640x360, 10 fps): the followed car must
 // be covered by one track ID in most frames where it is visible.
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -342,4 +343,43 @@ TEST_CASE("real footage, designated: UAV123 person12_1, all 201 frames", "[.desi
 }
 TEST_CASE("real footage, designated: UAV123 group2_2, all 289 frames", "[.designated_group2_2]") {
   designated_check("uav123_group2_2", "uav123_group2_2_640x360_10fps_all.mp4", 0.94);
+}
+
+TEST_CASE("designation: --select-box follows the designated square, followed.txt beside tracks.txt", "[replay]") {
+  const std::string d = tmp("designate");
+  const int w = 160, h = 120, frames = 20;
+  write_synthetic_y4m(d + "/sq.y4m", w, h, frames);
+  // The square is at x = 20 + 5 k, y = h / 2 (k = frame - 1), 14 x 14 px.
+  Run r = run_cli("--video " + d + "/sq.y4m --out " + d + "/o --no-video --select-box 20,60,14,14 --select-frame 1");
+  REQUIRE(r.rc == 0);
+  REQUIRE(fs::exists(d + "/o/tracks.txt"));
+  std::vector<eval::MotRow> rows;
+  std::string err;
+  REQUIRE(eval::load_mot_file(d + "/o/followed.txt", rows, err, false));
+  REQUIRE(rows.size() == static_cast<std::size_t>(frames));
+  for (const eval::MotRow& m : rows) {
+    const double cx = m.box.x + 0.5 * m.box.w, cy = m.box.y + 0.5 * m.box.h;
+    INFO("frame " << m.frame << " centre " << cx << "," << cy);
+    REQUIRE(std::abs(cx - (27.0 + 5.0 * (m.frame - 1))) < 3.0);
+    REQUIRE(std::abs(cy - 67.0) < 3.0);
+    REQUIRE(m.id == rows.front().id);
+  }
+  // A designation later in the clip takes over there (before it, the policy's choice is
+  // followed); bad values are usage errors.
+  REQUIRE(run_cli("--video " + d + "/sq.y4m --out " + d + "/o2 --no-video --select-box 70,60,14,14 --select-frame 11").rc == 0);
+  REQUIRE(eval::load_mot_file(d + "/o2/followed.txt", rows, err, false));
+  int designated = 0, after = 0;
+  for (const eval::MotRow& m : rows) {
+    if (m.frame < 11) continue;
+    if (m.frame == 11) designated = m.id;
+    REQUIRE(m.id == designated);
+    REQUIRE(std::abs(m.box.x + 0.5 * m.box.w - (27.0 + 5.0 * (m.frame - 1))) < 3.0);
+    ++after;
+  }
+  REQUIRE(designated != 0);
+  REQUIRE(after == frames - 10);
+  REQUIRE(run_cli("--video " + d + "/sq.y4m --out " + d + "/o3 --select-box 1,2,3").rc == 2);
+  REQUIRE(run_cli("--video " + d + "/sq.y4m --out " + d + "/o3 --select-box 1,2,0,4").rc == 2);
+  REQUIRE(run_cli("--video " + d + "/sq.y4m --out " + d + "/o3 --select-frame 0").rc == 2);
+  REQUIRE(run_cli("--video " + d + "/sq.y4m --out " + d + "/o3 --select-point 5,x").rc == 2);
 }
