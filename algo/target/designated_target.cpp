@@ -109,8 +109,8 @@ const Measurement* DesignatedTarget::measure(const cv::Mat& grey, const FrameMot
   const float mv = st_.state == TargetState::kTracking || st_.lost_frames < 10 ? static_cast<float>(dt) : 0.0f;
   b = Box{b.x0 + vel_n_.x() * mv, b.y0 + vel_n_.y() * mv, b.x1 + vel_n_.x() * mv, b.y1 + vel_n_.y() * mv};
   // The ground's motion: the centre through H. The size is the model's own (its scale search):
-  // the bounding box of the moved corners grows with every rotation of the view, and H's local
-  // scale on the clips shrank a car's box tenfold in 250 frames (a biased ground-plane scale).
+  // the bounding box of the moved corners grows with every rotation of the view, and a small
+  // bias in H's local scale compounds frame after frame.
   PxRect pred = to_px(b);
   if (motion.valid && mtt::homography_usable(motion.H)) {
     const Eigen::Matrix3d H = motion.H / motion.H(2, 2);
