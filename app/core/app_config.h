@@ -28,6 +28,7 @@
 #include "algo/mtt/tracker_params.h"
 #include "algo/select/track_selector.h"
 #include "algo/stationary/stationary_check.h"
+#include "algo/target/designated_target.h"
 #include "hal/mavlink/mode_manager.h"
 
 namespace kestrel::app {
@@ -112,6 +113,7 @@ struct AppConfig {
   algo::mtt::TrackerParams tracker{};
   algo::FrontendParams frontend{};
   algo::StationaryParams stationary{};
+  algo::target::TargetParams target{};
   RealtimeConfig realtime;
   RecorderConfigFile recorder;
   std::string source_path;  // the file it was read from

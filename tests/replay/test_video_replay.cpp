@@ -2,6 +2,7 @@
 // command line (exit code + message, nothing half-written under a final name), and the real
 // footage check on UAV123 car14 (drone following a car, 640x360, 10 fps): the followed car must
 // be covered by one track ID in most frames where it is visible.
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -277,3 +278,108 @@ TEST_CASE("errors: clear message, non-zero exit, nothing half-written under a fi
 TEST_CASE("real footage: UAV123 car14, first 60 frames", "[replay]") { car14_check(60, 0.85); }
 
 TEST_CASE("real footage: UAV123 car14, all 120 frames", "[.car14_full]") { car14_check(120, 0.90); }
+
+namespace {
+
+// A whole shared clip (its mp4 decoded to a y4m with ffmpeg), designated as a ground station
+// would at the first frame the ground truth shows the target, from its GT box; the followed
+// target (followed.txt) scored per GT-visible frame: a box counts when its centre is inside the
+// GT box or IoU >= 0.3. Requirement: coverage >= 0.9 and >= CSRT's from the same box, mean
+// IoU >= 0.5.
+void designated_check(const std::string& folder, const std::string& mp4, double csrt_coverage) {
+  const std::string dir = std::string(KESTREL_SHARED_DIR) + "/data/real/" + folder;
+  const std::string clip_mp4 = dir + "/" + mp4, gt_path = dir + "/gt_all_640x360.csv";
+  if (!fs::exists(clip_mp4) || !fs::exists(gt_path)) {
+    WARN("shared real-footage data not found at " << dir << ": the " << folder << " check did not run");
+    return;
+  }
+  if (std::system("ffmpeg -version > /dev/null 2>&1") != 0) {
+    WARN("ffmpeg not found: the " << folder << " check did not run");
+    return;
+  }
+  const std::string d = tmp("designated_" + folder), y4m = d + "/clip.y4m";
+  REQUIRE(std::system(("ffmpeg -loglevel error -y -i '" + clip_mp4 + "' -pix_fmt yuv420p '" + y4m + "' < /dev/null").c_str()) == 0);
+  std::string err;
+  eval::SingleTargetGt gt;
+  REQUIRE(eval::load_single_target_gt(gt_path, gt, err));
+  std::size_t first = 0;
+  while (first < gt.frame.size() && !gt.visible[first]) ++first;
+  REQUIRE(first < gt.frame.size());
+  replay::VideoReplayOptions o;
+  o.video = y4m;
+  o.out_dir = d + "/out";
+  o.write_video = false;
+  o.progress = 0;
+  o.select_box = true;
+  o.select_frame = gt.frame[first];
+  const eval::BoxPx& b = gt.box[first];
+  o.select_box_px[0] = b.x;
+  o.select_box_px[1] = b.y;
+  o.select_box_px[2] = b.w;
+  o.select_box_px[3] = b.h;
+  replay::VideoReplayResult r;
+  REQUIRE(replay::run_video_replay(o, r, err) == 0);
+  std::vector<eval::MotRow> followed;
+  REQUIRE(eval::load_mot_file(r.followed_path, followed, err, false));
+  eval::MatchOptions m;
+  m.metric = eval::MatchMetric::kCentreOrIou;
+  m.iou_min = 0.3;
+  const eval::SingleTargetResult s = eval::evaluate_single_target(gt, followed, m);
+  INFO(folder << ": coverage " << s.coverage << ", mean IoU " << s.mean_iou << ", longest run " << s.longest_run
+              << ", ID changes " << s.id_changes << ", losses " << s.reacquire_frames.size());
+  CHECK(s.coverage >= 0.9);
+  CHECK(s.coverage >= csrt_coverage);
+  CHECK(s.mean_iou >= 0.5);
+  fs::remove_all(d);
+}
+
+}  // namespace
+
+TEST_CASE("real footage, designated: UAV123 car14, all 443 frames", "[.designated_car14]") {
+  designated_check("uav123_car14", "car14_640x360_10fps_all.mp4", 0.63);
+}
+TEST_CASE("real footage, designated: UAV123 person12_1, all 201 frames", "[.designated_person12_1]") {
+  designated_check("uav123_person12_1", "uav123_person12_1_640x360_10fps_all.mp4", 1.00);
+}
+TEST_CASE("real footage, designated: UAV123 group2_2, all 289 frames", "[.designated_group2_2]") {
+  designated_check("uav123_group2_2", "uav123_group2_2_640x360_10fps_all.mp4", 0.94);
+}
+
+TEST_CASE("designation: --select-box follows the designated square, followed.txt beside tracks.txt", "[replay]") {
+  const std::string d = tmp("designate");
+  const int w = 160, h = 120, frames = 20;
+  write_synthetic_y4m(d + "/sq.y4m", w, h, frames);
+  // The square is at x = 20 + 5 k, y = h / 2 (k = frame - 1), 14 x 14 px.
+  Run r = run_cli("--video " + d + "/sq.y4m --out " + d + "/o --no-video --select-box 20,60,14,14 --select-frame 1");
+  REQUIRE(r.rc == 0);
+  REQUIRE(fs::exists(d + "/o/tracks.txt"));
+  std::vector<eval::MotRow> rows;
+  std::string err;
+  REQUIRE(eval::load_mot_file(d + "/o/followed.txt", rows, err, false));
+  REQUIRE(rows.size() == static_cast<std::size_t>(frames));
+  for (const eval::MotRow& m : rows) {
+    const double cx = m.box.x + 0.5 * m.box.w, cy = m.box.y + 0.5 * m.box.h;
+    INFO("frame " << m.frame << " centre " << cx << "," << cy);
+    REQUIRE(std::abs(cx - (27.0 + 5.0 * (m.frame - 1))) < 3.0);
+    REQUIRE(std::abs(cy - 67.0) < 3.0);
+    REQUIRE(m.id == rows.front().id);
+  }
+  // A designation later in the clip takes over there (before it, the policy's choice is
+  // followed); bad values are usage errors.
+  REQUIRE(run_cli("--video " + d + "/sq.y4m --out " + d + "/o2 --no-video --select-box 70,60,14,14 --select-frame 11").rc == 0);
+  REQUIRE(eval::load_mot_file(d + "/o2/followed.txt", rows, err, false));
+  int designated = 0, after = 0;
+  for (const eval::MotRow& m : rows) {
+    if (m.frame < 11) continue;
+    if (m.frame == 11) designated = m.id;
+    REQUIRE(m.id == designated);
+    REQUIRE(std::abs(m.box.x + 0.5 * m.box.w - (27.0 + 5.0 * (m.frame - 1))) < 3.0);
+    ++after;
+  }
+  REQUIRE(designated != 0);
+  REQUIRE(after == frames - 10);
+  REQUIRE(run_cli("--video " + d + "/sq.y4m --out " + d + "/o3 --select-box 1,2,3").rc == 2);
+  REQUIRE(run_cli("--video " + d + "/sq.y4m --out " + d + "/o3 --select-box 1,2,0,4").rc == 2);
+  REQUIRE(run_cli("--video " + d + "/sq.y4m --out " + d + "/o3 --select-frame 0").rc == 2);
+  REQUIRE(run_cli("--video " + d + "/sq.y4m --out " + d + "/o3 --select-point 5,x").rc == 2);
+}
