@@ -296,6 +296,7 @@ algo::HeightSample Application::height_now() const {
 
 void Application::task_vision(void* self, const rt::TaskTick&) {
   auto& a = *static_cast<Application*>(self);
+  ++a.vision_runs_;
   const hal::CameraStatus cs = a.hal_.camera->grab(a.frame_, 0);
   if (cs == hal::CameraStatus::kNoFrame) {
     ++a.counters_.camera_no_frame;
@@ -343,6 +344,7 @@ void Application::task_vision(void* self, const rt::TaskTick&) {
 
 void Application::task_control(void* self, const rt::TaskTick&) {
   auto& a = *static_cast<Application*>(self);
+  ++a.control_runs_;
   const std::int64_t now = a.clock().now_ns();
   const VisionOutput& v = a.vision_.output();
   algo::TargetInput target;
@@ -452,6 +454,16 @@ void Application::task_health(void* self, const rt::TaskTick&) {
     a.last_state_ = s;
   }
   r = c;
+  if (a.hal_.on_health) {
+    HealthReport h;
+    h.progressed = a.vision_runs_ != a.vision_runs_seen_ && a.control_runs_ != a.control_runs_seen_;
+    h.state = s;
+    h.reason = a.follow_.status().reason;
+    h.frames = c.frames;
+    a.hal_.on_health(a.hal_.hook_ctx, h);
+  }
+  a.vision_runs_seen_ = a.vision_runs_;
+  a.control_runs_seen_ = a.control_runs_;
 }
 
 }  // namespace kestrel::app

@@ -43,6 +43,14 @@ namespace kestrel::app {
 constexpr std::uint32_t kMinorUs = 8333;
 constexpr int kMaxFrameW = 1280, kMaxFrameH = 720;
 
+// What the health task hands to AppHal::on_health once a second (e.g. for a service watchdog).
+struct HealthReport {
+  bool progressed = false;  // the vision and the control task have both run since the last report
+  algo::FollowState state = algo::FollowState::kIdle;
+  algo::SetpointReason reason = algo::SetpointReason::kNotInitialized;
+  std::uint64_t frames = 0;  // frames processed so far
+};
+
 struct AppHal {
   hal::Camera* camera = nullptr;
   hal::FcuLink* fcu_link = nullptr;
@@ -56,6 +64,8 @@ struct AppHal {
   // rangefinder), on_recorder from recorder (flush logs). Bounded work only.
   void (*on_fcu_rx)(void* ctx) = nullptr;
   void (*on_recorder)(void* ctx) = nullptr;
+  // Called from the health task (1 Hz) with hook_ctx. Bounded, non-blocking work only.
+  void (*on_health)(void* ctx, const HealthReport& r) = nullptr;
   void* hook_ctx = nullptr;
   // Key outputs as app records (app_recorder.h layouts: kAppVision after every processed frame,
   // kAppSetpoint after every control step), e.g. for log replay to compare with the recording.
@@ -149,6 +159,9 @@ class Application {
   AppCounters reported_;  // counters at the last health report
   std::uint32_t telemetry_div_ = 0;
   bool was_fcu_alive_ = false;
+  // Runs of the vision and control tasks, and their values at the last health report: the
+  // health task reports progress only if both moved (a stalled or starved loop is not alive).
+  std::uint64_t vision_runs_ = 0, control_runs_ = 0, vision_runs_seen_ = 0, control_runs_seen_ = 0;
   algo::FollowState last_state_ = algo::FollowState::kIdle;
   // Recent attitude samples (fcu_rx), so that a frame's line of sight is rotated with the
   // attitude at the frame's capture time, not the (later) one at processing/control time: at

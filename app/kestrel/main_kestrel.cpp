@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "app/core/application.h"
+#include "app/service/service_notifier.h"
 #include "hal/linux/serial_port.h"
 #include "hal/linux/tfmini.h"
 #include "hal/linux/v4l2_camera.h"
@@ -44,12 +45,14 @@ struct Platform {
   kestrel::hal::mavlink::TlogWriter tlog;
   int tlog_fd = -1;
   kestrel::hal::linux_hal::Tfmini* tfmini = nullptr;
+  kestrel::app::ServiceNotifier service;  // systemd notify socket ($NOTIFY_SOCKET), else inert
 };
 
 void poll_hook(void* ctx) {
   auto* p = static_cast<Platform*>(ctx);
   if (p->tfmini) p->tfmini->poll();
 }
+void health_hook(void* ctx, const kestrel::app::HealthReport& r) { static_cast<Platform*>(ctx)->service.report(r); }
 void recorder_hook(void* ctx) {
   auto* p = static_cast<Platform*>(ctx);
   if (p->tlog_fd >= 0 && p->tlog.size() > 0) (void)p->tlog.flush(p->tlog_fd);
@@ -59,6 +62,7 @@ void recorder_hook(void* ctx) {
 
 int main(int argc, char** argv) {
   using namespace kestrel;
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);  // one line at a time into the journal under systemd
   std::string config_path;
   bool dry_run = false, check_only = false;
   std::string record_dir;
@@ -163,6 +167,7 @@ int main(int argc, char** argv) {
   h.hook_ctx = &platform;
   h.on_fcu_rx = &poll_hook;
   h.on_recorder = &recorder_hook;
+  h.on_health = &health_hook;
   static hal::linux_hal::SerialPort range_port;
   std::unique_ptr<hal::linux_hal::Tfmini> tfmini;
   if (cfg.rangefinder.source == app::RangefinderSource::kTfmini) {
@@ -197,9 +202,14 @@ int main(int argc, char** argv) {
   if (cfg.recorder.enabled)
     std::printf("kestrel: recording to %s (every %d. frame%s)\n", cfg.recorder.dir.c_str(), cfg.recorder.frame_decimation,
                 cfg.recorder.sync ? ", fdatasync per flush" : "");
+  const auto ns = platform.service.open_from_env();
+  if (ns != hal::linux_hal::NotifyStatus::kOk && ns != hal::linux_hal::NotifyStatus::kDisabled)
+    std::fprintf(stderr, "kestrel: warning: NOTIFY_SOCKET: %s\n", hal::linux_hal::to_string(ns));
+  platform.service.ready();
   rt::Executive& ex = application->executive();
   const std::int64_t end = duration_s > 0 ? clock.now_ns() + static_cast<std::int64_t>(duration_s * 1e9) : 0;
   while (!g_stop && (end == 0 || clock.now_ns() < end)) (void)ex.run_minor_frame();
+  platform.service.stopping();
   recorder_hook(&platform);
   if (const app::AppRecorder* rec = application->recorder()) {
     const auto st = application->stop_recording();
