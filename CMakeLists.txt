@@ -204,6 +204,7 @@ add_subdirectory(rtos_shim)
 add_subdirectory(algo)
 add_subdirectory(hal)
 add_subdirectory(app)
+include(packaging/Packaging.cmake)  # CPack DEB: the `package` target
 if(KESTREL_BUILD_TESTS)
   add_subdirectory(tests)          # includes tests/fuzz when KESTREL_FUZZ is ON
 elseif(KESTREL_FUZZ AND EXISTS ${PROJECT_SOURCE_DIR}/tests/fuzz/CMakeLists.txt)
