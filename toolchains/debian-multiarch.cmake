@@ -16,7 +16,17 @@ set(CMAKE_FIND_ROOT_PATH_MODE_LIBRARY ONLY)
 set(CMAKE_FIND_ROOT_PATH_MODE_INCLUDE BOTH)
 set(CMAKE_FIND_ROOT_PATH_MODE_PACKAGE BOTH)
 # Run target binaries (unit tests, generators) under qemu-user with the multiarch loader.
+# The loader must come from the same glibc build as the libc.so.6 it loads: the target's
+# libraries (libc6:<arch>, OpenCV) live in /usr/lib/<triple> and their loader is the multiarch
+# /lib/ld-linux-*.so, which qemu finds by the binary's interpreter path without -L. The cross
+# toolchain's older copy in /usr/<triple>/lib (libc6-<arch>-cross), picked by -L /usr/<triple>,
+# does not match that libc.so.6: its _rtld_global layout differs, and every pthread_create
+# (OpenCV's TBB workers) walks a corrupt stack-cache list.
 find_program(KESTREL_QEMU NAMES qemu-${CMAKE_SYSTEM_PROCESSOR}-static qemu-${CMAKE_SYSTEM_PROCESSOR})
 if(KESTREL_QEMU)
-  set(CMAKE_CROSSCOMPILING_EMULATOR ${KESTREL_QEMU} -L /usr/${KESTREL_TRIPLE})
+  if(EXISTS /usr/lib/${KESTREL_TRIPLE}/libc.so.6 OR EXISTS /lib/${KESTREL_TRIPLE}/libc.so.6)
+    set(CMAKE_CROSSCOMPILING_EMULATOR ${KESTREL_QEMU})
+  else()
+    set(CMAKE_CROSSCOMPILING_EMULATOR ${KESTREL_QEMU} -L /usr/${KESTREL_TRIPLE})
+  endif()
 endif()
