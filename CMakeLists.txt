@@ -31,7 +31,8 @@ function(kestrel_find_opencv_module mod required)
   if(TARGET opencv_${mod})
     return()
   endif()
-  find_library(KESTREL_OPENCV_${mod}_LIB opencv_${mod})
+  # The runtime soname as a fallback: libopencv-video406 brings calib3d406 (the oracle) without its -dev.
+  find_library(KESTREL_OPENCV_${mod}_LIB NAMES opencv_${mod} libopencv_${mod}.so.406)
   if(NOT KESTREL_OPENCV_${mod}_LIB)
     if(required)
       message(FATAL_ERROR "OpenCV module '${mod}' not found: apt-get install libopencv-${mod}-dev "
