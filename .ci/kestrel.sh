@@ -16,7 +16,7 @@ log() { printf '\n\033[1m== %s\033[0m  (%s)\n' "$*" "$(date +%T)"; }
 
 host_pkgs=(build-essential cmake ninja-build pkg-config libeigen3-dev libopencv-core-dev
            libopencv-imgproc-dev libopencv-video-dev libopencv-calib3d-dev catch2 valgrind)
-test_pkgs=(clang-14 libclang-rt-14-dev nodejs npm qemu-user
+test_pkgs=(clang-14 libclang-rt-14-dev nodejs npm qemu-user systemd
            crossbuild-essential-arm64 crossbuild-essential-armhf
            libopencv-core-dev:arm64 libopencv-imgproc-dev:arm64 libopencv-video-dev:arm64
            libopencv-core-dev:armhf libopencv-imgproc-dev:armhf libopencv-video-dev:armhf)
@@ -95,13 +95,21 @@ run_ctest host-release || fail=1
 build host-asan
 run_ctest host-asan -LE 'audit|interop' || fail=1
 build aarch64-release
-# Under qemu-user: the unit tests that run in seconds there. These take minutes each under
-# qemu (test_features > 5 min against 0.9 s native; not yet understood, see README) and are
-# built for aarch64 but run natively only: features, frontend, motion_seg, flightlog, app,
-# log/video replay, sim world/FCU.
-qemu_skip='^(test_features|test_frontend|test_motion_seg|test_flightlog|test_app|test_log_replay_app|test_video_replay|test_video_replay_car14_full|test_sim_world|test_sim_fcu|sim_log_replay)$'
-run_ctest aarch64-release -LE 'audit|interop|real_footage' -E "$qemu_skip" || fail=1
+# Every test under qemu-user (the audits and the MAVLink interop need host tools). The package
+# test (label package) builds and checks kestrel_<version>_arm64.deb. test_motion_seg is left
+# out: on aarch64 it fails its recall limits (different numbers than x86, not a time-out; an
+# open defect, see the README's Cross-compile section).
+run_ctest aarch64-release -LE 'audit|interop|real_footage' -E '^test_motion_seg$' || fail=1
 build armhf-release
+log "package armhf"
+ver=$(sed -n 's/^CMAKE_PROJECT_VERSION:STATIC=//p' build/armhf-release/CMakeCache.txt)
+if KESTREL_EMULATOR=qemu-arm bash tests/package/check_package.sh build/armhf-release "$ver" armhf arm-linux-gnueabihf \
+     > build-armhf-package.log 2>&1; then
+  summary+=("package armhf: passed")
+else
+  cat build-armhf-package.log; summary+=("package armhf: FAILED"); fail=1
+fi
+rm -f build-armhf-package.log
 build host-fuzz
 log "fuzzing ${KESTREL_FUZZ_SECONDS:-60} s per target"
 if [ -x tests/fuzz/run_fuzz.sh ] || [ -f tests/fuzz/run_fuzz.sh ]; then
