@@ -41,15 +41,13 @@ Parser::Step Parser::consume(std::size_t i) {
               (static_cast<std::uint32_t>(buf_[9]) << 16))
            : buf_[5];
     info_ = find_message(msgid);
-    if (info_ == nullptr) {
-      ++stats_.unknown_msgid;
-      return Step::kFail;
-    }
     const bool is_signed = v2 && (buf_[2] & kIflagSigned) != 0;
     total_ = header + len + kChecksumLen + (is_signed ? kSignatureLen : 0);
+    if (info_ == nullptr) ++stats_.unknown_msgid;  // its CRC cannot be checked: skip all of it
     return Step::kMore;
   }
   if (i < header - 1) return Step::kMore;
+  if (info_ == nullptr) return i + 1 == total_ ? Step::kSkip : Step::kMore;
   const std::size_t crc_hi = header + len + 1;
   if (i == crc_hi) {
     std::uint16_t crc = crc16_mcrf4xx(buf_.data() + 1, header - 1 + len);
@@ -127,7 +125,11 @@ bool Parser::run() {
     const Step s = consume(pos_);
     ++pos_;
     if (s == Step::kMore) continue;
-    if (s == Step::kDone) {
+    if (s == Step::kDone || s == Step::kSkip) {
+      if (s == Step::kSkip) {
+        drop_front(pos_);
+        continue;
+      }
       emit();
       const std::size_t used = pos_;
       std::memmove(buf_.data(), buf_.data() + used, n_ - used);
@@ -138,6 +140,12 @@ bool Parser::run() {
     resync();
   }
   return false;
+}
+
+void Parser::drop_front(std::size_t used) {
+  std::memmove(buf_.data(), buf_.data() + used, n_ - used);
+  n_ -= used;
+  pos_ = 0;
 }
 
 bool Parser::push(std::uint8_t b) {

@@ -1,11 +1,13 @@
 // MAVLink byte-at-a-time parser: a pure state machine over a fixed 280-byte buffer (one frame
 // of the largest kind: v2 header + 255 payload + CRC + 13-byte signature). Accepts MAVLink 2
 // and MAVLink 1 frames of the messages in message_table.h; checks the CRC with CRC_EXTRA;
-// zero-fills truncated payloads (a v2 length below the minimum is legal) to 255 bytes; skips
-// the signature trailer of signed frames (not verified); rejects unknown incompat flags and
-// unknown message ids at the header. Resync: on any rejection the first buffered byte is
-// dropped and the rest is re-scanned from the next magic byte, so a frame that starts inside
-// a damaged one is still found. Counts good / bad-CRC / unknown-msgid / bad-header frames and
+// zero-fills truncated payloads (a v2 length below the minimum is legal) to 255 bytes; keeps
+// the signature trailer of signed frames in Frame::raw (verified by FcuProtocol's
+// SigningContext); rejects unknown incompat flags at the header. A frame with an unknown
+// message id is skipped whole (header, payload, CRC, signature as its header gives them): its
+// payload is never rescanned, so a frame hidden inside it is not delivered. Resync: on a bad
+// header or CRC the first buffered byte is dropped and the rest is re-scanned from the next
+// magic byte, so a frame that starts inside a damaged one is still found. Counts good / bad-CRC / unknown-msgid / bad-header frames and
 // sequence gaps ("dropped") per source (up to kMaxSources sender ids). No heap, no I/O.
 #pragma once
 #include <array>
@@ -51,10 +53,11 @@ class Parser {
   void reset();  // drops buffered bytes and sequence history
 
  private:
-  enum class Step : std::uint8_t { kMore, kDone, kFail };
+  enum class Step : std::uint8_t { kMore, kDone, kFail, kSkip };
   Step consume(std::size_t i);
   bool run();
   void resync();
+  void drop_front(std::size_t used);
   void emit();
   void track_sequence();
 

@@ -222,6 +222,34 @@ TEST_CASE("Unknown msgid and unknown incompat flags are rejected", "[mavlink]") 
   REQUIRE(parse_all(p, f).size() == 1);
 }
 
+TEST_CASE("A frame of an unknown msgid is skipped whole: a frame inside its payload is not delivered", "[mavlink]") {
+  CommandLong c;
+  c.command = kMavCmdUser1;
+  c.target_system = 1;
+  c.target_component = 191;
+  const auto inner = enc(c, 7, 255, 190);
+  // MAVLink 2 header of msgid 12000 carrying the COMMAND_LONG frame as its payload.
+  std::vector<std::uint8_t> outer = {kMagicV2, static_cast<std::uint8_t>(inner.size()), 0, 0, 3, 66, 1,
+                                     static_cast<std::uint8_t>(12000 & 0xFF),
+                                     static_cast<std::uint8_t>((12000 >> 8) & 0xFF), 0};
+  outer.insert(outer.end(), inner.begin(), inner.end());
+  outer.push_back(0x12);  // CRC (unknown CRC_EXTRA: unverifiable)
+  outer.push_back(0x34);
+  const auto hb = enc(golden_heartbeat(), 1);
+  outer.insert(outer.end(), hb.begin(), hb.end());
+  Parser p;
+  const auto got = parse_all(p, outer);
+  REQUIRE(got.size() == 1);
+  REQUIRE(got[0].msgid == Heartbeat::kId);
+  REQUIRE(p.stats().unknown_msgid == 1);
+  // Fed one byte at a time: the same.
+  Parser q;
+  std::vector<Frame> one;
+  for (std::uint8_t b : outer) q.parse(&b, 1, [&](const Frame& f) { one.push_back(f); });
+  REQUIRE(one.size() == 1);
+  REQUIRE(one[0].msgid == Heartbeat::kId);
+}
+
 TEST_CASE("Sequence numbers wrap 255 -> 0 without counting drops", "[mavlink]") {
   LinkEncoder link(1, 191);
   Parser p;
