@@ -30,7 +30,13 @@ const char* to_string(FcuStatus s) {
 }
 
 FcuProtocol::FcuProtocol(FcuLink& link, const rt::Clock& clock, const FcuConfig& cfg, TlogWriter* tlog)
-    : link_(link), clock_(clock), cfg_(cfg), tlog_(tlog), enc_(cfg.system_id, cfg.component_id) {
+    : link_(link),
+      clock_(clock),
+      cfg_(cfg),
+      tlog_(tlog),
+      enc_(cfg.system_id, cfg.component_id),
+      gate_(cfg.gate),
+      signing_(cfg.signing) {
   next_hb_ns_ = clock_.now_ns();
 }
 
@@ -42,8 +48,13 @@ template <typename M>
 FcuStatus FcuProtocol::send(const M& m) {
   if (enc_.sysid() == 0) return FcuStatus::kNotConnected;
   std::uint8_t buf[kMaxFrameLen];
-  const std::size_t n = enc_.encode(m, buf, sizeof buf);
+  std::size_t n = enc_.encode(m, buf, sizeof buf);
   if (n == 0) return FcuStatus::kInvalid;
+  if (signing_.enabled()) {
+    signing_.observe_time(signing_timestamp_from_unix_us(clock_.now_ns() / rt::kNsPerUs + cfg_.unix_offset_us));
+    n = signing_.sign(buf, n, sizeof buf);
+    if (n == 0) return FcuStatus::kInvalid;
+  }
   if (tx_n_ + n > tx_.size()) {
     flush_tx();
     if (tx_n_ + n > tx_.size()) {
@@ -111,6 +122,12 @@ std::int64_t FcuProtocol::stamp_ms(std::uint32_t time_boot_ms, std::int64_t now)
 }
 
 void FcuProtocol::handle(const Frame& f) {
+  const SignatureCheck sig = signing_.verify(f);
+  if (!accepted(sig)) {
+    ++stats_.frames_refused_signing;
+    last_sig_refusal_ = sig;
+    return;
+  }
   const std::int64_t now = clock_.now_ns();
   switch (f.msgid) {
     case Heartbeat::kId: handle_heartbeat(f); return;
@@ -138,6 +155,10 @@ void FcuProtocol::handle(const Frame& f) {
     att_.valid = true;
   } else if (f.msgid == HighresImu::kId) {
     const auto m = f.as<HighresImu>();
+    if (m.time_usec > kMaxFcuTimeUs) {  // would overflow in ns: refuse the sample
+      ++stats_.bad_times;
+      return;
+    }
     imu_.accel_m_s2[0] = m.xacc;
     imu_.accel_m_s2[1] = m.yacc;
     imu_.accel_m_s2[2] = m.zacc;
@@ -181,13 +202,21 @@ void FcuProtocol::handle(const Frame& f) {
 
 void FcuProtocol::handle_heartbeat(const Frame& f) {
   const auto m = f.as<Heartbeat>();
-  // Only the autopilot counts: not GCSs, not other onboard computers.
-  if (f.compid != cfg_.fcu_component_id || m.type == kMavTypeGcs ||
-      m.type == kMavTypeOnboardController || m.autopilot == kMavAutopilotInvalid) {
+  if (f.compid != cfg_.fcu_component_id) return;  // GCSs, cameras, other onboard computers
+  // Only an autopilot counts, and once pinned only that one (sysid and autopilot type).
+  const bool autopilot = (m.autopilot == kMavAutopilotPx4 || m.autopilot == kMavAutopilotArdupilot) &&
+                         m.type != kMavTypeGcs && m.type != kMavTypeOnboardController;
+  if (pinned_autopilot_ == 0) {
+    if (!autopilot || (cfg_.system_id != 0 && f.sysid != cfg_.system_id)) {
+      ++stats_.foreign_heartbeats;
+      return;
+    }
+    pinned_autopilot_ = m.autopilot;
+    if (enc_.sysid() == 0) enc_.set_sysid(f.sysid);  // adopt the vehicle's system id
+  } else if (!autopilot || f.sysid != hb_.sysid || m.autopilot != pinned_autopilot_) {
+    ++stats_.foreign_heartbeats;
     return;
   }
-  if (enc_.sysid() == 0) enc_.set_sysid(f.sysid);  // adopt the vehicle's system id
-  if (f.sysid != enc_.sysid()) return;
   const std::int64_t now = clock_.now_ns();
   hb_.seen = true;
   hb_.t_ns = now;
@@ -234,12 +263,22 @@ void FcuProtocol::ack(const CommandLong& c, std::uint8_t from_sys, std::uint8_t 
   }
 }
 
+bool FcuProtocol::gate_command(const Frame& f, std::uint16_t command, std::uint8_t target_system,
+                               std::uint8_t target_component) {
+  const CommandGateIds ids{enc_.sysid(), cfg_.component_id, pinned_sysid()};
+  const CommandVerdict v = gate_.check(f, target_system, target_component, ids);
+  if (v == CommandVerdict::kAccept) return true;
+  if (refused(v)) {
+    ++stats_.commands_refused;
+    ++stats_.refused_by[static_cast<std::size_t>(v)];
+    last_refusal_ = CommandRefusal{v, command, f.sysid, f.compid, clock_.now_ns()};
+  }
+  return false;
+}
+
 void FcuProtocol::handle_command(const Frame& f) {
   const auto c = f.as<CommandLong>();
-  const std::uint8_t me = enc_.sysid();
-  if (me == 0) return;
-  if (c.target_system != me && c.target_system != 0) return;
-  if (c.target_component != cfg_.component_id && c.target_component != 0) return;
+  if (!gate_command(f, c.command, c.target_system, c.target_component)) return;
   const bool to_me = c.target_component == cfg_.component_id;
   GroundCommand g;
   g.t_ns = clock_.now_ns();

@@ -19,6 +19,17 @@
 //  - Telemetry decoded into plain structs; t_ns is the sample's own time (time_boot_ms /
 //    time_usec) mapped onto Kestrel's Clock by FcuClockSync (fcu_clock_sync.h), rx_ns the
 //    reception time; with FcuConfig::time_sync false t_ns is the reception time.
+// Security (hostile bytes on the link):
+//  - Pinning: the autopilot is adopted only from a HEARTBEAT of component fcu_component_id with
+//    autopilot PX4 or ArduPilot (and, if FcuConfig::system_id is set, that system id); from then
+//    on no other system id or autopilot type is taken as the FCU (counted as foreign_heartbeats).
+//  - Commands pass CommandGate (command_gate.h): allow-list, broadcast, MAVLink 1, signing;
+//    refusals are not acknowledged, they are counted (FcuStats::commands_refused, refused_by)
+//    and the last one kept (last_refusal()) for the health task to log.
+//  - Signing (signing.h): with a key, received frames are verified before anything reads them
+//    and every frame sent is signed.
+//  - Sample times the Clock cannot represent (HIGHRES_IMU time_usec above kMaxFcuTimeUs) are
+//    refused (FcuStats::bad_times) instead of overflowing.
 // Capacity: kMaxCommands queued ground commands, kTxQueue bytes of unsent frames, at most
 // kMaxRxPerPoll bytes drained per poll_rx(). No heap; every call is bounded.
 #pragma once
@@ -27,10 +38,12 @@
 #include <cstdint>
 
 #include "hal/interfaces/fcu_link.h"
+#include "hal/mavlink/command_gate.h"
 #include "hal/mavlink/fcu_clock_sync.h"
 #include "hal/mavlink/frame.h"
 #include "hal/mavlink/messages.h"
 #include "hal/mavlink/parser.h"
+#include "hal/mavlink/signing.h"
 #include "hal/mavlink/tlog.h"
 #include "rtos_shim/clock/clock.h"
 #include "rtos_shim/containers/ring_buffer.h"
@@ -70,6 +83,9 @@ struct FcuConfig {
   float local_position_rate_hz = 30;
   float distance_rate_hz = 20;
   std::int64_t tlog_offset_us = 0;  // added to Clock time for .tlog stamps (e.g. Unix epoch)
+  std::int64_t unix_offset_us = 0;  // Clock time + this = Unix time (signing timestamps)
+  CommandGateConfig gate;           // who may command
+  SigningConfig signing;            // MAVLink 2 signing (off without a key)
 };
 
 // kAccelerationYawRate: acceleration + yaw rate (type_mask 1087), the follow law's accel output
@@ -163,6 +179,18 @@ struct FcuStats {
   std::uint32_t stream_requests_sent = 0;
   std::uint32_t streams_failed = 0;
   std::uint32_t lost_events = 0;
+  std::uint32_t bad_times = 0;           // samples with a time the Clock cannot represent
+  std::uint32_t foreign_heartbeats = 0;  // autopilot-component heartbeats not from the pinned FCU
+  std::uint32_t commands_refused = 0;    // CommandGate refusals (all reasons)
+  std::uint32_t refused_by[kCommandVerdictCount] = {};  // by CommandVerdict
+  std::uint32_t frames_refused_signing = 0;  // unsigned (while required), bad signature, replay
+};
+
+struct CommandRefusal {
+  CommandVerdict verdict = CommandVerdict::kAccept;
+  std::uint16_t command = 0;
+  std::uint8_t sysid = 0, compid = 0;
+  std::int64_t t_ns = 0;
 };
 
 class FcuProtocol {
@@ -171,6 +199,9 @@ class FcuProtocol {
   static constexpr std::size_t kTxQueue = 2048;
   static constexpr std::size_t kMaxRxPerPoll = 4096;
   static constexpr std::size_t kStreamCount = 4;
+  // Largest FCU sample time in us accepted (2^52 us, 142 years): its ns value and the clock-sync
+  // arithmetic on it stay far inside int64.
+  static constexpr std::uint64_t kMaxFcuTimeUs = std::uint64_t{1} << 52;
 
   FcuProtocol(FcuLink& link, const rt::Clock& clock, const FcuConfig& cfg,
               TlogWriter* tlog = nullptr);
@@ -201,6 +232,10 @@ class FcuProtocol {
   // Result of the last COMMAND_ACK the FCU sent for DO_SET_MODE / ARM_DISARM (255: none yet).
   std::uint8_t last_mode_ack() const { return mode_ack_; }
   std::uint8_t last_arm_ack() const { return arm_ack_; }
+  const CommandRefusal& last_refusal() const { return last_refusal_; }
+  SignatureCheck last_signature_refusal() const { return last_sig_refusal_; }
+  // System id of the pinned autopilot (0: none yet).
+  std::uint8_t pinned_sysid() const { return pinned_autopilot_ != 0 ? hb_.sysid : 0; }
 
  private:
   template <typename M>
@@ -212,6 +247,9 @@ class FcuProtocol {
   void handle_command(const Frame& f);
   void handle_ack(const Frame& f);
   void ack(const CommandLong& c, std::uint8_t from_sys, std::uint8_t from_comp, std::uint8_t result);
+  // CommandGate for a received command; false (counted, recorded) when it must not be obeyed.
+  bool gate_command(const Frame& f, std::uint16_t command, std::uint8_t target_system,
+                    std::uint8_t target_component);
   void step_streams(std::int64_t now);
   bool from_fcu(const Frame& f) const;
   // time_boot_ms of a sample read at now -> its time on Kestrel's clock (mid of the ms).
@@ -244,6 +282,11 @@ class FcuProtocol {
   FcuClockSync sync_ms_;  // time_boot_ms (attitude, local position, distance)
   FcuClockSync sync_us_;  // HIGHRES_IMU time_usec (its own time base on some autopilots)
   FcuStats stats_;
+  CommandGate gate_;
+  SigningContext signing_;
+  std::uint8_t pinned_autopilot_ = 0;  // MAV_AUTOPILOT of the pinned FCU (0: not pinned)
+  CommandRefusal last_refusal_;
+  SignatureCheck last_sig_refusal_ = SignatureCheck::kNotChecked;
 };
 
 }  // namespace kestrel::hal::mavlink

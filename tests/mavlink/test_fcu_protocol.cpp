@@ -12,80 +12,14 @@
 
 #include "hal/mavlink/fcu_protocol.h"
 #include "hal/mavlink/fcu_sensors.h"
-#include "tests/mavlink/fake_link.h"
+#include "tests/mavlink/fcu_fixture.h"
 #include "tests/support/alloc_guard.h"
 
 using namespace kestrel;
 using namespace kestrel::hal::mavlink;
 
-namespace {
-
-struct Fixture {
-  std::unique_ptr<test::FakeLink> link = std::make_unique<test::FakeLink>();
-  rt::VirtualClock clock{0};
-  FcuConfig cfg;
-  std::unique_ptr<FcuProtocol> fcu;
-  LinkEncoder fcu_enc{1, 1};     // the autopilot
-  LinkEncoder gcs_enc{255, 190}; // a ground station
-  Parser wire;                   // what Kestrel sent
-  std::vector<Frame> sent;
-
-  explicit Fixture(FcuConfig c = {}) : cfg(c) { fcu = std::make_unique<FcuProtocol>(*link, clock, cfg); }
-  template <typename M>
-  void from_fcu(const M& m) {
-    std::uint8_t b[kMaxFrameLen];
-    const std::size_t n = fcu_enc.encode(m, b, sizeof b);
-    link->inject(b, n);
-  }
-  template <typename M>
-  void from_gcs(const M& m) {
-    std::uint8_t b[kMaxFrameLen];
-    const std::size_t n = gcs_enc.encode(m, b, sizeof b);
-    link->inject(b, n);
-  }
-  void fcu_heartbeat(std::uint8_t autopilot = kMavAutopilotPx4, std::uint32_t custom_mode = 0,
-                     std::uint8_t base_mode = 0) {
-    Heartbeat hb;
-    hb.type = 2;  // quadrotor
-    hb.autopilot = autopilot;
-    hb.custom_mode = custom_mode;
-    hb.base_mode = base_mode;
-    from_fcu(hb);
-  }
-  // Drains what Kestrel wrote into `sent`.
-  void collect() {
-    std::uint8_t b[4096];
-    std::size_t n;
-    while ((n = link->take(b, sizeof b)) > 0) {
-      wire.parse(b, n, [&](const Frame& f) { sent.push_back(f); });
-    }
-  }
-  std::vector<Frame> sent_of(std::uint32_t msgid) {
-    collect();
-    std::vector<Frame> out;
-    for (const Frame& f : sent) {
-      if (f.msgid == msgid) out.push_back(f);
-    }
-    return out;
-  }
-  void run_for(std::int64_t dt_ns, std::int64_t step_ns = 10 * rt::kNsPerMs) {
-    const std::int64_t end = clock.now_ns() + dt_ns;
-    while (clock.now_ns() < end) {
-      fcu->poll_rx();
-      fcu->step_tx();
-      clock.advance_ns(step_ns);
-    }
-  }
-};
-
-FcuConfig cfg_with(bool dry_run, std::uint8_t sysid = 1) {
-  FcuConfig c;
-  c.dry_run = dry_run;
-  c.system_id = sysid;
-  return c;
-}
-
-}  // namespace
+using test::Fixture;
+using test::cfg_with;
 
 TEST_CASE("Kestrel sends its onboard-computer HEARTBEAT at 1 Hz", "[fcu]") {
   Fixture fx(cfg_with(true));
@@ -312,13 +246,16 @@ TEST_CASE("Telemetry is decoded into plain structs and the HAL adapters", "[fcu]
   REQUIRE(r.distance_m == Approx(3.45f));
   REQUIRE(r.min_m == Approx(0.1f));
   REQUIRE(fx.fcu->local_position().pos_ned_m[2] == -12.5f);
-  // ArduPilot GUIDED is "offboard" too; STABILIZE is not.
-  fx.fcu_heartbeat(kMavAutopilotArdupilot, 4);
-  fx.fcu->poll_rx();
-  REQUIRE(fx.fcu->heartbeat().offboard);
-  fx.fcu_heartbeat(kMavAutopilotArdupilot, 0);
-  fx.fcu->poll_rx();
-  REQUIRE_FALSE(fx.fcu->heartbeat().offboard);
+  // ArduPilot GUIDED is "offboard" too; STABILIZE is not (another vehicle: the autopilot
+  // type is pinned with the first heartbeat).
+  Fixture ap(cfg_with(true));
+  ap.fcu_heartbeat(kMavAutopilotArdupilot, 4);
+  ap.fcu->poll_rx();
+  REQUIRE(ap.fcu->heartbeat().kind == AutopilotKind::kArduPilot);
+  REQUIRE(ap.fcu->heartbeat().offboard);
+  ap.fcu_heartbeat(kMavAutopilotArdupilot, 0);
+  ap.fcu->poll_rx();
+  REQUIRE_FALSE(ap.fcu->heartbeat().offboard);
 }
 
 TEST_CASE("Telemetry is stamped with the FCU's sample time, not the reading time", "[fcu][sync]") {
