@@ -7,6 +7,7 @@
 
 #include "algo/control/virtual_frame.h"
 #include "app/config/calibration.h"
+#include "hal/mavlink/command_gate.h"
 
 namespace kestrel::app {
 namespace {
@@ -88,6 +89,22 @@ class Section {
     }
     v = out;
   }
+  // A list of integers in lo..hi (at most max_n).
+  void ints(const char* key, std::vector<int>& v, int lo, int hi, std::size_t max_n) {
+    const cv::FileNode k = node(key);
+    if (k.empty()) return;
+    if (!k.isSeq() || k.size() > max_n) return err(key, "must be a list of at most " + std::to_string(max_n) + " integers");
+    std::vector<int> out;
+    for (std::size_t i = 0; i < k.size(); ++i) {
+      const cv::FileNode e = k[static_cast<int>(i)];
+      const double d = e.isInt() || e.isReal() ? static_cast<double>(e) : std::nan("");
+      if (!std::isfinite(d) || d != std::floor(d) || d < lo || d > hi) {
+        return err(key, "elements must be integers in " + std::to_string(lo) + " .. " + std::to_string(hi));
+      }
+      out.push_back(static_cast<int>(d));
+    }
+    v = out;
+  }
   void error(const char* key, const std::string& what) { err(key, what); }
   void finish() {
     if (!present()) return;
@@ -142,6 +159,19 @@ void read_fcu(Section s, FcuConfigFile& f) {
   s.flag("allow_arm", f.allow_arm);
   s.flag("time_sync", f.time_sync);
   s.text("tlog", f.tlog);
+  s.finish();
+}
+
+void read_gcs(Section s, GcsConfigFile& g) {
+  s.ints("allowed_sysids", g.allowed_sysids, 1, 255, hal::mavlink::CommandGateConfig::kMaxAllowed);
+  s.flag("allow_broadcast", g.allow_broadcast);
+  s.text("signing_key", g.signing_key);
+  s.flag("require_signing", g.require_signing);
+  s.num("signing_link_id", g.signing_link_id, 0, 255);
+  if (!g.signing_key.empty()) {
+    std::string err;
+    if (!hal::mavlink::load_signing_key(g.signing_key, g.key, err)) s.error("signing_key", err);
+  }
   s.finish();
 }
 
@@ -275,7 +305,7 @@ bool load_app_config(const std::string& path, AppConfig& cfg, std::vector<std::s
     const cv::FileNode root = fs.root();
     static const std::set<std::string> kSections{"camera", "mount", "fcu", "rangefinder", "control",
                                                  "selection", "tracker", "frontend", "stationary",
-                                                 "realtime", "recorder"};
+                                                 "realtime", "recorder", "gcs"};
     for (auto it = root.begin(); it != root.end(); ++it) {
       if (!kSections.count((*it).name())) errors.push_back((*it).name() + ": unknown section");
     }
@@ -288,6 +318,7 @@ bool load_app_config(const std::string& path, AppConfig& cfg, std::vector<std::s
       s.finish();
     }
     read_fcu(Section(root["fcu"], "fcu", errors), cfg.fcu);
+    read_gcs(Section(root["gcs"], "gcs", errors), cfg.gcs);
     {
       Section s(root["rangefinder"], "rangefinder", errors);
       if (int i = s.choice("source", {"fcu", "tfmini"}); i >= 0) cfg.rangefinder.source = static_cast<RangefinderSource>(i);

@@ -11,6 +11,8 @@
 //   tracker     R-RANSAC parameters
 //   frontend    feature and classifier parameters
 //   realtime    fifo_priority (0 = off), lock_memory, cpu (-1 = any)
+//   gcs         who may command: allowed_sysids, allow_broadcast; MAVLink 2 signing:
+//               signing_key (key file, 0600), require_signing, signing_link_id
 //   recorder    flight recorder (hal/flightlog): enabled, dir, prefix, file/ring sizes,
 //               frame_decimation, frame_colour, sync, flush_kib
 // Every key is optional (defaults are the module defaults); an unknown key, a value of the wrong
@@ -26,6 +28,7 @@
 #include "algo/mtt/tracker_params.h"
 #include "algo/select/track_selector.h"
 #include "algo/stationary/stationary_check.h"
+#include "hal/mavlink/signing.h"
 
 namespace kestrel::app {
 
@@ -55,6 +58,16 @@ struct FcuConfigFile {
   bool allow_arm = false;
   bool time_sync = true;  // stamp telemetry with the FCU's sample times (FcuClockSync)
   std::string tlog;  // empty: no telemetry log
+};
+
+// Who may command Kestrel and MAVLink 2 signing (hal/mavlink/command_gate.h, signing.h).
+struct GcsConfigFile {
+  std::vector<int> allowed_sysids;  // empty: the pinned autopilot's system id and 255
+  bool allow_broadcast = false;     // obey commands addressed to target_system 0
+  std::string signing_key;          // key file (0600; 64 hex digits or a passphrase); empty: no signing
+  bool require_signing = true;      // with a key: refuse unsigned frames (RADIO_STATUS exempt)
+  int signing_link_id = 0;          // link id in Kestrel's signatures
+  hal::mavlink::SigningKey key;     // read from signing_key by load_app_config
 };
 
 struct RangefinderConfig {
@@ -98,6 +111,7 @@ struct AppConfig {
   algo::StationaryParams stationary{};
   RealtimeConfig realtime;
   RecorderConfigFile recorder;
+  GcsConfigFile gcs;
   std::string source_path;  // the file it was read from
   // Intrinsics given directly (log replay: the recorded run's resolved camera model); when set,
   // resolve_intrinsics() returns them instead of reading camera.calibration / hfov_deg.

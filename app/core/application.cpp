@@ -1,6 +1,7 @@
 #include "app/core/application.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <vector>
@@ -29,8 +30,27 @@ class NullLink final : public hal::FcuLink {
 NullLink g_null_link;
 rt::VirtualClock g_null_clock;
 
-hal::mavlink::FcuConfig fcu_config(const AppConfig& c) {
+// Who may command and signing (the gcs section). The signing timestamps need Unix time: the
+// offset of the wall clock from Kestrel's clock, taken once here (only with a key, so that a run
+// without one stays a function of its inputs).
+void gcs_config(const AppConfig& c, const rt::Clock& clock, hal::mavlink::FcuConfig& f) {
+  f.gate.allowed_count = std::min(c.gcs.allowed_sysids.size(), f.gate.allowed_sysids.size());
+  for (std::size_t i = 0; i < f.gate.allowed_count; ++i) f.gate.allowed_sysids[i] = static_cast<std::uint8_t>(c.gcs.allowed_sysids[i]);
+  f.gate.allow_broadcast = c.gcs.allow_broadcast;
+  f.signing.key = c.gcs.key;
+  f.signing.require = c.gcs.require_signing;
+  f.signing.link_id = static_cast<std::uint8_t>(c.gcs.signing_link_id);
+  f.gate.require_signed = f.signing.key.set && f.signing.require;
+  if (f.signing.key.set) {
+    const auto wall_us = std::chrono::duration_cast<std::chrono::microseconds>(
+                             std::chrono::system_clock::now().time_since_epoch()).count();
+    f.unix_offset_us = static_cast<std::int64_t>(wall_us) - clock.now_ns() / rt::kNsPerUs;
+  }
+}
+
+hal::mavlink::FcuConfig fcu_config(const AppConfig& c, const rt::Clock& clock) {
   hal::mavlink::FcuConfig f;
+  gcs_config(c, clock, f);
   f.system_id = static_cast<std::uint8_t>(c.fcu.system_id);
   f.dry_run = c.fcu.dry_run;
   f.allow_mode_switch = c.fcu.allow_mode_switch;
@@ -104,7 +124,8 @@ Application::Application(const AppConfig& cfg, const AppHal& hal)
     : cfg_(cfg),
       recorder_(make_recorder(cfg)),
       hal_(recorder_ ? recorder_->wrap(hal) : hal),
-      fcu_(hal_.fcu_link ? *hal_.fcu_link : g_null_link, hal_.clock ? *hal_.clock : g_null_clock, fcu_config(cfg), hal.tlog),
+      fcu_(hal_.fcu_link ? *hal_.fcu_link : g_null_link, hal_.clock ? *hal_.clock : g_null_clock,
+           fcu_config(cfg, hal_.clock ? *hal_.clock : g_null_clock), hal.tlog),
       fcu_imu_(fcu_),
       fcu_range_(fcu_),
       vision_(vision_params(cfg)),
@@ -445,6 +466,7 @@ void Application::task_health(void* self, const rt::TaskTick&) {
     std::snprintf(msg, sizeof msg, "Kestrel: camera errors %llu", static_cast<unsigned long long>(c.camera_errors));
     (void)a.fcu_.send_statustext(4, msg);
   }
+  a.report_refusals();
   const algo::FollowState s = a.follow_.state();
   if (s != a.last_state_) {
     std::snprintf(msg, sizeof msg, "Kestrel: %s (%s)", algo::to_string(s), algo::to_string(a.follow_.status().reason));
@@ -452,6 +474,29 @@ void Application::task_health(void* self, const rt::TaskTick&) {
     a.last_state_ = s;
   }
   r = c;
+}
+
+// Refused commands and frames (CommandGate, signing) go to the log as STATUSTEXT (and so into
+// the .tlog): the last refusal and how many since the previous report (STATUSTEXT holds 50
+// characters).
+void Application::report_refusals() {
+  const hal::mavlink::FcuStats& st = fcu_.stats();
+  char msg[50];
+  if (st.commands_refused != reported_refusals_) {
+    const hal::mavlink::CommandRefusal& r = fcu_.last_refusal();
+    std::snprintf(msg, sizeof msg, "refused cmd %u from %u: %s (%u)", static_cast<unsigned>(r.command),
+                  static_cast<unsigned>(r.sysid), hal::mavlink::to_string(r.verdict),
+                  static_cast<unsigned>(st.commands_refused - reported_refusals_));
+    (void)fcu_.send_statustext(4, msg);
+    reported_refusals_ = st.commands_refused;
+  }
+  if (st.frames_refused_signing != reported_sig_refusals_) {
+    std::snprintf(msg, sizeof msg, "refused %u frames: %s",
+                  static_cast<unsigned>(st.frames_refused_signing - reported_sig_refusals_),
+                  hal::mavlink::to_string(fcu_.last_signature_refusal()));
+    (void)fcu_.send_statustext(4, msg);
+    reported_sig_refusals_ = st.frames_refused_signing;
+  }
 }
 
 }  // namespace kestrel::app

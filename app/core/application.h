@@ -150,6 +150,9 @@ class Application {
   std::uint32_t telemetry_div_ = 0;
   bool was_fcu_alive_ = false;
   algo::FollowState last_state_ = algo::FollowState::kIdle;
+  std::uint32_t reported_refusals_ = 0;      // FcuStats::commands_refused at the last report
+  std::uint32_t reported_sig_refusals_ = 0;  // FcuStats::frames_refused_signing at the last report
+  void report_refusals();
   // Recent attitude samples (fcu_rx), so that a frame's line of sight is rotated with the
   // attitude at the frame's capture time, not the (later) one at processing/control time: at
   // 1 rad/s of pitch rate, 30 ms of camera + processing latency is a 0.03 rad LOS error that the

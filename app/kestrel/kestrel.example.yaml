@@ -41,6 +41,17 @@ fcu:
   time_sync: true
   # path of a .tlog telemetry log (QGroundControl / MAVProxy read it)
   tlog: ""
+gcs:
+  # system ids whose commands are obeyed; [] = the pinned autopilot's system id and 255
+  allowed_sysids: []
+  # obey commands addressed to every system (target_system 0)
+  allow_broadcast: false
+  # MAVLink 2 signing key file (mode 0600: 64 hex digits or a passphrase); "" = no signing
+  signing_key: ""
+  # with a key: refuse unsigned frames (RADIO_STATUS exempt)
+  require_signing: true
+  # link id written into Kestrel's signatures
+  signing_link_id: 0
 rangefinder:
   # fcu: DISTANCE_SENSOR (downward) from the autopilot | tfmini: serial TFmini
   source: fcu

@@ -1,5 +1,8 @@
 #include <catch2/catch.hpp>
 
+#include <sys/stat.h>
+
+#include <cstdio>
 #include <fstream>
 #include <string>
 #include <vector>
@@ -240,4 +243,45 @@ TEST_CASE("the stationary section: the example gives the firmware defaults, valu
   REQUIRE(has(errs, "stationary.min_members:"));
   REQUIRE(has(errs, "stationary.alive_frac:"));
   REQUIRE(has(errs, "stationary.ncc: unknown key"));
+}
+
+TEST_CASE("the gcs section: allow-list, broadcast, signing key file; defaults from the example") {
+  app::AppConfig ex;
+  std::vector<std::string> errs;
+  REQUIRE(app::load_app_config("app/kestrel/kestrel.example.yaml", ex, errs));
+  const app::AppConfig defaults;
+  REQUIRE(ex.gcs.allowed_sysids == defaults.gcs.allowed_sysids);
+  REQUIRE(ex.gcs.allowed_sysids.empty());
+  REQUIRE(ex.gcs.allow_broadcast == defaults.gcs.allow_broadcast);
+  REQUIRE(ex.gcs.signing_key == defaults.gcs.signing_key);
+  REQUIRE(ex.gcs.require_signing == defaults.gcs.require_signing);
+  REQUIRE(ex.gcs.signing_link_id == defaults.gcs.signing_link_id);
+  REQUIRE_FALSE(ex.gcs.key.set);
+
+  const std::string key = "/tmp/kestrel_cfg_signing.key";
+  std::ofstream(key) << "correct horse battery staple\n";
+  REQUIRE(::chmod(key.c_str(), 0600) == 0);
+  app::AppConfig cfg;
+  errs.clear();
+  REQUIRE(app::load_app_config(write("gcs_ok", "gcs:\n  allowed_sysids: [255, 42]\n  allow_broadcast: true\n"
+                                               "  signing_key: " + key + "\n  require_signing: false\n"
+                                               "  signing_link_id: 3\n"),
+                               cfg, errs));
+  REQUIRE(cfg.gcs.allowed_sysids == std::vector<int>{255, 42});
+  REQUIRE(cfg.gcs.allow_broadcast);
+  REQUIRE(cfg.gcs.key.set);
+  REQUIRE_FALSE(cfg.gcs.require_signing);
+  REQUIRE(cfg.gcs.signing_link_id == 3);
+
+  REQUIRE(::chmod(key.c_str(), 0644) == 0);
+  app::AppConfig bad;
+  errs.clear();
+  REQUIRE_FALSE(app::load_app_config(write("gcs_bad", "gcs:\n  allowed_sysids: [0, 300]\n  signing_key: " + key +
+                                                       "\n  sysids: [1]\n"),
+                                     bad, errs));
+  REQUIRE(has(errs, "gcs.allowed_sysids: elements must be integers in 1 .. 255"));
+  REQUIRE(has(errs, "gcs.signing_key: signing key " + key + ": permissions 0644"));
+  REQUIRE(has(errs, "must be 0600"));
+  REQUIRE(has(errs, "gcs.sysids: unknown key"));
+  std::remove(key.c_str());
 }

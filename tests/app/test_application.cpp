@@ -149,6 +149,30 @@ TEST_CASE("a ground command starts following and is acknowledged") {
   REQUIRE(r.app->counters().commands == 1);
 }
 
+TEST_CASE("a command from a sender not on the allow-list is refused and logged") {
+  Rig r(false);
+  REQUIRE(r.ok);
+  r.run_s(1.0);
+  mav::CommandLong c;
+  c.command = mav::kMavCmdUser1;
+  c.target_system = 1;
+  c.target_component = mav::kMavCompIdOnboardComputer;
+  mav::LinkEncoder intruder(77, 190);
+  std::uint8_t buf[300];
+  const std::size_t n = intruder.encode(c, buf, sizeof buf);
+  r.link.to_kestrel.insert(r.link.to_kestrel.end(), buf, buf + n);
+  r.link.from_kestrel.clear();
+  r.run_s(1.5);  // past a health report
+  REQUIRE(r.app->follow_status().state == algo::FollowState::kIdle);
+  REQUIRE(r.app->counters().commands == 0);
+  std::string logged;
+  mav::Parser p;
+  p.parse(r.link.from_kestrel.data(), r.link.from_kestrel.size(), [&](const mav::Frame& f) {
+    if (f.msgid == mav::StatusText::kId) logged += std::string(f.as<mav::StatusText>().text) + "\n";
+  });
+  REQUIRE(logged.find("refused cmd 31010 from 77: sender not allowed (1)") != std::string::npos);
+}
+
 TEST_CASE("the whole loop runs allocation-free after init") {
   Rig r(false);
   REQUIRE(r.ok);
