@@ -4,6 +4,10 @@
 //     every field equal to the value Kestrel put in.
 //  2. node-mavlink encodes frames (v2, v2 signed, v1) with random values; Kestrel decodes them
 //     (interop_tool decode): every frame accepted, every field equal.
+//  3. MAVLink 2 signing round trip (key from a 0600 file holding a passphrase, node-mavlink's
+//     MavLinkPacketSignature.key()): Kestrel signs (interop_tool sign), node-mavlink checks each
+//     signature (matches) and the monotonic timestamps; node-mavlink signs, Kestrel verifies
+//     (interop_tool verify) and refuses a tampered signature, a replay and a wrong key.
 // Exit code 0 on success, 1 on any mismatch.
 'use strict';
 const { execFileSync } = require('child_process');
@@ -196,9 +200,68 @@ function nodeToKestrel() {
               `${zeroLen} with node's zero-length payload), ${fieldsChecked} fields equal`);
 }
 
+async function signedRoundTrip() {
+  const fs = require('fs');
+  const os = require('os');
+  const path = require('path');
+  const dir = fs.mkdtempSync(path.join(os.tmpdir(), 'kestrel-interop-'));
+  const keyFile = path.join(dir, 'signing.key');
+  fs.writeFileSync(keyFile, 'kestrel interop\n', { mode: 0o600 });
+  const wrongFile = path.join(dir, 'wrong.key');
+  fs.writeFileSync(wrongFile, 'not the key\n', { mode: 0o600 });
+  const key = MavLinkPacketSignature.key('kestrel interop');
+  const t0 = Date.UTC(2026, 0, 1);
+  // Kestrel -> node
+  const lines = execFileSync(tool, [...toolPrefix, 'sign', keyFile, String(t0), '2'], { encoding: 'utf8' }).trim().split('\n');
+  const bufs = lines.map((l) => Buffer.from(l.split(' ')[1], 'hex'));
+  const r = await splitAndParse(bufs);
+  if (r.valid !== bufs.length || r.invalid !== 0) fail(`node-mavlink accepted ${r.valid}/${bufs.length} signed Kestrel frames`);
+  let last = -1, good = 0;
+  const expectTs = (t0 - MavLinkProtocolV2.SIGNATURE_START_TIME) * 100;
+  bufs.forEach((b, i) => {
+    if ((b[2] & MavLinkProtocolV2.IFLAG_SIGNED) === 0) { fail(`signed frame ${i}: flag not set`); return; }
+    const sig = new MavLinkPacketSignature(b);
+    if (!sig.matches(key)) fail(`${lines[i].split(' ')[0]}: node-mavlink says the signature does not match`);
+    else good++;
+    if (sig.matches(MavLinkPacketSignature.key('not the key'))) fail('a wrong key matches');
+    if (sig.linkId !== 2) fail(`link id ${sig.linkId}`);
+    if (sig.timestamp <= last) fail(`timestamp not monotonic: ${sig.timestamp} after ${last}`);
+    if (i === 0 && sig.timestamp !== expectTs) fail(`first timestamp ${sig.timestamp}, want ${expectTs}`);
+    last = sig.timestamp;
+  });
+  // node -> Kestrel
+  const rand = rng(77);
+  const classes = [mappings.minimal.Heartbeat, mappings.common.CommandLong, mappings.common.CommandAck,
+                   mappings.common.SetPositionTargetLocalNed, mappings.common.HighresImu, mappings.common.StatusText];
+  const frames = [];
+  let seq = 0;
+  classes.forEach((clazz, c) => {
+    for (let k = 0; k < 4; k++) {
+      const msg = new clazz();
+      for (const fd of clazz.FIELDS) msg[fd.name] = randomValue(rand, fd.type, fd.length);
+      const proto = new MavLinkProtocolV2(1 + (k % 2), 1, MavLinkProtocolV2.IFLAG_SIGNED);
+      frames.push(proto.sign(proto.serialize(msg, seq++ & 0xff), 1, key, t0 + 10 * (c * 4 + k)));
+    }
+  });
+  const tampered = Buffer.from(frames[0]);
+  tampered[tampered.length - 1] ^= 0x40;
+  const input = [...frames.map((b) => b.toString('hex')), frames[3].toString('hex'), tampered.toString('hex')];
+  const out = execFileSync(tool, [...toolPrefix, 'verify', keyFile], { input: input.join('\n') + '\n', encoding: 'utf8' }).trim().split('\n');
+  let valid = 0;
+  frames.forEach((_, i) => { if ((out[i] || '').startsWith('VALID')) valid++; else fail(`Kestrel: node's signed frame ${i}: ${out[i]}`); });
+  if (!(out[frames.length] || '').startsWith('INVALID old timestamp')) fail(`replay accepted: ${out[frames.length]}`);
+  if (!(out[frames.length + 1] || '').startsWith('INVALID bad signature')) fail(`tampered frame accepted: ${out[frames.length + 1]}`);
+  const wrong = execFileSync(tool, [...toolPrefix, 'verify', wrongFile], { input: frames[0].toString('hex') + '\n', encoding: 'utf8' }).trim();
+  if (!wrong.startsWith('INVALID bad signature')) fail(`wrong key accepted: ${wrong}`);
+  fs.rmSync(dir, { recursive: true, force: true });
+  console.log(`signing: node-mavlink verified ${good}/${bufs.length} Kestrel signatures; Kestrel verified ` +
+              `${valid}/${frames.length} node-mavlink signatures, refused replay, tampering and a wrong key`);
+}
+
 (async () => {
   await kestrelToNode();
   nodeToKestrel();
+  await signedRoundTrip();
   if (failures) { console.error(`interop: ${failures} mismatches`); process.exit(1); }
   console.log('interop: OK');
 })().catch((e) => { console.error(e); process.exit(1); });

@@ -3,11 +3,17 @@
 //                           (seeded random values, incl. zeros for truncation and NaN floats)
 //   interop_tool decode  <- lines "<hex frame>" on stdin; prints one line per input line:
 //                           "<MSG_NAME> <seq> <sysid> <compid> <json>" or "REJECT <hex>"
+//   interop_tool sign <key file> <unix ms> <link id>
+//                        -> signed frames, one per line: "<MSG_NAME> <hex frame>"
+//   interop_tool verify <key file>
+//                        <- lines "<hex frame>"; prints "VALID <MSG_NAME>" or "INVALID <reason>"
+//                           (one SigningContext for all lines: replays are refused)
 // Field names are common.xml's (snake_case). Fields are enumerated here by hand, independently
 // of the packing code, so the node-mavlink comparison checks Kestrel's wire layout.
 #include <cinttypes>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <iostream>
 #include <random>
@@ -16,6 +22,7 @@
 #include "hal/mavlink/frame.h"
 #include "hal/mavlink/messages.h"
 #include "hal/mavlink/parser.h"
+#include "hal/mavlink/signing.h"
 
 using namespace kestrel::hal::mavlink;
 
@@ -227,11 +234,89 @@ void encode_all(std::mt19937& rng, LinkEncoder& link, int count) {
 
 }  // namespace
 
+bool read_hex_line(const std::string& line, std::uint8_t* bytes, std::size_t cap, std::size_t& n) {
+  n = 0;
+  for (std::size_t i = 0; i + 1 < line.size() && n < cap; i += 2) {
+    bytes[n++] = static_cast<std::uint8_t>(std::stoul(line.substr(i, 2), nullptr, 16));
+  }
+  return n > 0;
+}
+
+bool load_key(const char* path, SigningConfig& cfg) {
+  std::string err;
+  if (!load_signing_key(path, cfg.key, err)) {
+    std::fprintf(stderr, "%s\n", err.c_str());
+    return false;
+  }
+  return true;
+}
+
+// Kestrel signs a few frames of every message type (what FcuProtocol does with a key).
+int sign_frames(const char* key_file, long long unix_ms, int link_id) {
+  SigningConfig cfg;
+  if (!load_key(key_file, cfg)) return 1;
+  cfg.link_id = static_cast<std::uint8_t>(link_id);
+  SigningContext ctx(cfg);
+  ctx.observe_time(signing_timestamp_from_unix_us(unix_ms * 1000));
+  std::mt19937 rng(20261218);
+  LinkEncoder link(1, kMavCompIdOnboardComputer);
+  int k = 0;
+  auto one = [&](auto m) {
+    using M = decltype(m);
+    Random r{rng, k == 0 ? 100 : 30};
+    fields(m, r);
+    std::uint8_t buf[kMaxFrameLen];
+    std::size_t n = link.encode(m, buf, sizeof buf);
+    n = ctx.sign(buf, n, sizeof buf);
+    if (n == 0) return;
+    std::printf("%s %s\n", find_message(M::kId)->name, hex(buf, n).c_str());
+  };
+  for (; k < 3; ++k) {
+    one(Heartbeat{});
+    one(CommandLong{});
+    one(CommandAck{});
+    one(SetPositionTargetLocalNed{});
+    one(StatusText{});
+    one(CameraTrackingImageStatus{});
+  }
+  return 0;
+}
+
+int verify_frames(const char* key_file) {
+  SigningConfig cfg;
+  if (!load_key(key_file, cfg)) return 1;
+  SigningContext ctx(cfg);
+  std::string line;
+  while (std::getline(std::cin, line)) {
+    std::uint8_t bytes[kMaxFrameLen * 2];
+    std::size_t n = 0;
+    read_hex_line(line, bytes, sizeof bytes, n);
+    Parser p;
+    int frames = 0;
+    p.parse(bytes, n, [&](const Frame& f) {
+      ++frames;
+      const SignatureCheck c = ctx.verify(f);
+      if (c == SignatureCheck::kValid) {
+        std::printf("VALID %s\n", find_message(f.msgid)->name);
+      } else {
+        std::printf("INVALID %s\n", to_string(c));
+      }
+    });
+    if (frames != 1) std::printf("INVALID parse\n");
+    std::fflush(stdout);
+  }
+  return 0;
+}
+
 int main(int argc, char** argv) {
   if (argc < 2) {
-    std::fprintf(stderr, "usage: %s encode|decode\n", argv[0]);
+    std::fprintf(stderr, "usage: %s encode|decode|sign <key> <unix ms> <link>|verify <key>\n", argv[0]);
     return 2;
   }
+  if (std::strcmp(argv[1], "sign") == 0 && argc == 5) {
+    return sign_frames(argv[2], std::atoll(argv[3]), std::atoi(argv[4]));
+  }
+  if (std::strcmp(argv[1], "verify") == 0 && argc == 3) return verify_frames(argv[2]);
   if (std::strcmp(argv[1], "encode") == 0) {
     std::mt19937 rng(20261213);
     LinkEncoder link(1, kMavCompIdOnboardComputer);
@@ -245,9 +330,7 @@ int main(int argc, char** argv) {
       int frames = 0;
       std::uint8_t bytes[kMaxFrameLen * 2];
       std::size_t n = 0;
-      for (std::size_t i = 0; i + 1 < line.size() && n < sizeof bytes; i += 2) {
-        bytes[n++] = static_cast<std::uint8_t>(std::stoul(line.substr(i, 2), nullptr, 16));
-      }
+      read_hex_line(line, bytes, sizeof bytes, n);
       p.parse(bytes, n, [&](const Frame& f) {
         ++frames;
         print_any<KESTREL_ALL_MESSAGES>(f);
