@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "app/core/application.h"
+#include "app/core/cli_args.h"
 #include "hal/linux/serial_port.h"
 #include "hal/linux/tfmini.h"
 #include "hal/linux/v4l2_camera.h"
@@ -55,6 +56,13 @@ void recorder_hook(void* ctx) {
   if (p->tlog_fd >= 0 && p->tlog.size() > 0) (void)p->tlog.flush(p->tlog_fd);
 }
 
+// Why a serial port did not open: the OS error it recorded, or the status when there is none
+// (an unsupported baud rate fails before any system call, errno is unrelated then).
+const char* serial_error(kestrel::hal::linux_hal::SerialStatus s, const kestrel::hal::linux_hal::SerialPort& p) {
+  if (s == kestrel::hal::linux_hal::SerialStatus::kBadBaud || p.last_errno() == 0) return kestrel::hal::linux_hal::to_string(s);
+  return std::strerror(p.last_errno());
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -74,7 +82,10 @@ int main(int argc, char** argv) {
     } else if (a == "--record" && i + 1 < argc) {
       record_dir = argv[++i];
     } else if (a == "--duration" && i + 1 < argc) {
-      duration_s = std::atof(argv[++i]);
+      if (!app::parse_seconds(argv[++i], duration_s)) {
+        std::fprintf(stderr, "kestrel: --duration '%s' is not a positive number of seconds\n", argv[i]);
+        return 2;
+      }
     } else if (a == "--help" || a == "-h") {
       usage();
       return 0;
@@ -150,9 +161,10 @@ int main(int argc, char** argv) {
 
   // FCU UART.
   static hal::linux_hal::SerialPort fcu_port;
-  if (fcu_port.open(cfg.fcu.port.c_str(), static_cast<std::uint32_t>(cfg.fcu.baud)) != hal::linux_hal::SerialStatus::kOk) {
+  if (const auto st = fcu_port.open(cfg.fcu.port.c_str(), static_cast<std::uint32_t>(cfg.fcu.baud));
+      st != hal::linux_hal::SerialStatus::kOk) {
     std::fprintf(stderr, "kestrel: cannot open FCU serial port %s at %d baud: %s\n", cfg.fcu.port.c_str(),
-                 cfg.fcu.baud, std::strerror(errno));
+                 cfg.fcu.baud, serial_error(st, fcu_port));
     return 1;
   }
   static Platform platform;
@@ -166,10 +178,10 @@ int main(int argc, char** argv) {
   static hal::linux_hal::SerialPort range_port;
   std::unique_ptr<hal::linux_hal::Tfmini> tfmini;
   if (cfg.rangefinder.source == app::RangefinderSource::kTfmini) {
-    if (range_port.open(cfg.rangefinder.port.c_str(), static_cast<std::uint32_t>(cfg.rangefinder.baud)) !=
-        hal::linux_hal::SerialStatus::kOk) {
-      std::fprintf(stderr, "kestrel: cannot open rangefinder port %s: %s\n", cfg.rangefinder.port.c_str(),
-                   std::strerror(errno));
+    if (const auto st = range_port.open(cfg.rangefinder.port.c_str(), static_cast<std::uint32_t>(cfg.rangefinder.baud));
+        st != hal::linux_hal::SerialStatus::kOk) {
+      std::fprintf(stderr, "kestrel: cannot open rangefinder port %s at %d baud: %s\n", cfg.rangefinder.port.c_str(),
+                   cfg.rangefinder.baud, serial_error(st, range_port));
       return 1;
     }
     tfmini = std::make_unique<hal::linux_hal::Tfmini>(range_port, clock);

@@ -26,6 +26,7 @@
 #include "algo/control/virtual_frame.h"
 #include "app/core/app_config.h"
 #include "app/core/application.h"
+#include "app/core/cli_args.h"
 #include "app/eval/mot_metrics.h"
 #include "app/sim/malloc_counter.h"
 #include "app/sim/sim_report.h"
@@ -222,7 +223,13 @@ int main(int argc, char** argv) {
     };
     if (a == "--scenario") opt.scenario = need("--scenario");
     else if (a == "--seed") opt.seed = std::atoll(need("--seed"));
-    else if (a == "--duration") opt.duration = std::atof(need("--duration"));
+    else if (a == "--duration") {
+      const char* v = need("--duration");
+      if (!app::parse_seconds(v, opt.duration)) {
+        std::fprintf(stderr, "kestrel-sim: --duration '%s' is not a positive number of seconds\n", v);
+        return 2;
+      }
+    }
     else if (a == "--out") opt.out = need("--out");
     else if (a == "--no-video") opt.video = false;
     else if (a == "--list") {

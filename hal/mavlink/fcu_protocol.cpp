@@ -15,6 +15,12 @@ bool finite3(const float (&v)[3]) {
   return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]);
 }
 
+// A track id in a command's float parameter: a whole number in lo .. 4e9 (2.5 is refused, not
+// truncated to track 2).
+bool whole_track_id(float p, float lo) {
+  return std::isfinite(p) && p >= lo && p <= 4.0e9f && p == std::floor(p);
+}
+
 }  // namespace
 
 const char* to_string(FcuStatus s) {
@@ -286,7 +292,7 @@ void FcuProtocol::handle_command(const Frame& f) {
   g.from_compid = f.compid;
   switch (c.command) {
     case kMavCmdUser1:
-      if (!std::isfinite(c.param1) || c.param1 < 0 || c.param1 > 4.0e9f) {
+      if (!whole_track_id(c.param1, 0)) {
         ack(c, f.sysid, f.compid, kMavResultDenied);
         return;
       }
@@ -298,7 +304,7 @@ void FcuProtocol::handle_command(const Frame& f) {
       g.type = GroundCommandType::kStopFollow;
       break;
     case kMavCmdUser3:
-      if (!std::isfinite(c.param1) || c.param1 < 1 || c.param1 > 4.0e9f) {
+      if (!whole_track_id(c.param1, 1)) {
         ack(c, f.sysid, f.compid, kMavResultDenied);
         return;
       }

@@ -24,4 +24,15 @@ grep -q "calibration" "$t/nocal.log" || fail "no message for a missing calibrati
 printf '%%YAML:1.0\n---\ncamera:\n  source: y4m\n  device: /nonexistent.y4m\nfcu:\n  port: /nonexistent-tty\n' > "$t/dev.yaml"
 "${kc[@]}" --config "$t/dev.yaml" --duration 1 > "$t/dev.log" 2>&1; [ $? -eq 1 ] || fail "missing camera did not exit 1"
 grep -q "camera /nonexistent.y4m" "$t/dev.log" || { cat "$t/dev.log"; fail "no message for a missing camera"; }
+for d in abc -5 nan 0 inf 5s ""; do
+  "${kc[@]}" --config "$example" --check-config --duration "$d" > "$t/dur.log" 2>&1; [ $? -eq 2 ] || fail "--duration '$d' did not exit 2"
+  grep -qF -- "--duration '$d' is not a positive number of seconds" "$t/dur.log" || { cat "$t/dur.log"; fail "no message for --duration '$d'"; }
+done
+# A rangefinder port that cannot open names the reason (an unsupported baud rate has no errno:
+# the message must not be strerror(0) "Success").
+{ printf 'YUV4MPEG2 W16 H16 F30:1 C420jpeg\nFRAME\n'; head -c 384 /dev/zero; } > "$t/tiny.y4m"
+printf '%%YAML:1.0\n---\ncamera:\n  source: y4m\n  device: %s\n  width: 16\n  height: 16\nfcu:\n  port: /dev/ptmx\nrangefinder:\n  source: tfmini\n  port: /dev/ptmx\n  baud: 12345\n' "$t/tiny.y4m" > "$t/rf.yaml"
+"${kc[@]}" --config "$t/rf.yaml" --duration 1 > "$t/rf.log" 2>&1; [ $? -eq 1 ] || { cat "$t/rf.log"; fail "bad rangefinder baud did not exit 1"; }
+grep -q "cannot open rangefinder port /dev/ptmx at 12345 baud: unsupported baud rate" "$t/rf.log" || { cat "$t/rf.log"; fail "rangefinder error text"; }
+grep -q "Success" "$t/rf.log" && fail "rangefinder error says Success"
 echo "kestrel CLI error paths: ok"

@@ -186,3 +186,28 @@ distortion_coefficients: !!opencv-matrix
   REQUIRE_FALSE(kestrel::app::load_calibration(rational, k, err));
   REQUIRE(err.find("term 5") != std::string::npos);
 }
+
+TEST_CASE("calibration: a negative focal length and absurd distortion are refused with their own message") {
+  CameraIntrinsics k;
+  std::string err;
+  auto calib = [](const std::string& name, const std::string& kdata, const std::string& ddata) {
+    return write_temp(name, "%YAML:1.0\n---\nimage_width: 640\nimage_height: 480\n"
+                            "camera_matrix: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n   data: [ " + kdata +
+                            " ]\ndistortion_coefficients: !!opencv-matrix\n   rows: 1\n   cols: 5\n   dt: d\n"
+                            "   data: [ " + ddata + " ]\n");
+  };
+  const std::string K = "420., 0., 322., 0., 418., 236., 0., 0., 1.";
+  REQUIRE_FALSE(kestrel::app::load_calibration(calib("negfx.yaml", "-420., 0., 322., 0., 418., 236., 0., 0., 1.", "0, 0, 0, 0, 0"), k, err));
+  REQUIRE(err.find("fx, fy must be positive") != std::string::npos);
+  REQUIRE(err.find("skew") == std::string::npos);
+  for (const char* d : {"1e30, 0, 0, 0, 0", "-1e30, 0, 0, 0, 0", "0, 0, 0, 0, 1e30", "-2.0, 0, 0, 0, 0", "0, 0, 5, 0, 0"}) {
+    INFO(d);
+    REQUIRE_FALSE(kestrel::app::load_calibration(calib("absurd.yaml", K, d), k, err));
+    REQUIRE(err.find("distortion_coefficients:") != std::string::npos);
+  }
+  // Real lenses pass: barrel (the loader test's), mild pincushion, none.
+  for (const char* d : {"-0.28, 0.09, 0.0012, -0.0008, -0.012", "0.05, 0.01, 0, 0, 0", "0, 0, 0, 0, 0"}) {
+    INFO(d);
+    REQUIRE(kestrel::app::load_calibration(calib("real.yaml", K, d), k, err));
+  }
+}

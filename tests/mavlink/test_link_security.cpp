@@ -194,3 +194,28 @@ TEST_CASE("gcs.allowed_sysids replaces the default list; broadcasts only when al
   REQUIRE(g.from_sysid == 200);
   REQUIRE(fx.fcu->stats().commands_refused == 1);
 }
+
+TEST_CASE("Track ids in commands must be whole numbers: 2.5 is denied, not truncated", "[fcu][security]") {
+  Fixture fx(cfg_with(true));
+  fx.fcu_heartbeat();
+  fx.run_for(100 * rt::kNsPerMs);
+  GroundCommand g;
+  for (std::uint16_t cmd : {kMavCmdUser1, kMavCmdUser3}) {
+    CommandLong c = user1();
+    c.command = cmd;
+    c.param1 = 2.5f;
+    fx.from(255, 190, c);
+    fx.run_for(20 * rt::kNsPerMs);
+    REQUIRE_FALSE(fx.fcu->pop_command(g));
+    c.param1 = 3.0f;
+    fx.from(255, 190, c);
+    fx.run_for(20 * rt::kNsPerMs);
+    REQUIRE(fx.fcu->pop_command(g));
+    REQUIRE(g.track_id == 3);
+  }
+  const auto a = fx.sent_of(CommandAck::kId);
+  REQUIRE(a.size() == 4);
+  REQUIRE(a[0].as<CommandAck>().result == kMavResultDenied);
+  REQUIRE(a[1].as<CommandAck>().result == kMavResultAccepted);
+  REQUIRE(a[2].as<CommandAck>().result == kMavResultDenied);
+}
