@@ -6,7 +6,13 @@
 
 namespace kestrel::hal::mavlink {
 
+void Parser::shadow(std::uint64_t end) {
+  if (end > shadow_end_) shadow_end_ = end;
+}
+
 void Parser::reset() {
+  base_ += n_;
+  shadow_end_ = base_;
   n_ = 0;
   pos_ = 0;
   total_ = 0;
@@ -43,11 +49,14 @@ Parser::Step Parser::consume(std::size_t i) {
     info_ = find_message(msgid);
     const bool is_signed = v2 && (buf_[2] & kIflagSigned) != 0;
     total_ = header + len + kChecksumLen + (is_signed ? kSignatureLen : 0);
-    if (info_ == nullptr) ++stats_.unknown_msgid;  // its CRC cannot be checked: skip all of it
+    if (info_ == nullptr) {
+      ++stats_.unknown_msgid;
+      shadow(base_ + total_);
+      return Step::kFail;
+    }
     return Step::kMore;
   }
   if (i < header - 1) return Step::kMore;
-  if (info_ == nullptr) return i + 1 == total_ ? Step::kSkip : Step::kMore;
   const std::size_t crc_hi = header + len + 1;
   if (i == crc_hi) {
     std::uint16_t crc = crc16_mcrf4xx(buf_.data() + 1, header - 1 + len);
@@ -68,8 +77,10 @@ void Parser::resync() {
     stats_.garbage_bytes += static_cast<std::uint32_t>(j - 1);
     std::memmove(buf_.data(), buf_.data() + j, n_ - j);
     n_ -= j;
+    base_ += j;
   } else {
     stats_.garbage_bytes += static_cast<std::uint32_t>(n_ > 1 ? n_ - 1 : 0);
+    base_ += n_;
     n_ = 0;
   }
   pos_ = 0;
@@ -125,16 +136,19 @@ bool Parser::run() {
     const Step s = consume(pos_);
     ++pos_;
     if (s == Step::kMore) continue;
-    if (s == Step::kDone || s == Step::kSkip) {
-      if (s == Step::kSkip) {
-        drop_front(pos_);
-        continue;
+    if (s == Step::kDone) {
+      const bool nested = base_ + total_ <= shadow_end_;  // wholly inside a rejected frame
+      if (nested) {
+        ++stats_.nested;
+      } else {
+        emit();
       }
-      emit();
       const std::size_t used = pos_;
       std::memmove(buf_.data(), buf_.data() + used, n_ - used);
       n_ -= used;
+      base_ += used;
       pos_ = 0;
+      if (nested) continue;
       return true;
     }
     resync();
@@ -142,17 +156,14 @@ bool Parser::run() {
   return false;
 }
 
-void Parser::drop_front(std::size_t used) {
-  std::memmove(buf_.data(), buf_.data() + used, n_ - used);
-  n_ -= used;
-  pos_ = 0;
-}
-
 bool Parser::push(std::uint8_t b) {
   if (n_ == buf_.size()) {
     // Cannot happen (a candidate completes or fails by 280 bytes); stay defined anyway.
     resync();
-    if (n_ == buf_.size()) n_ = 0;
+    if (n_ == buf_.size()) {
+      base_ += n_;
+      n_ = 0;
+    }
   }
   buf_[n_++] = b;
   return run();

@@ -222,7 +222,7 @@ TEST_CASE("Unknown msgid and unknown incompat flags are rejected", "[mavlink]") 
   REQUIRE(parse_all(p, f).size() == 1);
 }
 
-TEST_CASE("A frame of an unknown msgid is skipped whole: a frame inside its payload is not delivered", "[mavlink]") {
+TEST_CASE("A frame inside the payload of an unknown msgid is not delivered", "[mavlink]") {
   CommandLong c;
   c.command = kMavCmdUser1;
   c.target_system = 1;
@@ -248,6 +248,30 @@ TEST_CASE("A frame of an unknown msgid is skipped whole: a frame inside its payl
   for (std::uint8_t b : outer) q.parse(&b, 1, [&](const Frame& f) { one.push_back(f); });
   REQUIRE(one.size() == 1);
   REQUIRE(one[0].msgid == Heartbeat::kId);
+}
+
+TEST_CASE("After a damaged frame the next one is still delivered", "[mavlink]") {
+  CommandLong c;
+  c.command = kMavCmdUser1;
+  c.target_system = 1;
+  c.target_component = 191;
+  std::vector<Frame> got;
+  // Line noise: a flipped payload bit, a dropped payload byte, a flipped msgid bit (unknown
+  // msgid, its payload is not rescanned): the next frame starts at or straddles the damaged
+  // frame's claimed end, so it is not inside it and is delivered.
+  for (int damage = 0; damage < 3; ++damage) {
+    auto a = enc(c, 1);
+    if (damage == 0) a[12] ^= 0x10;
+    if (damage == 1) a.erase(a.begin() + 12);
+    if (damage == 2) a[8] ^= 0x40;  // msgid 76 -> 16460: unknown
+    auto b = enc(golden_heartbeat(), 2);
+    a.insert(a.end(), b.begin(), b.end());
+    Parser q;
+    got = parse_all(q, a);
+    INFO(damage);
+    REQUIRE(got.size() == 1);
+    REQUIRE(got[0].seq == 2);
+  }
 }
 
 TEST_CASE("Sequence numbers wrap 255 -> 0 without counting drops", "[mavlink]") {
