@@ -152,7 +152,8 @@ int main(int argc, char** argv) {
     camera = std::move(v);
   } else {
     auto y = std::make_unique<hal::replay::Y4mCamera>();
-    if (y->open(cfg.camera.device.c_str(), clock.now_ns()) != hal::CameraStatus::kOk) {
+    y->set_max_size(cfg.camera.width, cfg.camera.height);  // refuse a bigger file before anything is sized for it
+    if (y->open(cfg.camera.device.c_str(), clock.now_ns(), &clock) != hal::CameraStatus::kOk) {  // paced by the clock
       std::fprintf(stderr, "kestrel: camera %s: %s\n", cfg.camera.device.c_str(), y->last_error());
       return 1;
     }

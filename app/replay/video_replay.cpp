@@ -214,9 +214,13 @@ bool video_params(const VideoReplayOptions& o, VisionParams& p, std::string& err
   return true;
 }
 
+// Largest video side accepted (a 4096 x 4096 frame store is 25 MB).
+constexpr std::int32_t kMaxVideoDim = 4096;
+
 int run_video_replay(const VideoReplayOptions& o, VideoReplayResult& r, std::string& err) {
   namespace fs = std::filesystem;
   hal::replay::Y4mCamera in;
+  in.set_max_size(kMaxVideoDim, kMaxVideoDim);  // checked before the frame store is sized from the header
   if (in.open(o.video.c_str(), 0) != hal::CameraStatus::kOk) {
     err = "video '" + o.video + "': " + in.last_error();
     return 1;

@@ -225,6 +225,10 @@ Y4mStatus Y4mReader::open(ByteSource& src) {
   }
   if (!have_w || !have_h) return set_error(Y4mStatus::kBadHeader, "stream header lacks W or H");
   if (!have_f) return set_error(Y4mStatus::kBadHeader, "stream header lacks F (frame rate)");
+  const double fps = static_cast<double>(hdr_.fps_num) / static_cast<double>(hdr_.fps_den);
+  if (!(fps >= kMinFps && fps <= kMaxFps)) {
+    return set_error(Y4mStatus::kBadHeader, "frame rate (F tag) outside 0.1 .. 1000 frames per second");
+  }
   return Y4mStatus::kOk;
 }
 
@@ -282,14 +286,37 @@ CameraStatus Y4mCamera::fail(Y4mStatus s) {
   return CameraStatus::kError;
 }
 
+CameraStatus Y4mCamera::refuse(const char* what) {
+  status_ = Y4mStatus::kBadHeader;
+  std::snprintf(message_, sizeof message_, "y4m: %s", what);
+  return CameraStatus::kError;
+}
+
+std::int64_t Y4mCamera::due_ns(std::uint64_t k) const {
+  const double period_ns = 1e9 * static_cast<double>(reader_.header().fps_den) /
+                           static_cast<double>(reader_.header().fps_num);
+  return start_ns_ + static_cast<std::int64_t>(std::llround(static_cast<double>(k) * period_ns));
+}
+
 CameraStatus Y4mCamera::start(ByteSource& src, std::int64_t start_ns) {
   open_ = false;
   ended_ = false;
+  header_pending_ = false;
   start_ns_ = start_ns;
   message_[0] = '\0';
-  const Y4mStatus s = reader_.open(src);
+  Y4mStatus s = reader_.open(src);
   if (s != Y4mStatus::kOk) return fail(s);
   const Y4mHeader& h = reader_.header();
+  if (h.width > max_w_ || h.height > max_h_) {
+    char what[120];
+    std::snprintf(what, sizeof what, "%dx%d frames exceed the %dx%d this camera accepts", h.width, h.height,
+                  max_w_, max_h_);
+    return refuse(what);
+  }
+  s = reader_.read_frame_header();  // at least one frame
+  if (s == Y4mStatus::kEndOfStream) return refuse("the file holds no frame");
+  if (s != Y4mStatus::kOk) return fail(s);
+  header_pending_ = true;
   info_.width = h.width;
   info_.height = h.height;
   info_.fps = static_cast<float>(static_cast<double>(h.fps_num) / static_cast<double>(h.fps_den));
@@ -299,8 +326,9 @@ CameraStatus Y4mCamera::start(ByteSource& src, std::int64_t start_ns) {
   return CameraStatus::kOk;
 }
 
-CameraStatus Y4mCamera::open(const char* path, std::int64_t start_ns) {
+CameraStatus Y4mCamera::open(const char* path, std::int64_t start_ns, const rt::Clock* pace) {
   close();
+  pace_ = pace;
   if (!file_.open(path)) {
     status_ = Y4mStatus::kIoError;
     std::snprintf(message_, sizeof message_, "y4m: cannot open '%s': %s", path, std::strerror(errno));
@@ -309,8 +337,10 @@ CameraStatus Y4mCamera::open(const char* path, std::int64_t start_ns) {
   return start(file_, start_ns);
 }
 
-CameraStatus Y4mCamera::open_memory(const std::uint8_t* data, std::size_t n, std::int64_t start_ns) {
+CameraStatus Y4mCamera::open_memory(const std::uint8_t* data, std::size_t n, std::int64_t start_ns,
+                                   const rt::Clock* pace) {
   close();
+  pace_ = pace;
   mem_ = MemorySource(data, n);
   return start(mem_, start_ns);
 }
@@ -325,21 +355,28 @@ CameraStatus Y4mCamera::grab(FrameBuffer& out, std::int64_t) {
   if (ended_) return CameraStatus::kEndOfStream;
   if (status_ != Y4mStatus::kOk) return CameraStatus::kError;
   if (!out.fits(info_.width, info_.height, info_.chroma)) return CameraStatus::kBufferTooSmall;
-  const std::uint64_t k = reader_.frames();
-  Y4mStatus s = reader_.read_frame_header();  // the buffer is untouched until a frame comes
-  if (s == Y4mStatus::kEndOfStream) {
-    ended_ = true;
-    return CameraStatus::kEndOfStream;
+  const std::int64_t now = pace_ != nullptr ? pace_->now_ns() : 0;
+  if (pace_ != nullptr && due_ns(reader_.frames()) > now) return CameraStatus::kNoFrame;
+  bool got = false;
+  for (int n = 0; n <= kMaxSkip; ++n) {
+    if (got && (pace_ == nullptr || due_ns(reader_.frames()) > now)) break;  // the next one is not due
+    const std::uint64_t k = reader_.frames();
+    Y4mStatus s = header_pending_ ? Y4mStatus::kOk : reader_.read_frame_header();  // buffer untouched until a frame comes
+    header_pending_ = false;
+    if (s == Y4mStatus::kEndOfStream) {
+      ended_ = true;
+      if (got) break;
+      return CameraStatus::kEndOfStream;
+    }
+    if (s != Y4mStatus::kOk) return fail(s);
+    (void)out.layout(info_.width, info_.height, info_.chroma);
+    const FrameView& v = out.view();
+    s = reader_.read_frame_data(out.y_mut(), v.chroma == ChromaLayout::kI420 ? out.u_mut() : nullptr,
+                                v.chroma == ChromaLayout::kI420 ? out.v_mut() : nullptr);
+    if (s != Y4mStatus::kOk) return fail(s);
+    out.stamp(due_ns(k), k);
+    got = true;
   }
-  if (s != Y4mStatus::kOk) return fail(s);
-  (void)out.layout(info_.width, info_.height, info_.chroma);
-  const FrameView& v = out.view();
-  s = reader_.read_frame_data(out.y_mut(), v.chroma == ChromaLayout::kI420 ? out.u_mut() : nullptr,
-                              v.chroma == ChromaLayout::kI420 ? out.v_mut() : nullptr);
-  if (s != Y4mStatus::kOk) return fail(s);
-  const double period_ns = 1e9 * static_cast<double>(reader_.header().fps_den) /
-                           static_cast<double>(reader_.header().fps_num);
-  out.stamp(start_ns_ + static_cast<std::int64_t>(std::llround(static_cast<double>(k) * period_ns)), k);
   return CameraStatus::kOk;
 }
 

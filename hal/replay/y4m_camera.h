@@ -4,7 +4,14 @@
 // else, e.g. 444 or 420p10, is refused) and X<...> (skipped), likewise the parameters of each
 // FRAME line. grab() returns the next frame (a recording has no "newest"), stamped
 // t_ns = start_ns + k * den/num s, frame_counter = k; kEndOfStream at a clean end of file,
-// kError with last_error() for a malformed or truncated file. Y4mReader does the parsing over
+// kError with last_error() for a malformed or truncated file. Refused at open: frame rates
+// outside kMinFps .. kMaxFps, a file without a single frame, and sizes above the camera's
+// limits (set_max_size; the caller sizes its buffers from the header, so a 16384 x 16384
+// header must fail before anything is allocated for it). Paced (a clock given to open): a
+// frame is delivered only once the clock reaches its time (start_ns + k * den/num s); a grab
+// before that returns kNoFrame (grab never blocks), and frames whose time has passed are
+// dropped up to kMaxSkip per grab, as a live camera delivers its newest frame. Unpaced (no
+// clock: offline replay) every grab returns the next frame. Y4mReader does the parsing over
 // a ByteSource (file descriptor or memory) so it is fuzzable. Capacity: header/frame lines up
 // to kMaxLine bytes; frames up to kMaxDim x kMaxDim. No heap (4 KiB read buffer inline).
 #pragma once
@@ -13,6 +20,7 @@
 #include <cstdint>
 
 #include "hal/interfaces/camera.h"
+#include "rtos_shim/clock/clock.h"
 
 namespace kestrel::hal::replay {
 
@@ -81,6 +89,8 @@ class Y4mReader {
  public:
   static constexpr std::size_t kMaxLine = 1024;
   static constexpr std::int32_t kMaxDim = 16384;
+  static constexpr double kMinFps = 0.1;
+  static constexpr double kMaxFps = 1000;
 
   Y4mStatus open(ByteSource& src);
   const Y4mHeader& header() const { return hdr_; }
@@ -114,8 +124,17 @@ class Y4mCamera final : public Camera {
   Y4mCamera(const Y4mCamera&) = delete;
   Y4mCamera& operator=(const Y4mCamera&) = delete;
 
-  CameraStatus open(const char* path, std::int64_t start_ns = 0);
-  CameraStatus open_memory(const std::uint8_t* data, std::size_t n, std::int64_t start_ns = 0);
+  static constexpr int kMaxSkip = 8;
+
+  // pace: the clock frames are paced against (nullptr: unpaced, every grab gets the next one).
+  CameraStatus open(const char* path, std::int64_t start_ns = 0, const rt::Clock* pace = nullptr);
+  CameraStatus open_memory(const std::uint8_t* data, std::size_t n, std::int64_t start_ns = 0,
+                           const rt::Clock* pace = nullptr);
+  // Largest frame open() accepts (default Y4mReader::kMaxDim).
+  void set_max_size(std::int32_t width, std::int32_t height) {
+    max_w_ = width;
+    max_h_ = height;
+  }
   void close();
   bool is_open() const { return open_; }
   const Y4mHeader& header() const { return reader_.header(); }
@@ -128,13 +147,18 @@ class Y4mCamera final : public Camera {
  private:
   CameraStatus start(ByteSource& src, std::int64_t start_ns);
   CameraStatus fail(Y4mStatus s);
+  CameraStatus refuse(const char* what);
+  std::int64_t due_ns(std::uint64_t k) const;
 
   FdSource file_;
   MemorySource mem_;
   Y4mReader reader_;
   bool open_ = false;
   bool ended_ = false;
+  bool header_pending_ = false;  // the next FRAME line was read at open (0-frame check)
   std::int64_t start_ns_ = 0;
+  const rt::Clock* pace_ = nullptr;
+  std::int32_t max_w_ = Y4mReader::kMaxDim, max_h_ = Y4mReader::kMaxDim;
   CameraInfo info_{};
   Y4mStatus status_ = Y4mStatus::kOk;
   char message_[160] = "";

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "hal/replay/y4m_camera.h"
+#include "rtos_shim/clock/clock.h"
 #include "tests/support/alloc_guard.h"
 
 using namespace kestrel::hal;
@@ -158,8 +159,7 @@ TEST_CASE("Malformed Y4M files give a clear status and message", "[y4m]") {
   Bytes bad = good;
   const std::string hdr = "YUV4MPEG2 W4 H4 F25:1\n";
   bad[hdr.size() + 1] = 'X';
-  REQUIRE(cam.open_memory(bad.data(), bad.size()) == CameraStatus::kOk);
-  REQUIRE(cam.grab(*buf, 0) == CameraStatus::kError);
+  REQUIRE(cam.open_memory(bad.data(), bad.size()) == CameraStatus::kError);  // the first FRAME line is read at open
   REQUIRE(cam.last_status() == Y4mStatus::kBadFrame);
   // Missing file.
   REQUIRE(cam.open("/nonexistent/kestrel.y4m") == CameraStatus::kError);
@@ -234,4 +234,73 @@ TEST_CASE("The real UAV123 car14 clip reads completely", "[y4m][real]") {
   REQUIRE(buf->view().t_ns == 119 * 100'000'000LL);
   REQUIRE(mean_first > 16);  // a real picture, not zeros
   REQUIRE(mean_first < 235);
+}
+
+TEST_CASE("Y4M: absurd frame rates, a file without frames and oversized frames are refused at open", "[y4m]") {
+  for (const char* f : {"F1:1000000000", "F1000000000:1", "F1001:1", "F1:11"}) {
+    const std::string text = std::string("YUV4MPEG2 W4 H4 ") + f + "\n";
+    const Bytes data = make_y4m(std::string("YUV4MPEG2 W4 H4 ") + f, 4, 4, 1, false);
+    Y4mCamera cam;
+    INFO(f);
+    REQUIRE(cam.open_memory(data.data(), data.size()) == CameraStatus::kError);
+    REQUIRE(std::string(cam.last_error()).find("frame rate") != std::string::npos);
+  }
+  for (const char* f : {"F1000:1", "F1:10", "F30000:1001"}) {
+    const Bytes data = make_y4m(std::string("YUV4MPEG2 W4 H4 ") + f, 4, 4, 1, false);
+    Y4mCamera cam;
+    INFO(f);
+    REQUIRE(cam.open_memory(data.data(), data.size()) == CameraStatus::kOk);
+  }
+  const Bytes empty = make_y4m("YUV4MPEG2 W4 H4 F25:1", 4, 4, 0, false);
+  Y4mCamera cam;
+  REQUIRE(cam.open_memory(empty.data(), empty.size()) == CameraStatus::kError);
+  REQUIRE(std::string(cam.last_error()).find("no frame") != std::string::npos);
+  // A 16384 x 16384 header is refused by a camera limited to 640 x 480 before a byte of it is
+  // read (the file is only the header line and a FRAME marker: nothing sized from it).
+  const std::string huge = "YUV4MPEG2 W16384 H16384 F30:1\nFRAME\n";
+  Y4mCamera small;
+  small.set_max_size(640, 480);
+  REQUIRE(small.open_memory(reinterpret_cast<const std::uint8_t*>(huge.data()), huge.size()) == CameraStatus::kError);
+  REQUIRE(std::string(small.last_error()).find("16384x16384 frames exceed the 640x480") != std::string::npos);
+}
+
+TEST_CASE("Y4M paced by a clock: a 10 fps clip lasts 2 s, late frames are dropped", "[y4m][pace]") {
+  const Bytes data = make_y4m("YUV4MPEG2 W8 H8 F10:1", 8, 8, 20, false);
+  kestrel::rt::VirtualClock clock{5'000'000'000};
+  Y4mCamera cam;
+  REQUIRE(cam.open_memory(data.data(), data.size(), clock.now_ns(), &clock) == CameraStatus::kOk);
+  auto buf = std::make_unique<StaticFrameBuffer<8, 8, true>>();
+  REQUIRE(cam.grab(*buf, 0) == CameraStatus::kOk);
+  REQUIRE(buf->view().frame_counter == 0);
+  REQUIRE(frame_matches(buf->view(), 0, true));
+  // Polled at the vision rate (every 33 ms) for 3 s: frames come at 10 Hz, the last at 1.9 s.
+  int got = 1;
+  std::int64_t last_t = 0, end_t = -1;
+  for (int i = 1; i <= 90; ++i) {
+    clock.advance_ns(33'333'333);
+    const CameraStatus s = cam.grab(*buf, 0);
+    if (s == CameraStatus::kOk) {
+      ++got;
+      last_t = clock.now_ns() - 5'000'000'000;
+      REQUIRE(buf->view().t_ns <= clock.now_ns());  // never delivered before its time
+      REQUIRE(frame_matches(buf->view(), static_cast<int>(buf->view().frame_counter), true));
+    } else if (s == CameraStatus::kEndOfStream && end_t < 0) {
+      end_t = clock.now_ns() - 5'000'000'000;
+    } else {
+      REQUIRE((s == CameraStatus::kNoFrame || s == CameraStatus::kEndOfStream));
+    }
+  }
+  REQUIRE(got == 20);
+  REQUIRE(last_t >= 1'900'000'000);
+  REQUIRE(last_t < 2'000'000'000);
+  REQUIRE(end_t >= 1'900'000'000);
+  // Late: a grab 0.55 s after the last one skips to the newest due frame.
+  Y4mCamera late;
+  REQUIRE(late.open_memory(data.data(), data.size(), clock.now_ns(), &clock) == CameraStatus::kOk);
+  REQUIRE(late.grab(*buf, 0) == CameraStatus::kOk);
+  clock.advance_ns(550'000'000);
+  REQUIRE(late.grab(*buf, 0) == CameraStatus::kOk);
+  REQUIRE(buf->view().frame_counter == 5);
+  REQUIRE(frame_matches(buf->view(), 5, true));
+  REQUIRE(late.grab(*buf, 0) == CameraStatus::kNoFrame);
 }
