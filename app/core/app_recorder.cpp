@@ -1,5 +1,9 @@
 #include "app/core/app_recorder.h"
 
+#include <pthread.h>
+#include <sched.h>
+
+#include <chrono>
 #include <cstdio>
 #include <cstring>
 #include <initializer_list>
@@ -242,6 +246,7 @@ AppRecorder::AppRecorder(const RecorderConfigFile& rc)
 
 AppHal AppRecorder::wrap(const AppHal& hal) {
   AppHal h = hal;
+  set_write_hook(hal.on_recorder_write, hal.hook_ctx);
   static rt::VirtualClock null_clock;
   const rt::Clock& clk = hal.clock ? *hal.clock : null_clock;
   hal_flags_ = 0;
@@ -293,10 +298,12 @@ bool AppRecorder::open(std::uint64_t session_id, std::string& err) {
           ")";
     return false;
   }
+  stop_.store(false);
+  writer_ = std::thread([this] { writer_main(); });
   return true;
 }
 
-hal::flightlog::FlushResult AppRecorder::flush() {
+void AppRecorder::handover() {
   // Dropped records make a replay inexact: say so in the log (the replay reports it). Stamped
   // with the unrecorded clock: a replay has no recorder task reading the loop clock.
   const std::uint64_t drops = rec_.stats().records_dropped;
@@ -304,6 +311,41 @@ hal::flightlog::FlushResult AppRecorder::flush() {
       rec_.log_record(to_u16(AppRecordType::kAppRecorderDrops), inner_clock_->now_ns(), &drops, sizeof drops) ==
           hal::flightlog::LogStatus::kOk)
     drops_logged_ = drops;
+  pending_.store(true, std::memory_order_release);
+  cv_.notify_one();  // without the mutex: never blocks; a missed wake-up is caught by the timed wait
+}
+
+void AppRecorder::writer_main() {
+  // Never the loop's real-time class (a thread inherits its creator's policy and priority).
+  sched_param sp{};
+  sp.sched_priority = 0;
+  (void)pthread_setschedparam(pthread_self(), SCHED_OTHER, &sp);
+  while (!stop_.load(std::memory_order_acquire)) {
+    {
+      std::unique_lock<std::mutex> lk(m_);
+      cv_.wait_for(lk, std::chrono::milliseconds(50),
+                   [this] { return pending_.load(std::memory_order_acquire) || stop_.load(std::memory_order_acquire); });
+    }
+    pending_.store(false, std::memory_order_relaxed);
+    wakeups_.fetch_add(1, std::memory_order_relaxed);
+    for (;;) {
+      const hal::flightlog::FlushResult r = flush_chunk();
+      if (write_hook_ != nullptr && r.bytes > 0) write_hook_(write_hook_ctx_);
+      if (!r.more || r.bytes == 0 || stop_.load(std::memory_order_acquire)) break;
+    }
+  }
+}
+
+hal::flightlog::LogStatus AppRecorder::close() {
+  if (writer_.joinable()) {
+    stop_.store(true, std::memory_order_release);
+    cv_.notify_one();
+    writer_.join();
+  }
+  return rec_.is_open() ? rec_.close() : hal::flightlog::LogStatus::kOk;
+}
+
+hal::flightlog::FlushResult AppRecorder::flush_chunk() {
   const std::size_t max = static_cast<std::size_t>(rc_.flush_kib) << 10;
   // With fdatasync per FlightRecorder::flush() call, one call (a sync per chunk would cost more
   // than the data). Without: chunks until the byte or the time budget is used. The budget is wall

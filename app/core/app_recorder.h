@@ -4,10 +4,12 @@
 // allocates the producer ring once (ring_mib), and wrap() puts the recording decorators
 // (hal/flightlog/recording_hal.h) in front of the camera, FCU link, IMU and rangefinder the
 // Application was given, so the log holds exactly the inputs the tasks consumed, stamped with
-// the loop clock. The Application adds its key outputs as app records (below) and the 10 Hz
-// recorder task calls flush(), which moves at most flush_kib of committed records to the file
-// (rotation, CRCs and fdatasync are FlightRecorder's). Producer side: no heap, no file I/O,
-// never blocks; a full ring drops the record and counts it.
+// the loop clock. The Application adds its key outputs as app records (below). File I/O is off
+// the real-time path: open() starts a writer thread (normal scheduling, never the loop's
+// SCHED_FIFO) that moves committed records to the file in chunks of at most flush_kib
+// (rotation, CRCs and fdatasync are FlightRecorder's); the 10 Hz recorder task only hands over
+// (handover(): wakes the writer, never blocks, never touches the file). However slow the disk,
+// the loop goes on; a full ring drops the record and counts it (kAppRecorderDrops).
 //
 // App record layouts (type >= kAppFirst; little-endian, fixed order, written by encode_*):
 //   kAppConfig   once at init: "KCFG", layout fingerprint, t0 of the executive, which HAL
@@ -27,8 +29,12 @@
 #pragma once
 #include <cstddef>
 #include <cstdint>
+#include <atomic>
+#include <condition_variable>
 #include <memory>
+#include <mutex>
 #include <string>
+#include <thread>
 
 #include "algo/control/setpoint.h"
 #include "app/core/app_config.h"
@@ -108,8 +114,8 @@ class AppRecorder {
   AppHal wrap(const AppHal& hal);
   std::uint32_t hal_flags() const { return hal_flags_; }
 
-  // Creates the directory and numbers the first file (FlightRecorder::open). session_id: any
-  // (0: the clock's time at open).
+  // Creates the directory and numbers the first file (FlightRecorder::open), then starts the
+  // writer thread. session_id: any (0: the clock's time at open).
   bool open(std::uint64_t session_id, std::string& err);
   bool is_open() const { return rec_.is_open(); }
 
@@ -117,10 +123,18 @@ class AppRecorder {
   void log_output(std::uint16_t type, std::int64_t t_ns, const std::uint8_t* p, std::size_t n) {
     (void)rec_.log_record(type, t_ns, p, n);
   }
-  // Consumer side (recorder task): at most flush_kib.
-  hal::flightlog::FlushResult flush();
-  // Flushes everything and closes the file (shutdown).
-  hal::flightlog::LogStatus close() { return rec_.is_open() ? rec_.close() : hal::flightlog::LogStatus::kOk; }
+  // Recorder task (loop thread, producer side): logs the drop count when it grew and wakes the
+  // writer. Never blocks.
+  void handover();
+  // Stops the writer, flushes everything and closes the file (shutdown).
+  hal::flightlog::LogStatus close();
+  // Called on the writer thread after every chunk it wrote (diagnostics and tests: a slow hook
+  // stands for a slow disk). Set before open().
+  void set_write_hook(void (*fn)(void*), void* ctx) {
+    write_hook_ = fn;
+    write_hook_ctx_ = ctx;
+  }
+  std::uint64_t writer_wakeups() const { return wakeups_.load(std::memory_order_relaxed); }
 
   hal::flightlog::RecorderStats stats() const { return rec_.stats(); }
   const char* current_path() const { return rec_.current_path(); }
@@ -141,6 +155,16 @@ class AppRecorder {
   std::uint32_t hal_flags_ = 0;
   bool colour_ = false;
   std::uint64_t drops_logged_ = 0;
+  // writer thread
+  hal::flightlog::FlushResult flush_chunk();  // at most flush_kib (flush_us without sync)
+  void writer_main();
+  std::thread writer_;
+  std::mutex m_;
+  std::condition_variable cv_;
+  std::atomic<bool> pending_{false}, stop_{false};
+  std::atomic<std::uint64_t> wakeups_{0};
+  void (*write_hook_)(void*) = nullptr;
+  void* write_hook_ctx_ = nullptr;
 };
 
 }  // namespace kestrel::app

@@ -249,7 +249,7 @@ algo::Attitude Application::attitude_at(std::int64_t t_ns) const {
 
 void Application::task_recorder(void* self, const rt::TaskTick&) {
   auto& a = *static_cast<Application*>(self);
-  if (a.recorder_) (void)a.recorder_->flush();  // bounded: at most recorder.flush_kib
+  if (a.recorder_) a.recorder_->handover();  // the writer thread does the file I/O
   if (a.hal_.on_recorder) a.hal_.on_recorder(a.hal_.hook_ctx);
 }
 

@@ -57,6 +57,9 @@ struct AppHal {
   void (*on_fcu_rx)(void* ctx) = nullptr;
   void (*on_recorder)(void* ctx) = nullptr;
   void* hook_ctx = nullptr;
+  // Called on the recorder's writer thread (not the loop) after every chunk it wrote (tests: a
+  // slow hook stands for a slow disk). Optional.
+  void (*on_recorder_write)(void* ctx) = nullptr;
   // Key outputs as app records (app_recorder.h layouts: kAppVision after every processed frame,
   // kAppSetpoint after every control step), e.g. for log replay to compare with the recording.
   // Called from the tasks with a buffer that lives for the call only. Optional.

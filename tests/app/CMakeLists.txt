@@ -1,4 +1,4 @@
-kestrel_add_test(test_app SOURCES test_app_config.cpp test_application.cpp
+kestrel_add_test(test_app SOURCES test_app_config.cpp test_application.cpp test_recorder_writer.cpp
   DEPS kestrel_app_core kestrel_hal_fcu)
 add_test(NAME kestrel_cli_errors COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/kestrel_cli_errors.sh $<TARGET_FILE:kestrel>
          ${PROJECT_SOURCE_DIR}/app/kestrel/kestrel.example.yaml)
