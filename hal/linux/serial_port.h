@@ -20,8 +20,18 @@ class SerialPort final : public FcuLink {
   SerialPort(const SerialPort&) = delete;
   SerialPort& operator=(const SerialPort&) = delete;
 
+  static constexpr std::int64_t kBackoffMinNs = 100'000'000;    // first reopen attempt after 0.1 s
+  static constexpr std::int64_t kBackoffMaxNs = 2'000'000'000;  // doubling up to one try per 2 s
+
   SerialStatus open(const char* device, std::uint32_t baud);
-  void close();
+  void close();  // and forget the device: no reopening
+  // Reopening: an error that means the device went away (EIO, ENXIO, ENODEV, EPIPE: a USB
+  // adapter unplugged, a pty hung up) closes the port; from then on read()/write() return
+  // kClosed and, with a backoff doubling from kBackoffMinNs to kBackoffMaxNs, try to open the
+  // same device path again (non-blocking open, bounded). Counted below.
+  std::uint32_t disconnects() const { return disconnects_; }
+  std::uint32_t reopen_attempts() const { return reopen_attempts_; }
+  std::uint32_t reopens() const { return reopens_; }
   bool is_open() const { return fd_ >= 0; }
   int fd() const { return fd_; }
   int last_errno() const { return errno_; }
@@ -36,8 +46,15 @@ class SerialPort final : public FcuLink {
   static unsigned speed_for(std::uint32_t baud);
 
  private:
+  SerialStatus open_fd();
+  void lost(int err);
+  bool try_reopen();
   int fd_ = -1;
   int errno_ = 0;
+  char device_[256] = {};
+  std::uint32_t baud_ = 0;
+  std::int64_t retry_at_ns_ = 0, backoff_ns_ = 0;
+  std::uint32_t disconnects_ = 0, reopen_attempts_ = 0, reopens_ = 0;
 };
 
 }  // namespace kestrel::hal::linux_hal

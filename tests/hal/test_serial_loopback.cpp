@@ -196,3 +196,71 @@ TEST_CASE("10 000 damaged/intact frames through a pty at 921600 baud", "[serial]
   ::close(slave);
   ::close(master);
 }
+
+TEST_CASE("A serial port that fails with EIO (adapter unplugged) is reopened with backoff", "[serial][pty]") {
+  // The device path is a symlink to a pty slave: unplugging closes the master (the slave reads
+  // EIO), plugging back in makes a new pty and points the same path at it.
+  char dir[] = "/tmp/kestrel_serial_XXXXXX";
+  REQUIRE(mkdtemp(dir) != nullptr);
+  const std::string dev = std::string(dir) + "/ttyFCU";
+  auto plug = [&](int& master) {
+    int slave = -1;
+    char name[128] = {};
+    REQUIRE(openpty(&master, &slave, name, nullptr, nullptr) == 0);
+    ::close(slave);  // the port opens the path itself
+    (void)::unlink(dev.c_str());
+    REQUIRE(::symlink(name, dev.c_str()) == 0);
+  };
+  int master = -1;
+  plug(master);
+  linux_hal::SerialPort port;
+  REQUIRE(port.open(dev.c_str(), 115200) == linux_hal::SerialStatus::kOk);
+  auto read_some = [&](std::size_t want, int tries) {
+    std::uint8_t b[64];
+    std::size_t got = 0;
+    for (int i = 0; i < tries && got < want; ++i) {
+      std::size_t n = 0;
+      (void)port.read(b, sizeof b, n);
+      got += n;
+      usleep(10000);
+    }
+    return got;
+  };
+  REQUIRE(::write(master, "hello", 5) == 5);
+  REQUIRE(read_some(5, 100) == 5);
+  ::close(master);  // unplugged
+  std::uint8_t b[16];
+  std::size_t n = 0;
+  LinkStatus st = LinkStatus::kOk;
+  for (int i = 0; i < 50 && st != LinkStatus::kClosed; ++i) {
+    st = port.read(b, sizeof b, n);
+    usleep(2000);
+  }
+  REQUIRE(st == LinkStatus::kClosed);
+  REQUIRE(port.disconnects() == 1);
+  REQUIRE_FALSE(port.is_open());
+  // Still unplugged: attempts fail and back off (at most one per 0.1 .. 2 s, doubling).
+  for (int i = 0; i < 40; ++i) {
+    (void)port.read(b, sizeof b, n);
+    usleep(10000);
+  }
+  REQUIRE(port.reopens() == 0);
+  REQUIRE(port.reopen_attempts() >= 1);
+  REQUIRE(port.reopen_attempts() <= 3);  // 0.4 s: tries at 0.1, 0.3 s
+  plug(master);  // plugged back in
+  for (int i = 0; i < 300 && !port.is_open(); ++i) {
+    (void)port.read(b, sizeof b, n);
+    usleep(10000);
+  }
+  REQUIRE(port.is_open());
+  REQUIRE(port.reopens() == 1);
+  REQUIRE(::write(master, "again", 5) == 5);
+  REQUIRE(read_some(5, 100) == 5);
+  std::size_t w = 0;
+  REQUIRE(port.write(reinterpret_cast<const std::uint8_t*>("up"), 2, w) == LinkStatus::kOk);
+  REQUIRE(w == 2);
+  port.close();
+  ::close(master);
+  (void)::unlink(dev.c_str());
+  (void)::rmdir(dir);
+}
