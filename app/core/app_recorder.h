@@ -123,6 +123,10 @@ class AppRecorder {
   void log_output(std::uint16_t type, std::int64_t t_ns, const std::uint8_t* p, std::size_t n) {
     (void)rec_.log_record(type, t_ns, p, n);
   }
+  // The configuration record again at the start of every rotated file (init time).
+  void set_file_preamble(std::uint16_t type, std::int64_t t_ns, const std::uint8_t* p, std::size_t n) {
+    (void)rec_.set_file_preamble(type, t_ns, p, n);
+  }
   // Recorder task (loop thread, producer side): logs the drop count when it grew and wakes the
   // writer. Never blocks.
   void handover();

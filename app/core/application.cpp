@@ -185,6 +185,7 @@ bool Application::init(std::string& err) {
       return false;
     }
     recorder_->log_output(to_u16(AppRecordType::kAppConfig), t0, c.data(), n);
+    recorder_->set_file_preamble(to_u16(AppRecordType::kAppConfig), t0, c.data(), n);  // every later file too
   }
   exec_.start(t0);
   initialized_ = true;

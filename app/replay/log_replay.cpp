@@ -98,19 +98,50 @@ bool mkdirs(const std::string& p) {  // host-side output folders (not the loop)
   return !ec;
 }
 
+// What the pre-scan found about the log's files, for the warnings.
+struct LogShape {
+  bool start_missing = false;  // the configuration came from a rotated file's preamble
+  bool restarted = false;      // a second run's configuration record was found
+  std::string problems;        // missing middle files, several recordings mixed
+};
+
+// Files of one recording are numbered consecutively and share the session id.
+void check_files(const std::vector<fl::FileHeader>& h, const std::vector<std::string>& names, LogShape& shape) {
+  for (std::size_t i = 1; i < h.size() && i < names.size(); ++i) {
+    if (h[i].session_id != h[i - 1].session_id && !shape.restarted) {
+      shape.problems += "two recordings are mixed in this folder (" + names[i - 1] + " and " + names[i] +
+                        " have different session ids): replay one recording's files only\n";
+    } else if (h[i].file_seq != h[i - 1].file_seq + 1) {
+      shape.problems += "file(s) missing in the middle of the log: " + names[i - 1] + " (file " +
+                        std::to_string(h[i - 1].file_seq) + ") is followed by file " + std::to_string(h[i].file_seq) +
+                        ": the replay is not exact after it\n";
+    }
+  }
+}
+
 // Pre-scan (the replay HAL reads the log again): the first kAppConfig record and the clock
 // reads recorded after it.
-bool scan_log(const std::string& log, RecordedConfig& rc, std::vector<std::int64_t>& reads, std::string& err) {
+bool scan_log(const std::string& log, RecordedConfig& rc, std::vector<std::int64_t>& reads, LogShape& shape,
+              std::string& err) {
   fl::LogSequence seq;
   if (!seq.open(log, err)) return false;
   fl::RecordView v;
   bool have_cfg = false;
   for (;;) {
     const fl::ReadStatus s = seq.next(v);
+    if (s == fl::ReadStatus::kEnd) check_files(seq.headers(), seq.files(), shape);
     if (s == fl::ReadStatus::kOk) {
+      if (have_cfg && v.type == to_u16(AppRecordType::kAppConfig) && (v.flags & fl::kRecordFlagPreamble) == 0 &&
+          !shape.restarted) {
+        shape.restarted = true;  // a run's own configuration record: another recording starts here
+        shape.problems += "two recordings are mixed in this log (a second run starts in file " +
+                          std::to_string(seq.headers().empty() ? 0 : seq.headers().back().file_seq) +
+                          "): replay one recording's files only\n";
+      }
       if (!have_cfg && v.type == to_u16(AppRecordType::kAppConfig)) {
         if (!decode_config_record(v.payload, v.len, rc, err)) return false;
         have_cfg = true;
+        shape.start_missing = (v.flags & fl::kRecordFlagPreamble) != 0;
       } else if (v.type == to_u16(AppRecordType::kAppClock)) {
         reads.push_back(v.t_ns);
       }
@@ -134,7 +165,8 @@ int run_log_replay(const LogReplayOptions& o, LogReplayResult& r, std::string& e
   r = LogReplayResult{};
   RecordedConfig rc;
   std::vector<std::int64_t> reads;
-  if (!scan_log(o.log, rc, reads, err)) return 1;
+  LogShape shape;
+  if (!scan_log(o.log, rc, reads, shape, err)) return 1;
   auto hal = std::make_unique<fl::ReplayHal>();
   if (!hal->open(o.log, err)) return 1;
   if (!mkdirs(o.out_dir)) {
@@ -242,6 +274,10 @@ int run_log_replay(const LogReplayOptions& o, LogReplayResult& r, std::string& e
   r.fcu_tx_match = (ncmp == 0 || std::memcmp(tx_rec.data(), tx_rep.data(), ncmp) == 0) &&
                    (damaged ? tx_rep.size() >= tx_rec.size() : tx_rep.size() == tx_rec.size());
 
+  if (shape.start_missing)
+    r.warnings += "the start of the flight is missing (rotated out or lost): replayed from the first surviving "
+                  "file with the recorded configuration; the outputs cannot match the recording\n";
+  r.warnings += shape.problems;
   if (r.torn_tails > 0)
     r.warnings += "log has a torn tail (power loss while writing): the incomplete last record was skipped, "
                   "the intact part was replayed\n";

@@ -5,7 +5,7 @@
 //
 //   file header: "KSTRLLOG"(8) version u16, header_bytes u16, file_seq u32, session_id u64,
 //                reserved u32, crc32 of the preceding 28 bytes u32
-//   record:      magic "KREC" u32 (0x4345524B), type u16, flags u16 (0), payload_len u32,
+//   record:      magic "KREC" u32 (0x4345524B), type u16, flags u16 (kRecordFlag*), payload_len u32,
 //                t_ns i64 (loop clock when logged), payload_crc32 u32, header_crc32 u32 (of the
 //                preceding 24 bytes), then payload_len bytes.
 //
@@ -36,6 +36,9 @@ constexpr char kFileMagic[8] = {'K', 'S', 'T', 'R', 'L', 'L', 'O', 'G'};
 constexpr std::size_t kFileHeaderBytes = 32;
 constexpr std::uint32_t kRecordMagic = 0x4345524Bu;  // "KREC" on disk
 constexpr std::size_t kRecordHeaderBytes = 28;
+// A copy of the session's configuration written at the start of a rotated file (not logged by
+// the app at that point in time).
+constexpr std::uint16_t kRecordFlagPreamble = 1;
 constexpr std::uint32_t kMaxPayloadBytes = 4u << 20;  // 4 MiB
 
 enum class RecordType : std::uint16_t {

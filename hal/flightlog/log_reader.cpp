@@ -110,7 +110,7 @@ ReadStatus LogReader::next(RecordView& out) {
     const std::uint8_t* h = data_.data() + pos_;
     const std::uint8_t* p = h + 4;
     out.type = get<std::uint16_t>(p);
-    (void)get<std::uint16_t>(p);
+    out.flags = get<std::uint16_t>(p);
     out.len = get<std::uint32_t>(p);
     out.t_ns = get<std::int64_t>(p);
     const std::uint32_t pcrc = get<std::uint32_t>(p);

@@ -47,6 +47,7 @@ struct FileHeader {
 
 struct RecordView {
   std::uint16_t type = 0;
+  std::uint16_t flags = 0;  // kRecordFlag*
   std::int64_t t_ns = 0;
   const std::uint8_t* payload = nullptr;  // valid until the reader is reopened or destroyed
   std::uint32_t len = 0;

@@ -75,6 +75,7 @@ LogStatus FlightRecorder::open(const RecorderConfig& cfg) {
   }
   ::closedir(d);
   seq_ = any ? max_seq + 1 : 0;
+  first_seq_ = seq_;
   if (any && seq_ >= cfg_.max_files) {
     char p[kPathMax + 96];
     const std::uint32_t last = seq_ - cfg_.max_files;  // delete seq <= last
@@ -253,8 +254,36 @@ bool FlightRecorder::open_next_file() {
   put<std::uint64_t>(p, cfg_.session_id);
   put<std::uint32_t>(p, 0);
   put<std::uint32_t>(p, crc32(h, kFileHeaderBytes - 4));
+  const bool first = seq_ == first_seq_;
   ++seq_;
-  return write_all(h, sizeof h);
+  if (!write_all(h, sizeof h)) return false;
+  if (!first && preamble_set_.load(std::memory_order_acquire) && !write_preamble()) return false;
+  file_start_bytes_ = file_bytes_;
+  return true;
+}
+
+LogStatus FlightRecorder::set_file_preamble(std::uint16_t type, std::int64_t t_ns, const void* payload, std::size_t n) {
+  if (preamble_set_.load(std::memory_order_acquire)) return LogStatus::kInvalidArgument;  // once
+  if (n > preamble_.size() || (n > 0 && payload == nullptr)) return LogStatus::kTooLarge;
+  if (n > 0) std::memcpy(preamble_.data(), payload, n);
+  preamble_len_ = n;
+  preamble_type_ = type;
+  preamble_t_ns_ = t_ns;
+  preamble_set_.store(true, std::memory_order_release);
+  return LogStatus::kOk;
+}
+
+bool FlightRecorder::write_preamble() {
+  std::uint8_t dh[kRecordHeaderBytes];
+  std::uint8_t* p = dh;
+  put<std::uint32_t>(p, kRecordMagic);
+  put<std::uint16_t>(p, preamble_type_);
+  put<std::uint16_t>(p, kRecordFlagPreamble);
+  put<std::uint32_t>(p, static_cast<std::uint32_t>(preamble_len_));
+  put<std::int64_t>(p, preamble_t_ns_);
+  put<std::uint32_t>(p, crc32(preamble_.data(), preamble_len_));
+  put<std::uint32_t>(p, crc32(dh, kRecordHeaderBytes - 4));
+  return write_all(dh, sizeof dh) && write_all(preamble_.data(), preamble_len_);
 }
 
 FlushResult FlightRecorder::flush(std::size_t max_bytes) {
@@ -296,7 +325,7 @@ FlushResult FlightRecorder::flush(std::size_t max_bytes) {
       rec_remaining_ = len;
       rec_discard_ = false;
       const std::uint64_t need = kRecordHeaderBytes + static_cast<std::uint64_t>(len);
-      if (fd_ >= 0 && file_bytes_ > kFileHeaderBytes && file_bytes_ + need > cfg_.max_file_bytes) close_file();
+      if (fd_ >= 0 && file_bytes_ > file_start_bytes_ && file_bytes_ + need > cfg_.max_file_bytes) close_file();
       if (fd_ < 0 && !open_next_file()) rec_discard_ = true;
       if (!rec_discard_ && !write_all(dh, sizeof dh)) rec_discard_ = true;
       if (rec_discard_) {

@@ -11,9 +11,12 @@
 // max_file_bytes and deleting the oldest so that at most max_files exist. It computes the CRCs
 // (so the loop does not), then fdatasync()s when sync_on_flush is set: a record flush() has
 // completed survives power loss. I/O errors are counted, the file is abandoned, the next
-// record opens a new file; the loop is never affected.
+// record opens a new file; the loop is never affected. A file preamble (set_file_preamble:
+// the app's configuration record) is written at the start of every file after the session's
+// first, so a log whose first files were rotated out or lost still carries it.
 // Capacity limits: one record <= kMaxPayloadBytes and <= the ring size; paths < 240 chars.
 #pragma once
+#include <array>
 #include <atomic>
 #include <cstddef>
 #include <cstdint>
@@ -83,6 +86,7 @@ class FlightRecorder {
  public:
   static constexpr std::size_t kPathMax = 256;
   static constexpr std::size_t kRingHeaderBytes = 16;  // type, flags, len, t_ns in the ring
+  static constexpr std::size_t kMaxPreambleBytes = 16384;
 
   // ring_storage: power-of-two sized, owned by the caller, alive as long as the recorder.
   FlightRecorder(std::uint8_t* ring_storage, std::size_t ring_bytes) : ring_(ring_storage, ring_bytes) {}
@@ -106,6 +110,10 @@ class FlightRecorder {
   // Any record (app outputs: type >= kAppFirst; the recorder does not look inside).
   LogStatus log_record(std::uint16_t type, std::int64_t t_ns, const void* payload, std::size_t n);
 
+  // Init time, once, any thread (the consumer may already run): the record written after the
+  // file header of every file but the session's first (that one gets it through the ring).
+  LogStatus set_file_preamble(std::uint16_t type, std::int64_t t_ns, const void* payload, std::size_t n);
+
   // ---- consumer (recorder task) side ----
   FlushResult flush(std::size_t max_bytes);
   // Flushes everything committed so far, then closes the current file.
@@ -123,6 +131,7 @@ class FlightRecorder {
   void close_file();
   bool write_all(const void* p, std::size_t n);
   void make_path(std::uint32_t seq, char* out) const;
+  bool write_preamble();
 
   LogRing ring_;
   RecorderConfig cfg_{};
@@ -133,11 +142,19 @@ class FlightRecorder {
   int fd_ = -1;
   std::uint32_t seq_ = 0;          // sequence number of the current (or next) file
   std::uint64_t file_bytes_ = 0;
+  std::uint64_t file_start_bytes_ = 0;  // header (+ preamble) of the current file
+  std::uint32_t first_seq_ = 0;         // the session's first file
   std::size_t rec_remaining_ = 0;  // payload bytes of the current record still to write
   bool rec_discard_ = false;       // current record is being dropped (I/O error)
   char path_[kPathMax + 96] = {};
   // producer state
   std::uint64_t frame_index_ = 0;
+  // preamble (written once at init, then read by the consumer after preamble_set_)
+  std::array<std::uint8_t, kMaxPreambleBytes> preamble_{};
+  std::size_t preamble_len_ = 0;
+  std::uint16_t preamble_type_ = 0;
+  std::int64_t preamble_t_ns_ = 0;
+  std::atomic<bool> preamble_set_{false};
   // counters (relaxed atomics: written by one side, read by anyone)
   std::atomic<std::uint64_t> logged_{0}, dropped_{0}, written_{0}, lost_io_{0}, bytes_{0}, files_opened_{0},
       files_deleted_{0}, io_errors_{0}, frames_seen_{0}, frames_stored_{0};

@@ -7,6 +7,7 @@ namespace kestrel::hal::flightlog {
 // ------------------------------------------------------------------ LogSequence ---------
 bool LogSequence::open(const std::string& path, std::string& err) {
   files_.clear();
+  headers_.clear();
   index_ = 0;
   file_open_ = false;
   done_ = {};
@@ -35,6 +36,7 @@ ReadStatus LogSequence::next(RecordView& out) {
         return s;
       }
       file_open_ = true;
+      headers_.push_back(reader_.header());
     }
     const ReadStatus s = reader_.next(out);
     if (s != ReadStatus::kEnd) return s;

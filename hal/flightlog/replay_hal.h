@@ -35,10 +35,13 @@ class LogSequence {
   ReadStatus next(RecordView& out);
   ReaderStats stats() const;
   const std::vector<std::string>& files() const { return files_; }
+  // Headers of the files opened so far (all of them after kEnd).
+  const std::vector<FileHeader>& headers() const { return headers_; }
   const std::string& error() const { return error_; }
 
  private:
   std::vector<std::string> files_;
+  std::vector<FileHeader> headers_;
   std::size_t index_ = 0;
   bool file_open_ = false;
   LogReader reader_;

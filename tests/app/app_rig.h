@@ -4,11 +4,13 @@
 // speaking real MAVLink, and a rangefinder fake. Nothing here allocates after construction.
 #pragma once
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <memory>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -179,6 +181,7 @@ struct AppRigOptions {
   int ring_mib = 32;
   bool sync = false;  // tmpfs/test speed; crash safety is tested in hal/flightlog
   rt::Clock* cost_clock = nullptr;
+  int slow_writer_ms = 0;  // the recorder's writer sleeps this long after every chunk (a slow disk)
 };
 
 // The Application in virtual time on the fakes above: run_s() steps the autopilot and the
@@ -192,6 +195,7 @@ struct AppRig {
   std::unique_ptr<app::Application> app;
   bool ok = false;
   std::string err;
+  int slow_writer_ms = 0;
 
   explicit AppRig(const AppRigOptions& o) : camera(clock, o.width, o.height, o.target) {
     app::AppConfig cfg;
@@ -216,6 +220,13 @@ struct AppRig {
     h.clock = &clock;
     h.cost_clock = o.cost_clock;
     if (o.rangefinder) h.rangefinder = &range;
+    slow_writer_ms = o.slow_writer_ms;
+    if (slow_writer_ms > 0) {
+      h.on_recorder_write = [](void* ctx) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(static_cast<AppRig*>(ctx)->slow_writer_ms));
+      };
+      h.hook_ctx = this;
+    }
     app = std::make_unique<app::Application>(cfg, h);
     ok = app->init(err);
   }

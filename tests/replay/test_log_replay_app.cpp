@@ -209,9 +209,22 @@ TEST_CASE("recording: rotation bounds the log; a log whose start was rotated out
     REQUIRE(::stat(f.c_str(), &st) == 0);
     REQUIRE(st.st_size <= (2 << 20));
   }
+  // Every rotated file carries the configuration record: the surviving files replay, and the
+  // replay says the start is missing.
   app::replay::LogReplayResult r;
-  REQUIRE(app::replay::run_log_replay({d + "/log", d + "/replay"}, r, err) == 1);
-  REQUIRE(err.find("start of the flight is missing") != std::string::npos);
+  REQUIRE(app::replay::run_log_replay({d + "/log", d + "/replay"}, r, err) == 0);
+  INFO(r.warnings);
+  REQUIRE(r.warnings.find("start of the flight is missing") != std::string::npos);
+  REQUIRE(r.frames_processed > 0);
+  for (const auto& f : files) {
+    hal::flightlog::LogReader lr;
+    REQUIRE(lr.open(f) == hal::flightlog::ReadStatus::kOk);
+    hal::flightlog::RecordView v;
+    bool cfg = false;
+    while (lr.next(v) == hal::flightlog::ReadStatus::kOk && !cfg) cfg = v.type == app::to_u16(app::AppRecordType::kAppConfig);
+    INFO(f);
+    REQUIRE(cfg);
+  }
 
   // Frames decimated: the replay runs and says it is not exact.
   test::AppRigOptions o;
@@ -227,12 +240,13 @@ TEST_CASE("recording: rotation bounds the log; a log whose start was rotated out
   REQUIRE(r.frames_missing > 0);
   REQUIRE(r.warnings.find("decimated") != std::string::npos);
 
-  // A ring too small for the frame rate (1 MiB, 16 KiB flushed per 100 ms): records are dropped,
-  // counted, logged, and the replay says its result cannot be exact.
+  // A ring too small for a slow disk (1 MiB; the writer takes 20 ms per 16 KiB): records are
+  // dropped, counted, logged, and the replay says its result cannot be exact.
   test::AppRigOptions sm;
   sm.record_dir = d + "/small";
   sm.ring_mib = 1;
   sm.flush_kib = 16;
+  sm.slow_writer_ms = 20;
   std::uint64_t dropped = 0;
   {
     test::AppRig rig(sm);
@@ -262,4 +276,40 @@ TEST_CASE("recording: the loop with the recorder on runs allocation-free after i
   REQUIRE(n == 0);
   REQUIRE(rig.app->recorder()->stats().records_dropped == 0);
   REQUIRE(rig.app->recorder()->stats().frames_stored >= 85);
+}
+
+TEST_CASE("replay warns about a missing middle file and about two recordings in one folder") {
+  const std::string d = tmpdir("gaps");
+  test::AppRigOptions o;
+  o.record_dir = d + "/log";
+  o.max_file_mib = 2;
+  o.max_files = 100;
+  {
+    test::AppRig rig(o);
+    REQUIRE(rig.ok);
+    rig.run_s(1.5);
+    REQUIRE(rig.app->stop_recording() == hal::flightlog::LogStatus::kOk);
+  }
+  std::vector<std::string> files;
+  std::string err;
+  REQUIRE(hal::flightlog::list_log_files(d + "/log", files, err));
+  REQUIRE(files.size() >= 3);
+  app::replay::LogReplayResult r;
+  REQUIRE(app::replay::run_log_replay({d + "/log", d + "/replay_all"}, r, err) == 0);
+  REQUIRE(r.warnings.find("missing") == std::string::npos);
+  REQUIRE(r.warnings.find("mixed") == std::string::npos);
+  REQUIRE(r.outputs_match);
+  REQUIRE(std::remove(files[1].c_str()) == 0);  // a file in the middle is lost
+  REQUIRE(app::replay::run_log_replay({d + "/log", d + "/replay_gap"}, r, err) == 0);
+  INFO(r.warnings);
+  REQUIRE(r.warnings.find("missing in the middle") != std::string::npos);
+  // A second recording into the same folder (numbered after the first one's files).
+  {
+    test::AppRig rig(o);
+    REQUIRE(rig.ok);
+    rig.run_s(0.3);
+    REQUIRE(rig.app->stop_recording() == hal::flightlog::LogStatus::kOk);
+  }
+  REQUIRE(app::replay::run_log_replay({d + "/log", d + "/replay_mixed"}, r, err) == 0);
+  REQUIRE(r.warnings.find("two recordings are mixed") != std::string::npos);
 }
