@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <string>
 
@@ -136,7 +137,10 @@ bool Recorder::init(const hs::Scenario& sc, const hs::Simulator& sim, const std:
                     std::string& err) {
   sc_ = &sc;
   const double fps = sc.sim.camera.fps;
-  const std::size_t frames = static_cast<std::size_t>(sc.duration_s * fps) + 64;
+  const std::size_t frames = static_cast<std::size_t>(std::min(sc.duration_s, kEvalWindowS) * fps) + 64;
+  if (sc.duration_s > kEvalWindowS)
+    std::printf("kestrel-sim: follow and MOT figures cover the first %.0f s of the %.0f s run\n", kEvalWindowS,
+                sc.duration_s);
   samples_.reserve(frames);
   gt_rows_.reserve(frames * hs::kMaxTargets);
   hyp_rows_.reserve(frames * algo::kMaxTracks);
@@ -185,7 +189,7 @@ void Recorder::on_capture(FrameSample s, const hs::FrameTruth& truth, const hs::
   s.yaw_err = hs::wrap_pi(s.yaw_rad - s.tgt_heading);
   s.yaw_counted = moving && s.t_s - last_turn_t_ > sc_->turn_exclusion_s;
   s.tracked = last_tracked_;
-  if (s.t_s >= sc_->settle_s && samples_.size() < samples_.capacity()) samples_.push_back(s);
+  if (s.t_s >= sc_->settle_s && s.t_s < kEvalWindowS && samples_.size() < samples_.capacity()) samples_.push_back(s);
 }
 
 void Recorder::on_vision(const Application& app, const hs::Simulator& sim) {
@@ -198,6 +202,7 @@ void Recorder::on_vision(const Application& app, const hs::Simulator& sim) {
   const hs::FrameTruth& tr = slot->truth;
   const double t = static_cast<double>(tr.t_capture_ns) * 1e-9;
   const auto& tracks = app.vision().tracks.tracks;
+  const bool eval = t < kEvalWindowS;
   const int frame = static_cast<int>(counter);
   auto to_box = [&](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
     eval::BoxPx box;
@@ -210,10 +215,10 @@ void Recorder::on_vision(const Application& app, const hs::Simulator& sim) {
   for (std::size_t i = 0; i < tr.n_targets; ++i) {
     const hs::TargetTruth& tt = tr.targets[i];
     if (!tt.in_image || tt.visible < 0.5 || !tt.drawn || tt.vel_ne.norm() < 0.3) continue;
-    if (gt_rows_.size() < gt_rows_.capacity()) gt_rows_.push_back({frame, static_cast<int>(i) + 1, to_box(tt.box_min, tt.box_max), 1.0});
+    if (eval && gt_rows_.size() < gt_rows_.capacity()) gt_rows_.push_back({frame, static_cast<int>(i) + 1, to_box(tt.box_min, tt.box_max), 1.0});
   }
   for (const auto& tk : tracks) {
-    if (!tk.good || hyp_rows_.size() >= hyp_rows_.capacity()) continue;
+    if (!eval || !tk.good || hyp_rows_.size() >= hyp_rows_.capacity()) continue;
     Eigen::Vector2d a(tk.box.x0, tk.box.y0), b(tk.box.x1, tk.box.y1);
     if (!(b.x() > a.x()) || !(b.y() > a.y())) {
       a = tk.pos.cast<double>() - Eigen::Vector2d(0.03, 0.03);

@@ -56,6 +56,10 @@ class Recorder {
 
  private:
   static constexpr std::size_t kRing = 8;
+  // Per-frame samples and MOT rows are kept for the first kEvalWindowS of a run only (every
+  // bundled scenario is shorter): a long soak's memory stays flat after that, its report's
+  // follow/MOT figures cover that window.
+  static constexpr double kEvalWindowS = 120;
   struct Slot {
     hal::sim::FrameTruth truth;
     cv::Mat bgr;
