@@ -4,11 +4,14 @@
 # Usage: tests/fuzz/run_fuzz.sh <build-dir> <seconds-per-target>
 #   e.g. cmake --preset host-fuzz && cmake --build --preset host-fuzz
 #        tests/fuzz/run_fuzz.sh build/host-fuzz 60
+# CI runs KESTREL_FUZZ_SECONDS (60) per target; the nightly-style run that gives every target at
+# least 10^6 executions (fuzz_fcu_protocol is the slowest, about 9000 per second) is
+#        tests/fuzz/run_fuzz.sh build/host-fuzz 150
 set -uo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 build="${1:?usage: run_fuzz.sh <build-dir> <seconds-per-target>}"
 secs="${2:?usage: run_fuzz.sh <build-dir> <seconds-per-target>}"
-targets=(fuzz_mavlink_parser fuzz_tfmini_parser fuzz_y4m_reader)
+targets=(fuzz_mavlink_parser fuzz_tfmini_parser fuzz_y4m_reader fuzz_fcu_protocol fuzz_flight_log)
 work="$(mktemp -d /tmp/kestrel_fuzz.XXXXXX)"
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:${ASAN_OPTIONS:-}"
 export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1:${UBSAN_OPTIONS:-}"
@@ -22,7 +25,7 @@ for t in "${targets[@]}"; do
     continue
   fi
   mkdir -p "$work/$t/corpus" "$work/$t/artifacts"
-  cp -r "$here/corpus/$t/." "$work/$t/corpus/" 2>/dev/null || true
+  cp -r "$here/corpus/${t#fuzz_}/." "$work/$t/corpus/" 2>/dev/null || true  # seeds: corpus/<target without fuzz_>
   start=$(date +%s)
   "$bin" -max_total_time="$secs" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
     -artifact_prefix="$work/$t/artifacts/" "$work/$t/corpus" >"$work/$t/log" 2>&1
