@@ -231,6 +231,9 @@ int main(int argc, char** argv) {
               static_cast<unsigned long long>(c.frames), static_cast<unsigned long long>(c.camera_errors),
               static_cast<unsigned long long>(c.frontend_rejects), static_cast<unsigned long long>(c.setpoints),
               static_cast<unsigned long long>(c.holds), static_cast<unsigned long long>(c.fcu_losses));
+  if (fcu_port.disconnects() > 0)
+    std::printf("FCU serial port: %u disconnects, %u reopened (%u attempts)\n", fcu_port.disconnects(),
+                fcu_port.reopens(), fcu_port.reopen_attempts());
   if (platform.tlog_fd >= 0) ::close(platform.tlog_fd);
   return 0;
 }

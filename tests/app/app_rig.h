@@ -3,6 +3,9 @@
 // textured target moving on its own), a byte pipe standing in for the UART, a PX4-like autopilot
 // speaking real MAVLink, and a rangefinder fake. Nothing here allocates after construction.
 #pragma once
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -19,6 +22,7 @@
 #include "app/core/application.h"
 #include "hal/mavlink/frame.h"
 #include "hal/mavlink/messages.h"
+#include "hal/mavlink/tlog.h"
 
 namespace kestrel::test {
 
@@ -182,6 +186,7 @@ struct AppRigOptions {
   bool sync = false;  // tmpfs/test speed; crash safety is tested in hal/flightlog
   rt::Clock* cost_clock = nullptr;
   int slow_writer_ms = 0;  // the recorder's writer sleeps this long after every chunk (a slow disk)
+  bool tlog = false;       // FCU link .tlog (fcu.tlog), flushed by the recorder task into /dev/null
 };
 
 // The Application in virtual time on the fakes above: run_s() steps the autopilot and the
@@ -196,6 +201,12 @@ struct AppRig {
   bool ok = false;
   std::string err;
   int slow_writer_ms = 0;
+  hal::mavlink::TlogWriter tlog;
+  int tlog_fd = -1;
+  ~AppRig() {
+    app.reset();
+    if (tlog_fd >= 0) ::close(tlog_fd);
+  }
 
   explicit AppRig(const AppRigOptions& o) : camera(clock, o.width, o.height, o.target) {
     app::AppConfig cfg;
@@ -220,6 +231,15 @@ struct AppRig {
     h.clock = &clock;
     h.cost_clock = o.cost_clock;
     if (o.rangefinder) h.rangefinder = &range;
+    if (o.tlog) {
+      tlog_fd = ::open("/dev/null", O_WRONLY | O_CLOEXEC);
+      h.tlog = &tlog;
+      h.on_recorder = [](void* ctx) {
+        auto& r = *static_cast<AppRig*>(ctx);
+        if (r.tlog.size() > 0) (void)r.tlog.flush(r.tlog_fd);
+      };
+      h.hook_ctx = this;
+    }
     slow_writer_ms = o.slow_writer_ms;
     if (slow_writer_ms > 0) {
       h.on_recorder_write = [](void* ctx) {

@@ -53,6 +53,18 @@ Outgoing decode(const std::vector<std::uint8_t>& bytes) {
   return o;
 }
 
+// A MAV_CMD_USER_1 (start following) to Kestrel from system `sysid`, component 190.
+void start_follow_from(MemoryLink& link, std::uint8_t sysid) {
+  mav::CommandLong c;
+  c.command = mav::kMavCmdUser1;
+  c.target_system = 1;
+  c.target_component = mav::kMavCompIdOnboardComputer;
+  mav::LinkEncoder gcs(sysid, 190);
+  std::uint8_t buf[300];
+  const std::size_t n = gcs.encode(c, buf, sizeof buf);
+  link.to_kestrel.insert(link.to_kestrel.end(), buf, buf + n);
+}
+
 struct Rig {
   rt::VirtualClock clock{1'000'000'000};
   MemoryLink link;
@@ -135,14 +147,7 @@ TEST_CASE("a ground command starts following and is acknowledged") {
   REQUIRE(r.ok);
   r.run_s(1.0);
   REQUIRE(r.app->follow_status().state == algo::FollowState::kIdle);
-  mav::CommandLong c;
-  c.command = mav::kMavCmdUser1;
-  c.target_system = 1;
-  c.target_component = mav::kMavCompIdOnboardComputer;
-  mav::LinkEncoder gcs(255, 190);
-  std::uint8_t buf[300];
-  const std::size_t n = gcs.encode(c, buf, sizeof buf);
-  r.link.to_kestrel.insert(r.link.to_kestrel.end(), buf, buf + n);
+  start_follow_from(r.link, 255);
   r.run_s(0.5);
   REQUIRE(r.app->follow_status().state != algo::FollowState::kIdle);
   REQUIRE(decode(r.link.from_kestrel).acks_accepted >= 1);
@@ -153,14 +158,7 @@ TEST_CASE("a command from a sender not on the allow-list is refused and logged")
   Rig r(false);
   REQUIRE(r.ok);
   r.run_s(1.0);
-  mav::CommandLong c;
-  c.command = mav::kMavCmdUser1;
-  c.target_system = 1;
-  c.target_component = mav::kMavCompIdOnboardComputer;
-  mav::LinkEncoder intruder(77, 190);
-  std::uint8_t buf[300];
-  const std::size_t n = intruder.encode(c, buf, sizeof buf);
-  r.link.to_kestrel.insert(r.link.to_kestrel.end(), buf, buf + n);
+  start_follow_from(r.link, 77);
   r.link.from_kestrel.clear();
   r.run_s(1.5);  // past a health report
   REQUIRE(r.app->follow_status().state == algo::FollowState::kIdle);

@@ -50,11 +50,12 @@ struct Recorded {
 };
 
 // Records `seconds` of the Application on the rig into a fresh folder.
-Recorded record(const std::string& tag, double seconds) {
+Recorded record(const std::string& tag, double seconds, bool tlog = false) {
   Recorded r;
   r.dir = tmpdir(tag);
   test::AppRigOptions o;
   o.record_dir = r.dir + "/log";
+  o.tlog = tlog;
   test::AppRig rig(o);
   REQUIRE(rig.ok);
   INFO(rig.err);
@@ -312,4 +313,18 @@ TEST_CASE("replay warns about a missing middle file and about two recordings in 
   }
   REQUIRE(app::replay::run_log_replay({d + "/log", d + "/replay_mixed"}, r, err) == 0);
   REQUIRE(r.warnings.find("two recordings are mixed") != std::string::npos);
+}
+
+TEST_CASE("log replay: exact with the FCU link .tlog on (fcu.tlog)") {
+  const Recorded rec = record("tlog", 3.0, /*tlog=*/true);
+  REQUIRE(rec.dropped == 0);
+  app::replay::LogReplayResult a;
+  std::string err;
+  REQUIRE(app::replay::run_log_replay({rec.dir + "/log", rec.dir + "/replay"}, a, err) == 0);
+  INFO(err << a.warnings);
+  REQUIRE(a.outputs_recorded > 0);
+  REQUIRE(a.first_mismatch == -1);
+  REQUIRE(a.outputs_match);
+  REQUIRE(a.fcu_tx_match);
+  REQUIRE(a.fcu_tx_replayed == a.fcu_tx_recorded);
 }
