@@ -4,9 +4,9 @@
 # Usage: tests/fuzz/run_fuzz.sh <build-dir> <seconds-per-target>
 #   e.g. cmake --preset host-fuzz && cmake --build --preset host-fuzz
 #        tests/fuzz/run_fuzz.sh build/host-fuzz 60
-# CI runs KESTREL_FUZZ_SECONDS (60) per target; the nightly-style run that gives every target at
-# least 10^6 executions (fuzz_fcu_protocol is the slowest, about 9000 per second) is
-#        tests/fuzz/run_fuzz.sh build/host-fuzz 150
+# CI runs KESTREL_FUZZ_SECONDS (60) per target; the nightly-style run meant to give every target
+# at least 10^6 executions (fuzz_fcu_protocol is the slowest, 5000..18000 per second) is
+#        tests/fuzz/run_fuzz.sh build/host-fuzz 300
 set -uo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 build="${1:?usage: run_fuzz.sh <build-dir> <seconds-per-target>}"
