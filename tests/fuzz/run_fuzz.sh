@@ -5,7 +5,7 @@
 #   e.g. cmake --preset host-fuzz && cmake --build --preset host-fuzz
 #        tests/fuzz/run_fuzz.sh build/host-fuzz 60
 # CI runs KESTREL_FUZZ_SECONDS (60) per target; the nightly-style run meant to give every target
-# at least 10^6 executions (fuzz_fcu_protocol is the slowest, 5000..18000 per second) is
+# at least 10^6 executions (fuzz_fcu_protocol is the slowest) is
 #        tests/fuzz/run_fuzz.sh build/host-fuzz 300
 set -uo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
