@@ -70,8 +70,8 @@ TEST_CASE("a slow recorder writer does not stop following (real time)", "[app][r
   (void)a->stop_recording();
   INFO("minor frames " << frames << ", attitude stale in " << stale << ", engaged in " << controlled
                         << ", oldest attitude " << max_att_age / 1000 << " us");
-  // 300 minor frames in 2.5 s at 120 Hz; a loaded host skips some (220..300 seen). With the I/O in
-  // the recorder task the loop managed 68: the executive itself was blocked.
+  // 300 minor frames in 2.5 s at 120 Hz; a loaded host skips some. A loop blocked by the disk
+  // for 250 ms every 100 ms runs only a fraction of them.
   REQUIRE(frames >= 150);
   REQUIRE(max_att_age < 100 * rt::kNsPerMs);  // attitude_max_age_s: never stale
   REQUIRE(stale * 50 <= frames);         // attitude stale in at most 2 % of the minor frames
