@@ -9,6 +9,7 @@
 
 #include "algo/control/virtual_frame.h"
 #include "app/config/calibration.h"
+#include "hal/mavlink/command_gate.h"
 
 namespace kestrel::app {
 namespace {
@@ -90,6 +91,22 @@ class Section {
     }
     v = out;
   }
+  // A list of integers in lo..hi (at most max_n).
+  void ints(const char* key, std::vector<int>& v, int lo, int hi, std::size_t max_n) {
+    const cv::FileNode k = node(key);
+    if (k.empty()) return;
+    if (!k.isSeq() || k.size() > max_n) return err(key, "must be a list of at most " + std::to_string(max_n) + " integers");
+    std::vector<int> out;
+    for (std::size_t i = 0; i < k.size(); ++i) {
+      const cv::FileNode e = k[static_cast<int>(i)];
+      const double d = e.isInt() || e.isReal() ? static_cast<double>(e) : std::nan("");
+      if (!std::isfinite(d) || d != std::floor(d) || d < lo || d > hi) {
+        return err(key, "elements must be integers in " + std::to_string(lo) + " .. " + std::to_string(hi));
+      }
+      out.push_back(static_cast<int>(d));
+    }
+    v = out;
+  }
   void error(const char* key, const std::string& what) { err(key, what); }
   void finish() {
     if (!present()) return;
@@ -152,6 +169,7 @@ void read_fcu(Section s, FcuConfigFile& f) {
   s.text("tlog", f.tlog);
   s.finish();
 }
+
 
 void read_control(Section s, algo::FollowParams& p, bool& auto_engage) {
   s.flag("auto_engage", auto_engage);
@@ -272,6 +290,15 @@ void read_gcs(Section s, GcsConfigFile& g) {
   s.num("camera_component_id", g.camera_component_id, 100, 105);
   s.text("params_file", g.params_file);
   s.num("tlog_max_mib", g.tlog_max_mib, 1, 4096);
+  s.ints("allowed_sysids", g.allowed_sysids, 1, 255, hal::mavlink::CommandGateConfig::kMaxAllowed);
+  s.flag("allow_broadcast", g.allow_broadcast);
+  s.text("signing_key", g.signing_key);
+  s.flag("require_signing", g.require_signing);
+  s.num("signing_link_id", g.signing_link_id, 0, 255);
+  if (!g.signing_key.empty()) {
+    std::string err;
+    if (!hal::mavlink::load_signing_key(g.signing_key, g.key, err)) s.error("signing_key", err);
+  }
   s.finish();
 }
 

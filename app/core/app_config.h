@@ -13,6 +13,8 @@
 //   tracker     R-RANSAC parameters
 //   frontend    feature and classifier parameters
 //   realtime    fifo_priority (0 = off), lock_memory, cpu (-1 = any)
+//   gcs         who may command: allowed_sysids, allow_broadcast; MAVLink 2 signing:
+//               signing_key (key file, 0600), require_signing, signing_link_id
 //   recorder    flight recorder (hal/flightlog): enabled, dir, prefix, file/ring sizes,
 //               frame_decimation, frame_colour, sync, flush_kib
 // Every key is optional (defaults are the module defaults); an unknown key, a value of the wrong
@@ -30,6 +32,7 @@
 #include "algo/stationary/stationary_check.h"
 #include "algo/target/designated_target.h"
 #include "hal/mavlink/mode_manager.h"
+#include "hal/mavlink/signing.h"
 
 namespace kestrel::app {
 
@@ -65,12 +68,19 @@ struct FcuConfigFile {
 };
 
 // The ground-station side: a UDP endpoint besides the FCU's UART, Kestrel's camera component
-// (QGroundControl's tracking UI), the tuned-parameter file, .tlog rotation.
+// (QGroundControl's tracking UI), the tuned-parameter file, .tlog rotation; who may command
+// Kestrel and MAVLink 2 signing (hal/mavlink/command_gate.h, signing.h).
 struct GcsConfigFile {
   std::string udp;                // "HOST:PORT" (IPv4) of a ground station; empty: none
   int camera_component_id = 100;  // MAV_COMP_ID_CAMERA .. CAMERA6 (100..105)
   std::string params_file;        // PARAM_SET values persisted here; empty: not persisted
   int tlog_max_mib = 64;          // .tlog rotation: a new file when this size is reached
+  std::vector<int> allowed_sysids;  // empty: the pinned autopilot's system id and 255
+  bool allow_broadcast = false;     // obey commands addressed to target_system 0
+  std::string signing_key;          // key file (0600; 64 hex digits or a passphrase); empty: no signing
+  bool require_signing = true;      // with a key: refuse unsigned frames (RADIO_STATUS exempt)
+  int signing_link_id = 0;          // link id in Kestrel's signatures
+  hal::mavlink::SigningKey key;     // read from signing_key by load_app_config
 };
 
 struct RangefinderConfig {

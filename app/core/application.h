@@ -72,6 +72,9 @@ struct AppHal {
   // Called from the health task (1 Hz) with hook_ctx. Bounded, non-blocking work only.
   void (*on_health)(void* ctx, const HealthReport& r) = nullptr;
   void* hook_ctx = nullptr;
+  // Called on the recorder's writer thread (not the loop) after every chunk it wrote (tests: a
+  // slow hook stands for a slow disk). Optional.
+  void (*on_recorder_write)(void* ctx) = nullptr;
   // Key outputs as app records (app_recorder.h layouts: kAppVision after every processed frame,
   // kAppSetpoint after every control step), e.g. for log replay to compare with the recording.
   // Called from the tasks with a buffer that lives for the call only. Optional.
@@ -175,6 +178,9 @@ class Application {
   // health task reports progress only if both moved (a stalled or starved loop is not alive).
   std::uint64_t vision_runs_ = 0, control_runs_ = 0, vision_runs_seen_ = 0, control_runs_seen_ = 0;
   algo::FollowState last_state_ = algo::FollowState::kIdle;
+  std::uint32_t reported_refusals_ = 0;      // FcuStats::commands_refused at the last report
+  std::uint32_t reported_sig_refusals_ = 0;  // FcuStats::frames_refused_signing at the last report
+  void report_refusals();
   // Recent attitude samples (fcu_rx), so that a frame's line of sight is rotated with the
   // attitude at the frame's capture time, not the (later) one at processing/control time: at
   // 1 rad/s of pitch rate, 30 ms of camera + processing latency is a 0.03 rad LOS error that the

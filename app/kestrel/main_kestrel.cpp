@@ -19,6 +19,7 @@
 
 #include "app/core/application.h"
 #include "app/service/service_notifier.h"
+#include "app/core/cli_args.h"
 #include "hal/linux/serial_port.h"
 #include "hal/linux/tfmini.h"
 #include "hal/linux/udp_link.h"
@@ -71,6 +72,13 @@ void recorder_hook(void* ctx) {
   if (p->tlog_file.is_open() && p->tlog.size() > 0) (void)p->tlog_file.flush(p->tlog);
 }
 
+// Why a serial port did not open: the OS error it recorded, or the status when there is none
+// (an unsupported baud rate fails before any system call, errno is unrelated then).
+const char* serial_error(kestrel::hal::linux_hal::SerialStatus s, const kestrel::hal::linux_hal::SerialPort& p) {
+  if (s == kestrel::hal::linux_hal::SerialStatus::kBadBaud || p.last_errno() == 0) return kestrel::hal::linux_hal::to_string(s);
+  return std::strerror(p.last_errno());
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -91,7 +99,10 @@ int main(int argc, char** argv) {
     } else if (a == "--record" && i + 1 < argc) {
       record_dir = argv[++i];
     } else if (a == "--duration" && i + 1 < argc) {
-      duration_s = std::atof(argv[++i]);
+      if (!app::parse_seconds(argv[++i], duration_s)) {
+        std::fprintf(stderr, "kestrel: --duration '%s' is not a positive number of seconds\n", argv[i]);
+        return 2;
+      }
     } else if (a == "--help" || a == "-h") {
       usage();
       return 0;
@@ -171,7 +182,8 @@ int main(int argc, char** argv) {
     camera = std::move(v);
   } else {
     auto y = std::make_unique<hal::replay::Y4mCamera>();
-    if (y->open(cfg.camera.device.c_str(), clock.now_ns()) != hal::CameraStatus::kOk) {
+    y->set_max_size(cfg.camera.width, cfg.camera.height);  // refuse a bigger file before anything is sized for it
+    if (y->open(cfg.camera.device.c_str(), clock.now_ns(), &clock) != hal::CameraStatus::kOk) {  // paced by the clock
       std::fprintf(stderr, "kestrel: camera %s: %s\n", cfg.camera.device.c_str(), y->last_error());
       return 1;
     }
@@ -180,9 +192,10 @@ int main(int argc, char** argv) {
 
   // FCU UART.
   static hal::linux_hal::SerialPort fcu_port;
-  if (fcu_port.open(cfg.fcu.port.c_str(), static_cast<std::uint32_t>(cfg.fcu.baud)) != hal::linux_hal::SerialStatus::kOk) {
+  if (const auto st = fcu_port.open(cfg.fcu.port.c_str(), static_cast<std::uint32_t>(cfg.fcu.baud));
+      st != hal::linux_hal::SerialStatus::kOk) {
     std::fprintf(stderr, "kestrel: cannot open FCU serial port %s at %d baud: %s\n", cfg.fcu.port.c_str(),
-                 cfg.fcu.baud, std::strerror(errno));
+                 cfg.fcu.baud, serial_error(st, fcu_port));
     return 1;
   }
   static Platform platform;
@@ -206,10 +219,10 @@ int main(int argc, char** argv) {
   static hal::linux_hal::SerialPort range_port;
   std::unique_ptr<hal::linux_hal::Tfmini> tfmini;
   if (cfg.rangefinder.source == app::RangefinderSource::kTfmini) {
-    if (range_port.open(cfg.rangefinder.port.c_str(), static_cast<std::uint32_t>(cfg.rangefinder.baud)) !=
-        hal::linux_hal::SerialStatus::kOk) {
-      std::fprintf(stderr, "kestrel: cannot open rangefinder port %s: %s\n", cfg.rangefinder.port.c_str(),
-                   std::strerror(errno));
+    if (const auto st = range_port.open(cfg.rangefinder.port.c_str(), static_cast<std::uint32_t>(cfg.rangefinder.baud));
+        st != hal::linux_hal::SerialStatus::kOk) {
+      std::fprintf(stderr, "kestrel: cannot open rangefinder port %s at %d baud: %s\n", cfg.rangefinder.port.c_str(),
+                   cfg.rangefinder.baud, serial_error(st, range_port));
       return 1;
     }
     tfmini = std::make_unique<hal::linux_hal::Tfmini>(range_port, clock);
@@ -272,6 +285,9 @@ int main(int argc, char** argv) {
               static_cast<unsigned long long>(c.frames), static_cast<unsigned long long>(c.camera_errors),
               static_cast<unsigned long long>(c.frontend_rejects), static_cast<unsigned long long>(c.setpoints),
               static_cast<unsigned long long>(c.holds), static_cast<unsigned long long>(c.fcu_losses));
+  if (fcu_port.disconnects() > 0)
+    std::printf("FCU serial port: %u disconnects, %u reopened (%u attempts)\n", fcu_port.disconnects(),
+                fcu_port.reopens(), fcu_port.reopen_attempts());
   platform.tlog_file.close();
   return 0;
 }

@@ -28,6 +28,7 @@
 #include "algo/control/virtual_frame.h"
 #include "app/core/app_config.h"
 #include "app/core/application.h"
+#include "app/core/cli_args.h"
 #include "app/eval/mot_metrics.h"
 #include "app/sim/malloc_counter.h"
 #include "app/sim/sim_report.h"

@@ -15,6 +15,12 @@ bool finite3(const float (&v)[3]) {
   return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]);
 }
 
+// A track id in a command's float parameter: a whole number in lo .. 4e9 (2.5 is refused, not
+// truncated to track 2).
+bool whole_track_id(float p, float lo) {
+  return std::isfinite(p) && p >= lo && p <= 4.0e9f && p == std::floor(p);
+}
+
 }  // namespace
 
 const char* to_string(FcuStatus s) {
@@ -30,7 +36,13 @@ const char* to_string(FcuStatus s) {
 }
 
 FcuProtocol::FcuProtocol(FcuLink& link, const rt::Clock& clock, const FcuConfig& cfg, TlogWriter* tlog)
-    : link_(link), clock_(clock), cfg_(cfg), tlog_(tlog), enc_(cfg.system_id, cfg.component_id) {
+    : link_(link),
+      clock_(clock),
+      cfg_(cfg),
+      tlog_(tlog),
+      enc_(cfg.system_id, cfg.component_id),
+      gate_(cfg.gate),
+      signing_(cfg.signing) {
   next_hb_ns_ = clock_.now_ns();
 }
 
@@ -42,8 +54,13 @@ template <typename M>
 FcuStatus FcuProtocol::send(const M& m) {
   if (enc_.sysid() == 0) return FcuStatus::kNotConnected;
   std::uint8_t buf[kMaxFrameLen];
-  const std::size_t n = enc_.encode(m, buf, sizeof buf);
+  std::size_t n = enc_.encode(m, buf, sizeof buf);
   if (n == 0) return FcuStatus::kInvalid;
+  if (signing_.enabled()) {
+    signing_.observe_time(signing_timestamp_from_unix_us(clock_.now_ns() / rt::kNsPerUs + cfg_.unix_offset_us));
+    n = signing_.sign(buf, n, sizeof buf);
+    if (n == 0) return FcuStatus::kInvalid;
+  }
   return queue(M::kId, buf, n);
 }
 
@@ -122,6 +139,12 @@ std::int64_t FcuProtocol::stamp_ms(std::uint32_t time_boot_ms, std::int64_t now)
 }
 
 void FcuProtocol::handle(const Frame& f) {
+  const SignatureCheck sig = signing_.verify(f);
+  if (!accepted(sig)) {
+    ++stats_.frames_refused_signing;
+    last_sig_refusal_ = sig;
+    return;
+  }
   const std::int64_t now = clock_.now_ns();
   switch (f.msgid) {
     case Heartbeat::kId: handle_heartbeat(f); return;
@@ -149,6 +172,10 @@ void FcuProtocol::handle(const Frame& f) {
     att_.valid = true;
   } else if (f.msgid == HighresImu::kId) {
     const auto m = f.as<HighresImu>();
+    if (m.time_usec > kMaxFcuTimeUs) {  // would overflow in ns: refuse the sample
+      ++stats_.bad_times;
+      return;
+    }
     imu_.accel_m_s2[0] = m.xacc;
     imu_.accel_m_s2[1] = m.yacc;
     imu_.accel_m_s2[2] = m.zacc;
@@ -192,13 +219,21 @@ void FcuProtocol::handle(const Frame& f) {
 
 void FcuProtocol::handle_heartbeat(const Frame& f) {
   const auto m = f.as<Heartbeat>();
-  // Only the autopilot counts: not GCSs, not other onboard computers.
-  if (f.compid != cfg_.fcu_component_id || m.type == kMavTypeGcs ||
-      m.type == kMavTypeOnboardController || m.autopilot == kMavAutopilotInvalid) {
+  if (f.compid != cfg_.fcu_component_id) return;  // GCSs, cameras, other onboard computers
+  // Only an autopilot counts, and once pinned only that one (sysid and autopilot type).
+  const bool autopilot = (m.autopilot == kMavAutopilotPx4 || m.autopilot == kMavAutopilotArdupilot) &&
+                         m.type != kMavTypeGcs && m.type != kMavTypeOnboardController;
+  if (pinned_autopilot_ == 0) {
+    if (!autopilot || (cfg_.system_id != 0 && f.sysid != cfg_.system_id)) {
+      ++stats_.foreign_heartbeats;
+      return;
+    }
+    pinned_autopilot_ = m.autopilot;
+    if (enc_.sysid() == 0) enc_.set_sysid(f.sysid);  // adopt the vehicle's system id
+  } else if (!autopilot || f.sysid != hb_.sysid || m.autopilot != pinned_autopilot_) {
+    ++stats_.foreign_heartbeats;
     return;
   }
-  if (enc_.sysid() == 0) enc_.set_sysid(f.sysid);  // adopt the vehicle's system id
-  if (f.sysid != enc_.sysid()) return;
   const std::int64_t now = clock_.now_ns();
   hb_.seen = true;
   hb_.t_ns = now;
@@ -246,12 +281,22 @@ void FcuProtocol::ack(const CommandLong& c, std::uint8_t from_sys, std::uint8_t 
   }
 }
 
+bool FcuProtocol::gate_command(const Frame& f, std::uint16_t command, std::uint8_t target_system,
+                               std::uint8_t target_component) {
+  const CommandGateIds ids{enc_.sysid(), cfg_.component_id, pinned_sysid()};
+  const CommandVerdict v = gate_.check(f, target_system, target_component, ids);
+  if (v == CommandVerdict::kAccept) return true;
+  if (refused(v)) {
+    ++stats_.commands_refused;
+    ++stats_.refused_by[static_cast<std::size_t>(v)];
+    last_refusal_ = CommandRefusal{v, command, f.sysid, f.compid, clock_.now_ns()};
+  }
+  return false;
+}
+
 void FcuProtocol::handle_command(const Frame& f) {
   const auto c = f.as<CommandLong>();
-  const std::uint8_t me = enc_.sysid();
-  if (me == 0) return;
-  if (c.target_system != me && c.target_system != 0) return;
-  if (c.target_component != cfg_.component_id && c.target_component != 0) return;
+  if (!gate_command(f, c.command, c.target_system, c.target_component)) return;
   const bool to_me = c.target_component == cfg_.component_id;
   if (std::uint8_t prev = 0; dedup_.retransmission(c, f.sysid, f.compid, clock_.now_ns(), prev)) {
     ack(c, f.sysid, f.compid, prev);  // acknowledged again, not executed again
@@ -263,7 +308,7 @@ void FcuProtocol::handle_command(const Frame& f) {
   g.from_compid = f.compid;
   switch (c.command) {
     case kMavCmdUser1:
-      if (!std::isfinite(c.param1) || c.param1 < 0 || c.param1 > 4.0e9f) {
+      if (!whole_track_id(c.param1, 0)) {
         ack(c, f.sysid, f.compid, kMavResultDenied);
         return;
       }
@@ -275,7 +320,7 @@ void FcuProtocol::handle_command(const Frame& f) {
       g.type = GroundCommandType::kStopFollow;
       break;
     case kMavCmdUser3:
-      if (!std::isfinite(c.param1) || c.param1 < 1 || c.param1 > 4.0e9f) {
+      if (!whole_track_id(c.param1, 1)) {
         ack(c, f.sysid, f.compid, kMavResultDenied);
         return;
       }

@@ -6,7 +6,13 @@
 
 namespace kestrel::hal::mavlink {
 
+void Parser::shadow(std::uint64_t end) {
+  if (end > shadow_end_) shadow_end_ = end;
+}
+
 void Parser::reset() {
+  base_ += n_;
+  shadow_end_ = base_;
   n_ = 0;
   pos_ = 0;
   total_ = 0;
@@ -41,12 +47,13 @@ Parser::Step Parser::consume(std::size_t i) {
               (static_cast<std::uint32_t>(buf_[9]) << 16))
            : buf_[5];
     info_ = find_message(msgid);
-    if (info_ == nullptr) {
-      ++stats_.unknown_msgid;
-      return Step::kFail;
-    }
     const bool is_signed = v2 && (buf_[2] & kIflagSigned) != 0;
     total_ = header + len + kChecksumLen + (is_signed ? kSignatureLen : 0);
+    if (info_ == nullptr) {
+      ++stats_.unknown_msgid;
+      shadow(base_ + total_);
+      return Step::kFail;
+    }
     return Step::kMore;
   }
   if (i < header - 1) return Step::kMore;
@@ -70,8 +77,10 @@ void Parser::resync() {
     stats_.garbage_bytes += static_cast<std::uint32_t>(j - 1);
     std::memmove(buf_.data(), buf_.data() + j, n_ - j);
     n_ -= j;
+    base_ += j;
   } else {
     stats_.garbage_bytes += static_cast<std::uint32_t>(n_ > 1 ? n_ - 1 : 0);
+    base_ += n_;
     n_ = 0;
   }
   pos_ = 0;
@@ -128,11 +137,18 @@ bool Parser::run() {
     ++pos_;
     if (s == Step::kMore) continue;
     if (s == Step::kDone) {
-      emit();
+      const bool nested = base_ + total_ <= shadow_end_;  // wholly inside a rejected frame
+      if (nested) {
+        ++stats_.nested;
+      } else {
+        emit();
+      }
       const std::size_t used = pos_;
       std::memmove(buf_.data(), buf_.data() + used, n_ - used);
       n_ -= used;
+      base_ += used;
       pos_ = 0;
+      if (nested) continue;
       return true;
     }
     resync();
@@ -144,7 +160,10 @@ bool Parser::push(std::uint8_t b) {
   if (n_ == buf_.size()) {
     // Cannot happen (a candidate completes or fails by 280 bytes); stay defined anyway.
     resync();
-    if (n_ == buf_.size()) n_ = 0;
+    if (n_ == buf_.size()) {
+      base_ += n_;
+      n_ = 0;
+    }
   }
   buf_[n_++] = b;
   return run();

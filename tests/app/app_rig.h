@@ -3,12 +3,17 @@
 // textured target moving on its own), a byte pipe standing in for the UART, a PX4-like autopilot
 // speaking real MAVLink, and a rangefinder fake. Nothing here allocates after construction.
 #pragma once
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <memory>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -17,6 +22,7 @@
 #include "app/core/application.h"
 #include "hal/mavlink/frame.h"
 #include "hal/mavlink/messages.h"
+#include "hal/mavlink/tlog.h"
 
 namespace kestrel::test {
 
@@ -180,6 +186,8 @@ struct AppRigOptions {
   int ring_mib = 32;
   bool sync = false;  // tmpfs/test speed; crash safety is tested in hal/flightlog
   rt::Clock* cost_clock = nullptr;
+  int slow_writer_ms = 0;  // the recorder's writer sleeps this long after every chunk (a slow disk)
+  bool tlog = false;       // FCU link .tlog (fcu.tlog), flushed by the recorder task into /dev/null
 };
 
 // The Application in virtual time on the fakes above: run_s() steps the autopilot and the
@@ -193,6 +201,13 @@ struct AppRig {
   std::unique_ptr<app::Application> app;
   bool ok = false;
   std::string err;
+  int slow_writer_ms = 0;
+  hal::mavlink::TlogWriter tlog;
+  int tlog_fd = -1;
+  ~AppRig() {
+    app.reset();
+    if (tlog_fd >= 0) ::close(tlog_fd);
+  }
 
   explicit AppRig(const AppRigOptions& o) : camera(clock, o.width, o.height, o.target) {
     app::AppConfig cfg;
@@ -218,6 +233,22 @@ struct AppRig {
     h.clock = &clock;
     h.cost_clock = o.cost_clock;
     if (o.rangefinder) h.rangefinder = &range;
+    if (o.tlog) {
+      tlog_fd = ::open("/dev/null", O_WRONLY | O_CLOEXEC);
+      h.tlog = &tlog;
+      h.on_recorder = [](void* ctx) {
+        auto& r = *static_cast<AppRig*>(ctx);
+        if (r.tlog.size() > 0) (void)r.tlog.flush(r.tlog_fd);
+      };
+      h.hook_ctx = this;
+    }
+    slow_writer_ms = o.slow_writer_ms;
+    if (slow_writer_ms > 0) {
+      h.on_recorder_write = [](void* ctx) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(static_cast<AppRig*>(ctx)->slow_writer_ms));
+      };
+      h.hook_ctx = this;
+    }
     app = std::make_unique<app::Application>(cfg, h);
     ok = app->init(err);
   }

@@ -121,6 +121,21 @@ std::vector<Bytes> pump(const Stream& s, W&& write_fn, R&& read_fn, Parser& p) {
   return got;
 }
 
+// Every intact frame arrives, in order, except those the parser reports as lying inside a
+// frame of an unknown msgid (a fake header found inside a damaged frame: that payload is not
+// rescanned, so that a frame hidden in it is never delivered).
+void check_delivered(const std::vector<Bytes>& got, const Stream& s, const Parser& p) {
+  INFO("intact " << s.intact.size() << " delivered " << got.size() << " nested " << p.stats().nested);
+  REQUIRE(got.size() + p.stats().nested >= s.intact.size());
+  REQUIRE(p.stats().nested * 100 <= s.intact.size());  // < 1 % with 10 % of the frames damaged
+  std::size_t j = 0;
+  for (const Bytes& f : got) {
+    while (j < s.intact.size() && s.intact[j] != f) ++j;
+    REQUIRE(j < s.intact.size());
+    ++j;
+  }
+}
+
 }  // namespace
 
 TEST_CASE("10 000 damaged/intact frames through a pty at 921600 baud", "[serial][pty]") {
@@ -168,18 +183,84 @@ TEST_CASE("10 000 damaged/intact frames through a pty at 921600 baud", "[serial]
   Parser p_in;
   const auto got_in = pump(in, raw_write, port_read, p_in);
   REQUIRE(in.damaged > 300);
-  REQUIRE(got_in.size() == in.intact.size());
-  REQUIRE(got_in == in.intact);
+  check_delivered(got_in, in, p_in);
 
   // Kestrel -> FCU: written through SerialPort, read on the master.
   const Stream out = make_stream(rng, 5000);
   Parser p_out;
   const auto got_out = pump(out, port_write, raw_read, p_out);
-  REQUIRE(got_out.size() == out.intact.size());
-  REQUIRE(got_out == out.intact);
-  REQUIRE(p_out.stats().good == out.intact.size());
+  check_delivered(got_out, out, p_out);
+  REQUIRE(p_out.stats().good == got_out.size());
 
   port.close();
   ::close(slave);
   ::close(master);
+}
+
+TEST_CASE("A serial port that fails with EIO (adapter unplugged) is reopened with backoff", "[serial][pty]") {
+  // The device path is a symlink to a pty slave: unplugging closes the master (the slave reads
+  // EIO), plugging back in makes a new pty and points the same path at it.
+  char dir[] = "/tmp/kestrel_serial_XXXXXX";
+  REQUIRE(mkdtemp(dir) != nullptr);
+  const std::string dev = std::string(dir) + "/ttyFCU";
+  auto plug = [&](int& master) {
+    int slave = -1;
+    char name[128] = {};
+    REQUIRE(openpty(&master, &slave, name, nullptr, nullptr) == 0);
+    ::close(slave);  // the port opens the path itself
+    (void)::unlink(dev.c_str());
+    REQUIRE(::symlink(name, dev.c_str()) == 0);
+  };
+  int master = -1;
+  plug(master);
+  linux_hal::SerialPort port;
+  REQUIRE(port.open(dev.c_str(), 115200) == linux_hal::SerialStatus::kOk);
+  auto read_some = [&](std::size_t want, int tries) {
+    std::uint8_t b[64];
+    std::size_t got = 0;
+    for (int i = 0; i < tries && got < want; ++i) {
+      std::size_t n = 0;
+      (void)port.read(b, sizeof b, n);
+      got += n;
+      usleep(10000);
+    }
+    return got;
+  };
+  REQUIRE(::write(master, "hello", 5) == 5);
+  REQUIRE(read_some(5, 100) == 5);
+  ::close(master);  // unplugged
+  std::uint8_t b[16];
+  std::size_t n = 0;
+  LinkStatus st = LinkStatus::kOk;
+  for (int i = 0; i < 50 && st != LinkStatus::kClosed; ++i) {
+    st = port.read(b, sizeof b, n);
+    usleep(2000);
+  }
+  REQUIRE(st == LinkStatus::kClosed);
+  REQUIRE(port.disconnects() == 1);
+  REQUIRE_FALSE(port.is_open());
+  // Still unplugged: attempts fail and back off (at most one per 0.1 .. 2 s, doubling).
+  for (int i = 0; i < 40; ++i) {
+    (void)port.read(b, sizeof b, n);
+    usleep(10000);
+  }
+  REQUIRE(port.reopens() == 0);
+  REQUIRE(port.reopen_attempts() >= 1);
+  REQUIRE(port.reopen_attempts() <= 3);  // 0.4 s: tries at 0.1, 0.3 s
+  plug(master);  // plugged back in
+  for (int i = 0; i < 300 && !port.is_open(); ++i) {
+    (void)port.read(b, sizeof b, n);
+    usleep(10000);
+  }
+  REQUIRE(port.is_open());
+  REQUIRE(port.reopens() == 1);
+  REQUIRE(::write(master, "again", 5) == 5);
+  REQUIRE(read_some(5, 100) == 5);
+  std::size_t w = 0;
+  REQUIRE(port.write(reinterpret_cast<const std::uint8_t*>("up"), 2, w) == LinkStatus::kOk);
+  REQUIRE(w == 2);
+  port.close();
+  ::close(master);
+  (void)::unlink(dev.c_str());
+  (void)::rmdir(dir);
 }

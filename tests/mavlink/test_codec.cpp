@@ -222,6 +222,58 @@ TEST_CASE("Unknown msgid and unknown incompat flags are rejected", "[mavlink]") 
   REQUIRE(parse_all(p, f).size() == 1);
 }
 
+TEST_CASE("A frame inside the payload of an unknown msgid is not delivered", "[mavlink]") {
+  CommandLong c;
+  c.command = kMavCmdUser1;
+  c.target_system = 1;
+  c.target_component = 191;
+  const auto inner = enc(c, 7, 255, 190);
+  // MAVLink 2 header of msgid 12000 carrying the COMMAND_LONG frame as its payload.
+  std::vector<std::uint8_t> outer = {kMagicV2, static_cast<std::uint8_t>(inner.size()), 0, 0, 3, 66, 1,
+                                     static_cast<std::uint8_t>(12000 & 0xFF),
+                                     static_cast<std::uint8_t>((12000 >> 8) & 0xFF), 0};
+  outer.insert(outer.end(), inner.begin(), inner.end());
+  outer.push_back(0x12);  // CRC (unknown CRC_EXTRA: unverifiable)
+  outer.push_back(0x34);
+  const auto hb = enc(golden_heartbeat(), 1);
+  outer.insert(outer.end(), hb.begin(), hb.end());
+  Parser p;
+  const auto got = parse_all(p, outer);
+  REQUIRE(got.size() == 1);
+  REQUIRE(got[0].msgid == Heartbeat::kId);
+  REQUIRE(p.stats().unknown_msgid == 1);
+  // Fed one byte at a time: the same.
+  Parser q;
+  std::vector<Frame> one;
+  for (std::uint8_t b : outer) q.parse(&b, 1, [&](const Frame& f) { one.push_back(f); });
+  REQUIRE(one.size() == 1);
+  REQUIRE(one[0].msgid == Heartbeat::kId);
+}
+
+TEST_CASE("After a damaged frame the next one is still delivered", "[mavlink]") {
+  CommandLong c;
+  c.command = kMavCmdUser1;
+  c.target_system = 1;
+  c.target_component = 191;
+  std::vector<Frame> got;
+  // Line noise: a flipped payload bit, a dropped payload byte, a flipped msgid bit (unknown
+  // msgid, its payload is not rescanned): the next frame starts at or straddles the damaged
+  // frame's claimed end, so it is not inside it and is delivered.
+  for (int damage = 0; damage < 3; ++damage) {
+    auto a = enc(c, 1);
+    if (damage == 0) a[12] ^= 0x10;
+    if (damage == 1) a.erase(a.begin() + 12);
+    if (damage == 2) a[8] ^= 0x40;  // msgid 76 -> 16460: unknown
+    auto b = enc(golden_heartbeat(), 2);
+    a.insert(a.end(), b.begin(), b.end());
+    Parser q;
+    got = parse_all(q, a);
+    INFO(damage);
+    REQUIRE(got.size() == 1);
+    REQUIRE(got[0].seq == 2);
+  }
+}
+
 TEST_CASE("Sequence numbers wrap 255 -> 0 without counting drops", "[mavlink]") {
   LinkEncoder link(1, 191);
   Parser p;
