@@ -300,12 +300,17 @@ void Application::handle_commands(std::int64_t now) {
       case hal::mavlink::GroundCommandType::kSelectTrack:
         pending_select_ = {algo::SelectCommand::Kind::kSelectId, c.track_id, cfg_.select.policy};
         break;
-      case hal::mavlink::GroundCommandType::kSelectInBox:
-        // The ground station's box around the target to follow (QGroundControl's drag): the
-        // vision pipeline designates it (algo/target), the same way for every source.
-        pending_select_ = algo::designate_box_01(vision_.camera(), c.x01, c.y01, c.x1_01, c.y1_01);
+      case hal::mavlink::GroundCommandType::kSelectInBox: {
+        // The ground station's box around the target to follow (QGroundControl's drag).
+        const std::uint32_t id = track_in_box(c.x01, c.y01, c.x1_01, c.y1_01);
+        if (id == 0) {
+          (void)fcu_.send_statustext(hal::mavlink::kMavSeverityWarning, "Kestrel: no target in the box");
+          break;
+        }
+        pending_select_ = {algo::SelectCommand::Kind::kSelectId, id, cfg_.select.policy};
         if (c.engage) follow_.engage(now);
         break;
+      }
       case hal::mavlink::GroundCommandType::kSelectAtPoint:
         // The image point (0..1) given by the ground station: designated the same way.
         pending_select_ = algo::designate_point_01(vision_.camera(), c.x01, c.y01);
@@ -313,6 +318,31 @@ void Application::handle_commands(std::int64_t now) {
         break;
     }
   }
+}
+
+// The good track whose image position (normalized 0..1 of the frame) lies in the box, the one
+// nearest its centre if several; else the nearest within kBoxSlack of the box; 0: none.
+std::uint32_t Application::track_in_box(float x0, float y0, float x1, float y1) const {
+  constexpr float kBoxSlack = 0.05f;
+  const auto& cam = vision_.camera();
+  if (!cam.valid()) return 0;
+  const auto& k = cam.intrinsics();
+  const float cx = 0.5f * (x0 + x1), cy = 0.5f * (y0 + y1);
+  std::uint32_t best_id = 0;
+  float best_out = 1e9f, best_centre = 1e9f;
+  for (const auto& tr : vision_.output().tracks.tracks) {
+    if (!tr.good) continue;
+    const Eigen::Vector2d px = cam.project({tr.pos.x(), tr.pos.y()});
+    const float u = static_cast<float>(px.x() / k.width), v = static_cast<float>(px.y() / k.height);
+    const float dx = std::max({x0 - u, 0.0f, u - x1}), dy = std::max({y0 - v, 0.0f, v - y1});
+    const float out = std::hypot(dx, dy), centre = std::hypot(u - cx, v - cy);
+    if (out < best_out - 1e-6f || (std::abs(out - best_out) <= 1e-6f && centre < best_centre)) {
+      best_out = out;
+      best_centre = centre;
+      best_id = tr.id;
+    }
+  }
+  return best_out <= kBoxSlack ? best_id : 0;
 }
 
 algo::Attitude Application::attitude_now() const {

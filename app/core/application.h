@@ -146,6 +146,7 @@ class Application {
   static void task_recorder(void* self, const rt::TaskTick& t);
 
   void handle_commands(std::int64_t now);
+  std::uint32_t track_in_box(float x0, float y0, float x1, float y1) const;
   algo::Attitude attitude_now() const;
   algo::HeightSample height_now() const;
   bool send_setpoint(const algo::Setpoint& sp);  // true: a setpoint went out

@@ -282,8 +282,8 @@ void FcuProtocol::ack(const CommandLong& c, std::uint8_t from_sys, std::uint8_t 
 }
 
 bool FcuProtocol::gate_command(const Frame& f, std::uint16_t command, std::uint8_t target_system,
-                               std::uint8_t target_component) {
-  const CommandGateIds ids{enc_.sysid(), cfg_.component_id, pinned_sysid()};
+                               std::uint8_t target_component, std::uint8_t own_compid) {
+  const CommandGateIds ids{enc_.sysid(), own_compid != 0 ? own_compid : cfg_.component_id, pinned_sysid()};
   const CommandVerdict v = gate_.check(f, target_system, target_component, ids);
   if (v == CommandVerdict::kAccept) return true;
   if (refused(v)) {

@@ -264,6 +264,12 @@ class FcuProtocol {
   // System id of the pinned autopilot (0: none yet).
   std::uint8_t pinned_sysid() const { return pinned_autopilot_ != 0 ? hb_.sysid : 0; }
 
+  // Who may command (CommandGate): true to obey a command frame; a refusal is counted.
+  // own_compid: the component of Kestrel's the frame is for (default: the onboard component;
+  // the camera component's commands and parameters pass through the same gate).
+  bool gate_command(const Frame& f, std::uint16_t command, std::uint8_t target_system,
+                    std::uint8_t target_component, std::uint8_t own_compid = 0);
+
  private:
   template <typename M>
   FcuStatus send(const M& m);
@@ -276,8 +282,6 @@ class FcuProtocol {
   void handle_ack(const Frame& f);
   void ack(const CommandLong& c, std::uint8_t from_sys, std::uint8_t from_comp, std::uint8_t result);
   // CommandGate for a received command; false (counted, recorded) when it must not be obeyed.
-  bool gate_command(const Frame& f, std::uint16_t command, std::uint8_t target_system,
-                    std::uint8_t target_component);
   void step_streams(std::int64_t now);
   bool from_fcu(const Frame& f) const;
   // time_boot_ms of a sample read at now -> its time on Kestrel's clock (mid of the ms).

@@ -155,6 +155,10 @@ bool GcsProtocol::handle_command(const CommandLong& c, const Frame& f, Route rep
   const std::uint8_t me = fcu_.system_id();
   if (me == 0 || (c.target_system != me && c.target_system != 0)) return false;
   if (c.target_component != cfg_.camera_component_id) return false;
+  // Who may command (CommandGate, fcu.gcs allow-list and signing): a refusal is counted there.
+  if (!fcu_.gate_command(f, c.command, c.target_system, c.target_component,
+                         static_cast<std::uint8_t>(cfg_.camera_component_id)))
+    return true;
   const std::int64_t now = clock_.now_ns();
   if (std::uint8_t prev = 0; is_long && dedup_.retransmission(c, f.sysid, f.compid, now, prev)) {
     ++stats_.retransmissions;
@@ -244,6 +248,12 @@ bool GcsProtocol::handle_param(const Frame& f, Route reply) {
   if (params_ == nullptr || me == 0 || (ts != me && ts != 0)) return false;
   const bool exact = tc == cfg_.camera_component_id;
   if (!exact && tc != 0) return false;  // 0: every component answers (and the FCU gets it too)
+  // A change of a parameter is a command: the same gate (a broadcast one is allowed only if
+  // broadcast commands are).
+  if (f.msgid == ParamSet::kId &&
+      !fcu_.gate_command(f, 0, ts, exact ? tc : static_cast<std::uint8_t>(cfg_.camera_component_id),
+                         static_cast<std::uint8_t>(cfg_.camera_component_id)))
+    return exact;
   ParamValue v;
   if (f.msgid == ParamRequestList::kId) {
     params_->request_list();
