@@ -56,19 +56,14 @@ struct PositionParams {
   LosRateSource rate_source = LosRateSource::kFiniteDiff;
   float fd_tau_s = 0.5f;        // kFiniteDiff, kLowPass: low-pass time constant of the target velocity
   // kFiniteDiff: the observer's filter. kLowPass: a first-order low-pass (fd_tau_s) of the
-  // one-frame difference. That difference carries the per-frame centroid noise times the frame
-  // rate, and a first-order low-pass of a differentiated white noise is flat at high frequency:
-  // the estimate moves by ~dt/(tau+dt) x 11 m/s per frame at 15 m (0.7 m/s at 0.5 s), and
-  // (k1+k2) times that reached the acceleration setpoint (kestrel-sim square: a jumped by a
-  // median 0.56 m/s^2 per frame and the body rates were above 1 rad/s a third of the time).
-  // kAlphaBeta: a second-order (alpha-beta, steady-state constant-velocity Kalman) filter of the
-  // relative position with the vehicle velocity as known input: predict rel += (v_t - v_c) dt,
-  // correct rel by 2 zeta w dt and v_t by w^2 dt of the innovation, w = fd_omega_rps,
-  // zeta = fd_zeta. Its velocity estimate rolls off the position noise as 1/f; a target
-  // accelerating at a is followed with a velocity lag of 2 zeta a / w. The heading law is
-  // given the low-pass estimate (fd_tau_s), updated beside it. That choice is empirical: in
-  // kestrel-sim the yaw error was smaller with it (app/sim/scenarios/app/kestrel_sim.yaml),
-  // while tests/control's noise-free turn and noisy straight showed no lag or noise reason.
+  // one-frame difference, which carries the per-frame centroid noise times the frame rate and
+  // passes it to the setpoint through (k1+k2). kAlphaBeta: a second-order (alpha-beta,
+  // steady-state constant-velocity Kalman) filter of the relative position with the vehicle
+  // velocity as known input: predict rel += (v_t - v_c) dt, correct rel by 2 zeta w dt and v_t
+  // by w^2 dt of the innovation, w = fd_omega_rps, zeta = fd_zeta. Its velocity estimate rolls
+  // off the position noise as 1/f; a target accelerating at a is followed with a velocity lag of
+  // 2 zeta a / w. The heading law is given the low-pass estimate (fd_tau_s), updated beside it:
+  // the yaw error was smaller with it in the closed-loop suite.
   FdFilter fd_filter = FdFilter::kAlphaBeta;
   float fd_omega_rps = 3.0f;
   float fd_zeta = 0.7f;
@@ -77,32 +72,27 @@ struct PositionParams {
   // setpoint. The filter follows a constant relative velocity without lag.
   bool fd_filter_position = true;
   // kFiniteDiff: where the observer starts when following starts (engage, re-acquisition, new
-  // track). kDifference: the first one-frame difference of the relative position, whose noise
-  // is the per-frame centroid noise times the frame rate (~0.015 x 15 m x 30 Hz ~ 7 m/s); it
-  // then decays with fd_tau_s, so the first ~0.5 s chased a phantom target velocity of up to
-  // 3-5 m/s (kestrel-sim figure8: the vehicle flew away from the target at engage). kTrack: the
+  // track). kDifference: the first one-frame difference of the relative position (its noise is
+  // the centroid noise times the frame rate: a phantom target velocity at engage). kTrack: the
   // tracker's velocity (ground-relative: the tracker transfers by the homography) mapped to the
-  // ground at the measured height. kVehicle: zero relative velocity (the target moves with the
-  // vehicle), the observer converges from there with fd_tau_s. kMeasurement: the velocity the
-  // track's measurement of that scan measured itself (TrackReport::meas_vel, see
+  // ground at the measured height. kVehicle: zero relative velocity. kMeasurement: the velocity
+  // the track's measurement of that scan measured itself (TrackReport::meas_vel, see
   // fd_meas_vel_tau_s), mapped like kTrack; kTrack when there is none. A track born from a car
-  // that starts from rest has the velocity R-RANSAC fitted to a few frames of a centroid that
-  // moves with its membership: kestrel-sim square seed 4 started the observer at 1.7 m/s
-  // backwards, and the heading law turned the vehicle towards 3.1 rad.
+  // that starts from rest has a velocity fitted to a few frames of a centroid that moves with its
+  // membership, which can point backwards.
   FdSeed fd_seed = FdSeed::kMeasurement;
   // kFiniteDiff: a coasting track's position is a prediction (it drifts with the vehicle's own
-  // rotation: kestrel-sim stop_and_go, a stopped car's coasted track read 6.8 m/s). true: the
-  // observer holds its estimate while the followed track coasts and resumes on the next
-  // measured position; false: coasted positions are differentiated like measured ones.
+  // rotation). true: the observer holds its estimate while the followed track coasts and
+  // resumes on the next measured position; false: coasted positions are differentiated.
   bool fd_hold_coasting = true;
   float fd_seed_max_mps = 15.0f;  // a larger seed (a bad track velocity) is not used
   // kFiniteDiff: the target's velocity as its measurement measured it (TrackReport::meas_vel:
   // the mean homography-compensated flow of the cluster's features, ground-relative), mapped to
   // the ground at the measured height like the kTrack seed, corrects the observer's velocity
   // (both the filter's and the heading law's low-pass) by dt / (fd_meas_vel_tau_s + dt) of the
-  // difference, on every frame with such a measurement. The centroid is differentiated with
-  // its membership noise (~0.018 of the plane per frame); the mean flow of 20-60 features is
-  // an average of per-feature displacements. 0: off. Values above fd_seed_max_mps are ignored.
+  // difference, on every frame with such a measurement: the centroid is differentiated with its
+  // membership noise, the mean flow of the cluster's features averages per-feature
+  // displacements. 0: off. Values above fd_seed_max_mps are ignored.
   float fd_meas_vel_tau_s = 0.1f;
   // Theorem 2 assumes a non-rotating virtual frame, but it turns with the vehicle's yaw; eq. (14)
   // then contains the apparent LOS motion -psi_dot e3 x eps^v. true: use
@@ -116,13 +106,10 @@ struct PositionParams {
   // point's motion as an error and lags it: the target drifts off the centre at every turn.
   // Feedforward of the rotating eps_d: the error rate is eps_dot - f psi_dot e3 x eps_d, and
   // the desired point's centripetal acceleration a_ff^v = h psi_dot^2 eps_d is added (not
-  // scaled; psi_ddot neglected), f = eps_d_rotation_ff in [0, 1], 0 disables both. f = 1 is the exact kinematic
-  // feedforward (tests/control: worst error through a 90-deg turn 0.366 -> 0.100 at f 1, 0.179
-  // at f 0.5, without saturation), but it asks h psi_dot (4.5 m/s at 15 m, 0.3 rad/s) of
-  // relative speed the moment the yaw starts and saturates accel_max 3 m/s^2: kestrel-sim
-  // square, seeds 1-3, full length: f 0 follow RMS 0.230/0.225/0.241, f 0.5 0.124/0.124/0.149,
-  // f 0.7 0.111/0.133/0.154 (losses up to 0.83 s), f 1 lost 4-20 s. psi_dot is the heading
-  // law's last yaw-rate setpoint (see follow_controller.cpp). 0: eq. (15) as before.
+  // scaled; psi_ddot neglected), f = eps_d_rotation_ff in [0, 1], 0 disables both. f = 1 is the
+  // exact kinematic feedforward, but it asks h psi_dot of relative speed the moment the yaw
+  // starts and saturates accel_max; a partial one keeps the loop out of saturation. psi_dot is
+  // the heading law's last yaw-rate setpoint (see follow_controller.cpp).
   float eps_d_rotation_ff = 0.85f;
 };
 
@@ -166,8 +153,8 @@ struct HeightParams {
   int max_rejects = 5;          // after this many consecutive outliers accept (terrain step)
   float deriv_tau_s = 0.1f;     // low-pass of the measured height rate
   // true: HeightSample is the slant range along body z (PX4/ArduPilot DISTANCE_SENSOR and the
-  // TFmini report it raw), multiplied by cos(roll) cos(pitch). Off, kestrel-sim cruised 0.5 m
-  // low at 15 m (pitched 10-15 deg) and the range fluctuated with the pitch oscillation.
+  // TFmini report it raw), multiplied by cos(roll) cos(pitch); off, the height hold flies low
+  // and follows the pitch oscillation.
   bool tilt_compensate = true;
 };
 
@@ -188,21 +175,17 @@ struct FollowParams {
   // the vehicle keeps flying at the target's last estimated ground velocity (velocity setpoint,
   // yaw rate 0, no climb) instead of stopping, so that a target hidden for a few seconds
   // (under trees) comes out of cover where the camera looks. 0: hold at once. Only after a
-  // follow episode of at least lost_continue_after_s on the same target (an established track):
-  // kestrel-sim gusts seed 2 followed a false track for a moment before the car moved, lost it
-  // and flew on at its velocity, 20 m away from the car, which it never found (75 s lost).
+  // follow episode of at least lost_continue_after_s on the same target (an established track,
+  // not a false one followed for a moment).
   float lost_continue_s = 3.0f;
   float lost_continue_after_s = 4.0f;
   // The velocity decays as exp(-t/decay) over those seconds (0: constant): a stopped target is
-  // lost the same way as a hidden one (not "moving"), and a constant velocity flew past the
-  // stopping car in stop_and_go (seed 3: 55.1 s lost against 10.2 with 6 s).
+  // lost the same way as a hidden one (not "moving"), and a constant velocity overruns it.
   float lost_continue_decay_s = 6.0f;
   // The velocity flown is the estimate low-passed with lost_continue_tau_s, and only if the
   // estimate stayed within lost_continue_tol_mps of it for the last lost_continue_tau_s; else
-  // the hold. A stopping car thins out to a few features while the vehicle brakes hard. In
-  // kestrel-sim stop_and_go (seed 3, eps_d_rotation_ff 0.7, fd_omega_rps 3) the stopped car's
-  // estimate went from about 0 to 3.9 m/s sideways within 0.5 s, and the vehicle flew 9 m away
-  // from the car on it. 0: the last estimate, unchecked. Only matters with lost_continue_s > 0.
+  // the hold: a stopping car thins out to a few features while the vehicle brakes hard, and its
+  // estimate can jump sideways. 0: the last estimate, unchecked.
   float lost_continue_tau_s = 1.0f;
   float lost_continue_tol_mps = 1.5f;
   // Ride-through of brief detection gaps: while following, a selected target that is coasting

@@ -2,8 +2,8 @@
 // tilt that produces a horizontal acceleration also turns the camera: a multirotor pitches
 // nose-down by atan(a/g) to accelerate forward, and a target ahead moves up in the image by
 // about that angle. Eq. (15) knows nothing of the field of view, so a saturated chase (a
-// target accelerating away, kestrel-sim `fast`) pitched the car out of the top of the image,
-// lost it, braked in the hold, found it, pitched again (5-10 losses in 20 s, lost for good).
+// target accelerating away) pitches the car out of the top of the image, loses it, brakes in
+// the hold, finds it and pitches again.
 // ViewLimiter predicts the attitude a commanded acceleration a (NED, horizontal) produces at
 // the current yaw (thrust along (a_x, a_y, -g), so body z = (-a_x, -a_y, g)/|.|) and the
 // target's normalized image position under it (its line of sight in NED is fixed for the
@@ -13,8 +13,8 @@
 // refused, one that brings it back is kept). Bisection, fixed iterations.
 // Only the top edge is guarded, by design: the first version kept the target inside the whole
 // image rectangle, and refused the nose-up braking that moves a target down towards the bottom
-// edge; kestrel-sim stop_and_go then overran the stopping car (lost 9.3 -> 39.2 s and 15.0 ->
-// 55.9 s on seeds 2 and 3). An overrun loses the target under the vehicle anyway.
+// edge, and the vehicle overran a stopping car. An overrun loses the target under the vehicle
+// anyway.
 // Ignored: the vertical acceleration (thrust magnitude, not direction), the attitude loop's lag
 // and the target's motion during it. Pure computation, no allocation.
 #pragma once

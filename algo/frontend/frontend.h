@@ -113,18 +113,13 @@ struct FrontendParams {
   // normal is kept as history only within mount_normal_tolerance_deg of the nominal one (so a
   // wrong twin cannot lock in) and expires after history_normal_max_frames frames.
   bool normal_prior_from_history = true;
-  // Ground check (beyond the paper; OFF by default, experimental): with attitude, height and
-  // vehicle velocity, the ground's homography is predicted, H_pred = R (I - c n^T / h) (see
+  // Ground check (beyond the paper; off): with attitude, height and vehicle velocity, the
+  // ground's homography is predicted, H_pred = R (I - c n^T / h) (see
   // predict_ground_homography). When the estimated H's inliers are mostly NOT explained by it
-  // within ground_check_px (RANSAC found another plane: a facade filling the view, or a
-  // followed target that sits still in the image and holds the most features), H is
-  // re-estimated on the correspondences H_pred explains. Motivation: straight_past_structure
-  // seed 3 lost the car at 43.4 s beside the 25 m building with 40 % of the features on the
-  // car and H fitting it (on-target H residual 0.6 px, off-target 3-8 px); the check fixed that
-  // run (lost 1.33 -> 0.07 s) but over seeds 1/2/3/8 it lost 1.20/1.03/0.07/0.03 s against
-  // 0.07/0.03/0.20/0.13 s without it, and square seeds 1-2 got worse (1.40/0.83 vs 0/0.10 s):
-  // with 3 px and the attitude noise of kestrel-sim the prediction refits on poor subsets.
-  // The trace (KESTREL_SIM_TRACE) prints its counts ("gnd consistent/features agree N").
+  // within ground_check_px (RANSAC found another plane: a facade filling the view, or a followed
+  // target that holds the most features), H is re-estimated on the correspondences H_pred
+  // explains. With the simulator's attitude noise the prediction refits on poor subsets, so it
+  // stays off; the trace (KESTREL_SIM_TRACE) prints its counts ("gnd consistent/features agree N").
   bool ground_check = false;
   double ground_check_px = 3.0;
   double ground_check_min_agree = 0.5;  // fraction of H's inliers H_pred must explain

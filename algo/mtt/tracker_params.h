@@ -102,12 +102,12 @@ struct TrackerParams {
   double partial_var_scale = 10.0;
   double extent_shrink_alpha = 0.02;
   // A new track's velocity: R-RANSAC fits it to the window's positions, and the box midpoint of
-  // a car that starts moving (half of it labelled moving yet) jumps by a third of the car from
-  // scan to scan (kestrel-sim square seed 4, vehicle on eps_d: born at 0.28/s for a 0.04/s car,
-  // coasted off its measurements and lost). A feature cluster carries its own velocity, the mean
-  // compensated flow: the new track's velocity is updated with its current measurement's, with
-  // this variance per axis, (1/s)^2. 0: off (positions only, as the paper). Only at birth: the
-  // same update on every scan (variance 4e-4) lost 622 s over the 49 sim runs, against 149.6.
+  // a car that starts moving (half of it labelled moving yet) jumps from scan to scan, so the
+  // fitted velocity can be several times the car's. A feature cluster carries its own velocity,
+  // the mean compensated flow: the new track's velocity is updated with its current
+  // measurement's, with this variance per axis, (1/s)^2. 0: off (positions only, as the paper).
+  // Only at birth: on every scan the flow's parallax bias (a tall target, a moving camera)
+  // pulls the track off its positions.
   double birth_meas_vel_var = 4e-4;
 
   // The designated track (Tracker::designate) takes a motion measurement only beside an

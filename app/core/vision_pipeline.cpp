@@ -90,10 +90,8 @@ const VisionOutput& VisionPipeline::process(const cv::Mat& grey, std::int64_t t_
       (void)tracker_.hold_stationary(out_.stationary.id, out_.stationary.pos, out_.tracks);
     // While its check waits or holds, the target keeps the feature density it had while moving
     // (the feature tracker prunes the extra corners of a cell that stops being boosted, and a
-    // stopped car lost 40 of its 51 noted features in 0.3 s). It costs elsewhere: around a
-    // target that went under trees the extra corners make clusters of canopy parallax
-    // (kestrel-sim occlusion seeds 1-6, no hold at all but the density: 102.5 s lost against
-    // 70.6 s). Waiting only for the slow ones saved nothing there (110.6 s) and lost stops.
+    // stopped car loses most of its noted features within a few frames). Around a target that
+    // went under trees the extra corners can make clusters of canopy parallax.
     if (out_.stationary.status == algo::StationaryStatus::kWaiting || out_.stationary.status == algo::StationaryStatus::kStopped)
       for (const auto& t : out_.tracks.tracks)
         if (t.id == out_.stationary.id) frontend_.request_density(t.pos);

@@ -337,9 +337,7 @@ TEST_CASE("alpha-beta observer: smaller setpoint steps on a noisy centroid, same
 TEST_CASE("alpha-beta observer: the heading law is given the low-pass estimate, updated beside it") {
   // The same noisy measurements (open loop: both controllers see the inputs of the first one's
   // closed loop) into a low-pass and an alpha-beta controller: the position laws differ, the
-  // heading laws' target-velocity input is the same low-pass estimate. (kestrel-sim, 29 runs:
-  // heading on the alpha-beta estimate, mean yaw RMS 0.280 rad; on the low-pass one 0.204; see
-  // app/sim/scenarios/app/kestrel_sim.yaml.)
+  // heading laws' target-velocity input is the same low-pass estimate.
   FollowParams pl = base_params(), pa = base_params();
   pl.position.rate_source = pa.position.rate_source = LosRateSource::kFiniteDiff;
   pl.position.fd_tau_s = pa.position.fd_tau_s = 0.5f;

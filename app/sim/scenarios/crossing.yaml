@@ -20,8 +20,7 @@ targets:
     kind: person
     route: { kind: random, center_n_m: -10, center_e_m: 25, size_m: 20, speed_m_s: 1.2, start_s: 0 }
 # The vehicle starts with the car on eps_d (one height ahead) as the follow error measures it: at
-# the car's centre, 0.75 m above the ground, so 14.25 m behind at 15 m (15 m behind left it 0.053
-# off before it moved; scenarios README, "The start on eps_d").
+# the car's centre, 0.75 m above the ground, so 14.25 m behind at 15 m.
 vehicle: { start_n_m: -64.25, start_e_m: 0, height_m: 15 }
 fcu: { start_follow_s: 3 }
 pass: { max_lost_s: 1.0, follow_rms_max: 0.1, max_id_switches: 0, max_heap_after_init: 0 }

@@ -13,14 +13,8 @@ targets:
     followed: 1
     route: { kind: square, size_m: 60, speed_m_s: 8, accel_m_s2: 2.5, fillet_m: 8, start_s: 8 }
 # The camera is tilted up to 30 deg down, as one mounts it for a fast target: holding 8 m/s takes
-# 16.5 deg of nose-down pitch against the sim vehicle's drag (2.9 m/s^2), and a body-fixed 45-deg
-# camera (27.7 deg half vertical field of view) then has the target near its top edge; pitching
-# more to catch up took it out of the image (seeds 1/2/3/6, full length, lost 41.9/43.5/39.1/
-# 42.9 s at 45 deg; 0/0/0/0 s at 30 deg). eps_d stays one height ahead (the target 15 deg below
-# the image centre in level flight, near it at cruise pitch). It trails the car by ~0.5 of the
-# plane (7 m; follow RMS 0.55, criterion 0.15): the drag at 8 m/s takes 2.9 of the 3 m/s^2
-# accel_max, leaving nothing to close with. accel_max 4.5 closed it on the straights but rolled
-# the car out of the image at the first corner (seed 6: lost 42.4 s).
+# about 16 deg of nose-down pitch against the vehicle's drag, and a body-fixed 45-deg camera then
+# has the target near its top edge, where pitching more to catch up takes it out of the image.
 camera: { pitch_down_deg: 30 }
 # 14.25 m behind the car's start (the end of the corner fillet, 8 m past the square's corner):
 # the target starts on eps_d as the follow error measures it, at the car's centre 0.75 m above

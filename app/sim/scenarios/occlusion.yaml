@@ -19,8 +19,7 @@ targets:
     followed: 1
     route: { kind: line, center_n_m: -50, center_e_m: 0, size_m: 150, heading_deg: 0, speed_m_s: 3, start_s: 8, loop: 0 }
 # The vehicle starts with the car on eps_d (one height ahead) as the follow error measures it: at
-# the car's centre, 0.75 m above the ground, so 14.25 m behind at 15 m (15 m behind left it 0.053
-# off before it moved; scenarios README, "The start on eps_d").
+# the car's centre, 0.75 m above the ground, so 14.25 m behind at 15 m.
 vehicle: { start_n_m: -64.25, start_e_m: 0, height_m: 15 }
 fcu: { start_follow_s: 3 }
 pass: { max_lost_s: 6, follow_max_max: 0.6, max_heap_after_init: 0 }

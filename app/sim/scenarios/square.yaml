@@ -24,8 +24,7 @@ targets:
     grey: 215
     route: { kind: square, center_n_m: 0, center_e_m: 0, size_m: 40, heading_deg: 0, speed_m_s: 3, accel_m_s2: 1.5, fillet_m: 2, start_s: 8 }
 # The vehicle starts with the car on eps_d (one height ahead) as the follow error measures it: at
-# the car's centre, 0.75 m above the ground, so 14.25 m behind at 15 m (15 m behind left it 0.053
-# off before it moved; scenarios README, "The start on eps_d").
+# the car's centre, 0.75 m above the ground, so 14.25 m behind at 15 m.
 vehicle:
   start_n_m: -32.25
   start_e_m: -20
