@@ -28,11 +28,11 @@ for d in abc -5 nan 0 inf 5s ""; do
   "${kc[@]}" --config "$example" --check-config --duration "$d" > "$t/dur.log" 2>&1; [ $? -eq 2 ] || fail "--duration '$d' did not exit 2"
   grep -qF -- "--duration '$d' is not a positive number of seconds" "$t/dur.log" || { cat "$t/dur.log"; fail "no message for --duration '$d'"; }
 done
-# A rangefinder port that cannot open names the reason (an unsupported baud rate has no errno:
-# the message must not be strerror(0) "Success").
+# An unsupported rangefinder baud rate is refused with the config, naming the key (at open it
+# has no errno: a message must never be strerror(0) "Success").
 { printf 'YUV4MPEG2 W16 H16 F30:1 C420jpeg\nFRAME\n'; head -c 384 /dev/zero; } > "$t/tiny.y4m"
 printf '%%YAML:1.0\n---\ncamera:\n  source: y4m\n  device: %s\n  width: 16\n  height: 16\nfcu:\n  port: /dev/ptmx\nrangefinder:\n  source: tfmini\n  port: /dev/ptmx\n  baud: 12345\n' "$t/tiny.y4m" > "$t/rf.yaml"
-"${kc[@]}" --config "$t/rf.yaml" --duration 1 > "$t/rf.log" 2>&1; [ $? -eq 1 ] || { cat "$t/rf.log"; fail "bad rangefinder baud did not exit 1"; }
-grep -q "cannot open rangefinder port /dev/ptmx at 12345 baud: unsupported baud rate" "$t/rf.log" || { cat "$t/rf.log"; fail "rangefinder error text"; }
+"${kc[@]}" --config "$t/rf.yaml" --duration 1 > "$t/rf.log" 2>&1; [ $? -eq 2 ] || { cat "$t/rf.log"; fail "bad rangefinder baud did not exit 2"; }
+grep -q "rangefinder.baud: 12345 is not a supported baud rate" "$t/rf.log" || { cat "$t/rf.log"; fail "rangefinder baud error text"; }
 grep -q "Success" "$t/rf.log" && fail "rangefinder error says Success"
 echo "kestrel CLI error paths: ok"

@@ -6,7 +6,8 @@ target_compile_options(interop_tool PRIVATE ${KESTREL_WARNINGS})
 add_test(NAME interop_mavlink
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_interop.sh ${CMAKE_CROSSCOMPILING_EMULATOR}
                  $<TARGET_FILE:interop_tool>)
-set_tests_properties(interop_mavlink PROPERTIES LABELS interop SKIP_RETURN_CODE 77 TIMEOUT 300)
+# Both may install node-mavlink into this folder (npm ci): never at the same time.
+set_tests_properties(interop_mavlink PROPERTIES LABELS interop SKIP_RETURN_CODE 77 TIMEOUT 300 RESOURCE_LOCK interop_node_modules)
 
 # A ground station (node-mavlink) doing QGroundControl's camera-tracking sequence over UDP on
 # loopback against kestrel-sim --realtime --gcs-udp (gcs_emulator.js says what it checks). Real
@@ -15,5 +16,5 @@ if(TARGET kestrel-sim AND NOT CMAKE_CROSSCOMPILING AND NOT KESTREL_SANITIZE)
   add_test(NAME interop_gcs_udp
            COMMAND ${CMAKE_COMMAND} -E env KESTREL_GCS_OUT=${CMAKE_CURRENT_BINARY_DIR}/out_gcs_udp
                    bash ${CMAKE_CURRENT_SOURCE_DIR}/run_interop.sh --script gcs_emulator.js $<TARGET_FILE:kestrel-sim>)
-  set_tests_properties(interop_gcs_udp PROPERTIES LABELS interop SKIP_RETURN_CODE 77 TIMEOUT 180)
+  set_tests_properties(interop_gcs_udp PROPERTIES LABELS interop SKIP_RETURN_CODE 77 TIMEOUT 180 RESOURCE_LOCK interop_node_modules)
 endif()

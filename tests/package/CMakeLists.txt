@@ -2,6 +2,10 @@
 # fields, Depends against the binaries' shared libraries, the unit file (systemd-analyze verify),
 # the maintainer scripts (against command stubs), and the installed kestrel --check-config on the
 # installed configuration in a scratch root.
+# A sanitizer build is not a package anyone installs (its binaries need libasan).
+if(KESTREL_SANITIZE)
+  return()
+endif()
 string(JOIN " " _kestrel_pkg_emu ${CMAKE_CROSSCOMPILING_EMULATOR})
 add_test(NAME package_deb
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_package.sh ${PROJECT_BINARY_DIR} ${PROJECT_VERSION}

@@ -1,24 +1,14 @@
 #!/usr/bin/env bash
-# kestrel-sim with the flight recorder on (the bundled 'square' scenario, its app config given a
+# kestrel-sim with the flight recorder on (the bundled 'square' scenario, --config with a
 # recorder: section), then kestrel-replay --log twice: every recorded output (tracks, selection,
 # setpoints, FCU bytes) must be reproduced and the two replays' files must be byte-identical.
 set -u
 sim=${1:?kestrel-sim}; replay=${2:?kestrel-replay}; scenarios=${3:?scenario dir}
 t=$(mktemp -d); trap 'rm -rf "$t"' EXIT
 fail() { echo "FAIL: $*"; exit 1; }
-# The scenario's own app config (if any, relative to the scenario file) plus a recorder: section.
-app=$(sed -n 's/^app_config: *//p' "$scenarios/square.yaml" | tr -d '"')
-if [ -n "$app" ]; then
-  case "$app" in /*) ;; *) app="$scenarios/$app" ;; esac
-  [ -f "$app" ] || fail "scenario app config $app not found"
-  grep -q '^recorder:' "$app" && fail "$app already has a recorder: section (update this test)"
-  cp "$app" "$t/app.yaml"
-else
-  printf '%%YAML:1.0\n---\n' > "$t/app.yaml"
-fi
-printf 'recorder:\n  enabled: true\n  dir: %s/log\n  sync: false\n  ring_mib: 64\n  flush_kib: 8192\n' "$t" >> "$t/app.yaml"
-grep -v '^app_config:' "$scenarios/square.yaml" | sed "s|^name: .*|&\napp_config: $t/app.yaml|" > "$t/square_rec.yaml"
-"$sim" --scenario "$t/square_rec.yaml" --duration 6 --no-video --out "$t/sim" > "$t/sim.log" 2>&1
+# The shipped configuration plus a recorder: section, given as Kestrel's own YAML (--config).
+printf '%%YAML:1.0\n---\nrecorder:\n  enabled: true\n  dir: %s/log\n  sync: false\n  ring_mib: 64\n  flush_kib: 8192\n' "$t" > "$t/app.yaml"
+"$sim" --scenario square --config "$t/app.yaml" --duration 6 --no-video --out "$t/sim" > "$t/sim.log" 2>&1
 ls "$t"/log/*.klog > /dev/null 2>&1 || { cat "$t/sim.log"; fail "kestrel-sim wrote no flight log"; }
 "$replay" --log "$t/log" --out "$t/a" > "$t/a.log" 2>&1 || { cat "$t/a.log"; fail "replay a exited non-zero"; }
 "$replay" --log "$t/log" --out "$t/b" > "$t/b.log" 2>&1 || { cat "$t/b.log"; fail "replay b exited non-zero"; }
