@@ -4,6 +4,7 @@
 #include <catch2/catch.hpp>
 
 #include <chrono>
+#include <cstdlib>
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -71,7 +72,13 @@ TEST_CASE("a slow recorder writer does not stop following (real time)", "[app][r
   INFO("minor frames " << frames << ", attitude stale in " << stale << ", engaged in " << controlled
                         << ", oldest attitude " << max_att_age / 1000 << " us");
   // 300 minor frames in 2.5 s at 120 Hz; a loaded host skips some. A loop blocked by the disk
-  // for 250 ms every 100 ms runs only a fraction of them.
+  // for 250 ms every 100 ms runs only a fraction of them. Wall-clock pacing: not meaningful
+  // under qemu-user, where the loop itself runs tens of times slower.
+  if (std::getenv("KESTREL_UNDER_EMULATOR") != nullptr) {
+    WARN("under emulation: minor frames " << frames << " (the >= 150 of 300 check needs the real CPU)");
+    std::filesystem::remove_all(dir);
+    return;
+  }
   REQUIRE(frames >= 150);
   REQUIRE(max_att_age < 100 * rt::kNsPerMs);  // attitude_max_age_s: never stale
   REQUIRE(stale * 50 <= frames);         // attitude stale in at most 2 % of the minor frames
