@@ -4,7 +4,7 @@
 # KESTREL_EMULATOR (e.g. "qemu-aarch64") runs a cross build's binary.
 # With KESTREL_DEB=path, checks that package instead of building one.
 set -uo pipefail
-build=$1 version=$2 arch=$3 triple=${4:-}
+build=$(cd "$1" && pwd) version=$2 arch=$3 triple=${4:-}
 src=$(cd "$(dirname "$0")/../.." && pwd)
 work=$(mktemp -d /tmp/kestrel-pkg-XXXXXX)
 trap 'rm -rf "$work"' EXIT
