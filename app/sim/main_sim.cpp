@@ -327,12 +327,7 @@ int main(int argc, char** argv) {
       opt.suite_opt.jobs = static_cast<int>(j);
     } else if (a == "--list") {
       std::printf("bundled scenarios in %s:", KESTREL_SIM_SCENARIO_DIR);
-      std::error_code ec;
-      std::vector<std::string> names;
-      for (const auto& e : std::filesystem::directory_iterator(KESTREL_SIM_SCENARIO_DIR, ec))
-        if (e.path().extension() == ".yaml") names.push_back(e.path().stem().string());
-      std::sort(names.begin(), names.end());
-      for (const auto& n : names) std::printf(" %s", n.c_str());
+      for (const auto& n : rep::bundled_scenarios(KESTREL_SIM_SCENARIO_DIR)) std::printf(" %s", n.c_str());
       std::printf("\n");
       return 0;
     } else if (a == "--help" || a == "-h") {

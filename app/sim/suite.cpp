@@ -33,16 +33,6 @@ struct RunResult {
   std::string failed;  // names of the failed checks
 };
 
-std::vector<std::string> bundled(const std::string& dir) {
-  std::vector<std::string> out;
-  std::error_code ec;
-  for (const auto& e : std::filesystem::directory_iterator(dir, ec)) {
-    if (e.path().extension() == ".yaml") out.push_back(e.path().stem().string());
-  }
-  std::sort(out.begin(), out.end());
-  return out;
-}
-
 // "scenario [seed ...]" per line, '#' comments; no seeds: every seed of that scenario.
 std::map<std::string, std::set<long long>> read_gaps(const std::string& path, bool& ok) {
   std::map<std::string, std::set<long long>> gaps;
@@ -126,8 +116,18 @@ void read_result(const RunSpec& r, RunResult& res) {
 
 }  // namespace
 
+std::vector<std::string> bundled_scenarios(const std::string& dir) {
+  std::vector<std::string> out;
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator(dir, ec)) {
+    if (e.path().extension() == ".yaml") out.push_back(e.path().stem().string());
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
 int run_suite(const SuiteOptions& opt) {
-  std::vector<std::string> names = opt.scenarios.empty() ? bundled(opt.scenario_dir) : opt.scenarios;
+  std::vector<std::string> names = opt.scenarios.empty() ? bundled_scenarios(opt.scenario_dir) : opt.scenarios;
   if (names.empty()) {
     std::fprintf(stderr, "kestrel-sim --suite: no scenarios in %s\n", opt.scenario_dir.c_str());
     return 2;

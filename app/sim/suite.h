@@ -21,6 +21,9 @@ struct SuiteOptions {
   std::string command;                   // the command line, quoted in the Markdown
 };
 
+// The bundled scenario names (NAME of every NAME.yaml in dir), sorted.
+std::vector<std::string> bundled_scenarios(const std::string& dir);
+
 // Returns 0 when every run completed (pass or fail) and wrote its summary, 2 otherwise; with a
 // known-gaps file, 1 when a run outside that list failed its scenario's criteria.
 int run_suite(const SuiteOptions& opt);
