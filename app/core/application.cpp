@@ -87,15 +87,6 @@ VisionParams vision_params(const AppConfig& c) {
   return v;
 }
 
-constexpr std::array<rt::TaskSpec, Application::kTaskCount> kTable{{
-    {"fcu_rx", 1, 0, 500, nullptr},
-    {"vision", 4, 0, 6000, nullptr},
-    {"control", 4, 1, 300, nullptr},
-    {"fcu_tx", 4, 1, 300, nullptr},
-    {"health", 120, 2, 200, nullptr},
-    {"recorder", 12, 3, 1000, nullptr},
-}};
-
 bool finite(const Eigen::Vector3f& v) { return v.allFinite(); }
 
 // The keep-in-view top edge (algo/control/view_limit.h): the lowest undistorted normalized y of
@@ -126,13 +117,14 @@ std::unique_ptr<AppRecorder> make_recorder(const AppConfig& c) {
 }  // namespace
 
 const std::array<rt::TaskSpec, Application::kTaskCount>& Application::task_table() {
+  // One row per task: name, period and phase in minor frames (8333 us), budget, function.
   static constexpr std::array<rt::TaskSpec, kTaskCount> table{{
-      {kTable[0].name, kTable[0].period, kTable[0].phase, kTable[0].budget_us, &Application::task_fcu_rx},
-      {kTable[1].name, kTable[1].period, kTable[1].phase, kTable[1].budget_us, &Application::task_vision},
-      {kTable[2].name, kTable[2].period, kTable[2].phase, kTable[2].budget_us, &Application::task_control},
-      {kTable[3].name, kTable[3].period, kTable[3].phase, kTable[3].budget_us, &Application::task_fcu_tx},
-      {kTable[4].name, kTable[4].period, kTable[4].phase, kTable[4].budget_us, &Application::task_health},
-      {kTable[5].name, kTable[5].period, kTable[5].phase, kTable[5].budget_us, &Application::task_recorder},
+      {"fcu_rx", 1, 0, 500, &Application::task_fcu_rx},
+      {"vision", 4, 0, 6000, &Application::task_vision},
+      {"control", 4, 1, 300, &Application::task_control},
+      {"fcu_tx", 4, 1, 300, &Application::task_fcu_tx},
+      {"health", 120, 2, 200, &Application::task_health},
+      {"recorder", 12, 3, 1000, &Application::task_recorder},
   }};
   static_assert(rt::feasible(table, kMinorUs), "Kestrel's task table does not fit its minor frame");
   static_assert(rt::major_frame_length(table) == 120);
