@@ -189,7 +189,30 @@ void Frontend::ground_check(std::span<const Eigen::Vector2d> prev, std::span<con
 }
 
 FrontendStatus Frontend::process(const cv::Mat& grey, std::int64_t t_ns, const FrontendContext& ctx,
-                                 FrameMotion& motion_out, MeasurementScan& scan_out, FrontendDebug* debug) {
+                                 FrameMotion& motion_out, MeasurementScan& scan_out, FrontendDebug* debug,
+                                 FeatureObsList* features_out) {
+  // A later stage's density request: as around moving features (densify_radius_px), so that a
+  // target that stops moving keeps its features.
+  if (ctx.keep_density && initialized_ && ctx.keep_density_at.allFinite()) {
+    const Eigen::Vector2d px = cam_.project(ctx.keep_density_at.cast<double>());
+    if (px.allFinite()) tracker_.request_density(px.cast<float>(), static_cast<float>(p_.densify_radius_px));
+  }
+  const FrontendStatus s = process_frame(grey, t_ns, ctx, motion_out, scan_out, debug);
+  if (features_out != nullptr) {
+    features_out->clear();
+    for (std::size_t i = 0; i < nc_ && !features_out->full(); ++i) {
+      FeatureObs o;
+      o.id = tracker_[idx_[i]].id;
+      o.pos = cur_n_[i].cast<float>();
+      o.moving = labels_[i] == MotionLabel::kMoving;
+      features_out->push_back(o);
+    }
+  }
+  return s;
+}
+
+FrontendStatus Frontend::process_frame(const cv::Mat& grey, std::int64_t t_ns, const FrontendContext& ctx,
+                                       FrameMotion& motion_out, MeasurementScan& scan_out, FrontendDebug* debug) {
   motion_out.valid = false;
   motion_out.H.setIdentity();
   motion_out.t_ns = t_ns;
@@ -420,10 +443,5 @@ void Frontend::update_thresholds(std::span<const Eigen::Vector2d> prev, std::spa
   }
 }
 
-void Frontend::request_density(const Eigen::Vector2f& n) {
-  if (!initialized_ || !n.allFinite()) return;
-  const Eigen::Vector2d px = cam_.project(n.cast<double>());
-  if (px.allFinite()) tracker_.request_density(px.cast<float>(), static_cast<float>(p_.densify_radius_px));
-}
 
 }  // namespace kestrel::algo

@@ -33,6 +33,7 @@
 #include "algo/motion_seg/multi_view.h"
 #include "algo/types/types.h"
 #include "rtos_shim/containers/static_vector.h"
+#include "rtos_shim/containers/param_table.h"
 
 namespace kestrel::algo {
 
@@ -129,6 +130,68 @@ struct FrontendParams {
   std::int64_t (*now_ns)() = nullptr;  // optional profiling clock (app-provided)
 };
 
+// The YAML keys of section `frontend` (rtos_shim/containers/param_table.h).
+inline constexpr const char* kMotionSegModeNames[] = {"paper", "parallax", nullptr};
+inline constexpr const char* kMeasurementSourceNames[] = {"clusters", "difference", nullptr};
+
+inline constexpr rt::ParamDef kFrontendParamTable[] = {
+    rt::param<FrontendParams>("features", [](FrontendParams& p) -> auto& { return p.features.target_features; }, 16, kMaxFeatures, "",
+        "KLT features kept alive"),
+    rt::param<FrontendParams>("grid_cols", [](FrontendParams& p) -> auto& { return p.features.grid_cols; }, 1, 64, "",
+        "replenish grid columns (each cell gets an even share)"),
+    rt::param<FrontendParams>("grid_rows", [](FrontendParams& p) -> auto& { return p.features.grid_rows; }, 1, 64, "",
+        "replenish grid rows"),
+    rt::param<FrontendParams>("lk_window", [](FrontendParams& p) -> auto& { return p.features.lk_window; }, 5, 31, "px",
+        "Lucas-Kanade window side, odd"),
+    rt::param<FrontendParams>("pyramid_levels", [](FrontendParams& p) -> auto& { return p.features.pyramid_levels; }, 1, 6, "",
+        "pyramid levels including full resolution"),
+    rt::param<FrontendParams>("fb_threshold_px", [](FrontendParams& p) -> auto& { return p.features.fb_threshold_px; }, 0.05, 10, "px",
+        "forward-backward error limit"),
+    rt::param<FrontendParams>("fb_gate_px", [](FrontendParams& p) -> auto& { return p.features.fb_gate_px; }, 0, 10, "px",
+        "forward-backward check in full only where a track disagrees with its neighbours' median flow by more than this (others on the finest level); 0: always full"),
+    rt::param<FrontendParams>("refresh_cells", [](FrontendParams& p) -> auto& { return p.features.refresh_cells; }, 0, kMaxGridCells, "",
+        "empty grid cells searched per frame once the feature target is reached; 0: off"),
+    rt::choice<FrontendParams>("classifier", [](FrontendParams& p) -> auto& { return p.seg.mode; }, kMotionSegModeNames,
+        "paper (homography and epipolar tests) | parallax (plane + parallax: keeps targets moving along epipolar lines)"),
+    rt::param<FrontendParams>("eta1_sigmas", [](FrontendParams& p) -> auto& { return p.eta1_sigmas; }, 1, 20, "",
+        "the paper's eta1 (homography transfer threshold) = max(eta1_min_px, this x sigma_r), sigma_r the frame's residual noise of the homography's inliers"),
+    rt::param<FrontendParams>("eta1_min_px", [](FrontendParams& p) -> auto& { return p.eta1_min_px; }, 0.05, 20, "px",
+        "floor of eta1"),
+    rt::param<FrontendParams>("eta2_px", [](FrontendParams& p) -> auto& { return p.eta2_px; }, 0.1, 50, "px",
+        "the paper's eta2 (epipolar Sampson threshold)"),
+    rt::param<FrontendParams>("noise_min_px", [](FrontendParams& p) -> auto& { return p.noise_min_px; }, 0.01, 10, "px",
+        "floor of the parallax test's per-point noise (sigma_r / sqrt 2)"),
+    rt::param<FrontendParams>("homography_threshold_px", [](FrontendParams& p) -> auto& { return p.homography_threshold_px; }, 0.1, 50, "px",
+        "RANSAC inlier threshold of the frame homography"),
+    rt::param<FrontendParams>("max_structure_height_m", [](FrontendParams& p) -> auto& { return p.seg.max_structure_height_m; }, 0, 500, "m",
+        "parallax: tallest static structure expected"),
+    rt::choice<FrontendParams>("measurements", [](FrontendParams& p) -> auto& { return p.source; }, kMeasurementSourceNames,
+        "clusters (of moving features) | difference (homography-compensated image differencing)"),
+    rt::param<FrontendParams>("cluster_radius_px", [](FrontendParams& p) -> auto& { return p.cluster_radius_px; }, 1, 500, "px",
+        "link distance between moving features of one target"),
+    rt::param<FrontendParams>("cluster_far_px", [](FrontendParams& p) -> auto& { return p.cluster_far_px; }, 0, 500, "px",
+        "moving features up to this far apart join one target when their compensated flows agree within cluster_flow_tol_px; 0: off"),
+    rt::param<FrontendParams>("cluster_flow_tol_px", [](FrontendParams& p) -> auto& { return p.cluster_flow_tol_px; }, 0.01, 50, "px",
+        "... that agreement, per frame"),
+    rt::param<FrontendParams>("cluster_box_weight", [](FrontendParams& p) -> auto& { return p.cluster_box_weight; }, 0, 1, "",
+        "a measurement's position: 0 its features' centroid (the paper), 1 the midpoint of their extent"),
+    rt::param<FrontendParams>("min_cluster_size", [](FrontendParams& p) -> auto& { return p.min_cluster_size; }, 1, 1000, "",
+        "moving features a measurement needs"),
+    rt::param<FrontendParams>("use_essential", [](FrontendParams& p) -> auto& { return p.use_essential; },
+        "estimate the essential matrix (the paper's epipolar test; the parallax classifier's rotation)"),
+    rt::param<FrontendParams>("multi_view", [](FrontendParams& p) -> auto& { return p.multi_view; },
+        "parallax: accumulate each feature's parallax over frames (slow movers along epipolar lines)"),
+    rt::param<FrontendParams>("multi_view_sigmas", [](FrontendParams& p) -> auto& { return p.multi_view_params.moving_sigmas; }, 0.5, 20, "",
+        "multi_view: accumulated distance beyond the static interval, in sigmas, that makes a feature moving"),
+    rt::param<FrontendParams>("ground_check", [](FrontendParams& p) -> auto& { return p.ground_check; },
+        "check the homography against the one attitude, height and velocity predict"),
+    rt::param<FrontendParams>("ground_check_px", [](FrontendParams& p) -> auto& { return p.ground_check_px; }, 0.1, 100, "px",
+        "ground_check: agreement threshold"),
+    rt::param<FrontendParams>("ground_check_min_agree", [](FrontendParams& p) -> auto& { return p.ground_check_min_agree; }, 0, 1, "",
+        "ground_check: fraction of the homography's inliers the prediction must explain"),
+};
+
+
 // What the vehicle knows at frame k; every field has a validity flag (invalid or non-finite
 // fields are ignored).
 struct FrontendContext {
@@ -136,7 +199,14 @@ struct FrontendContext {
   HeightSample height{};                     // camera height above ground
   Eigen::Vector3f velocity_ned_mps = Eigen::Vector3f::Zero();
   bool velocity_valid = false;
+  // A later stage asks the feature tracker to keep features dense around this point
+  // (normalized) from this frame on (the stationary check, around a target that stops).
+  Eigen::Vector2f keep_density_at = Eigen::Vector2f::Zero();
+  bool keep_density = false;
 };
+
+// The frame's tracked features with their labels (Frontend::process output).
+using FeatureObsList = rt::StaticVector<FeatureObs, kMaxFeatures>;
 
 struct FrontendTimings {
   std::int64_t track_ns = 0, undistort_ns = 0, homography_ns = 0, essential_ns = 0, classify_ns = 0,
@@ -182,12 +252,11 @@ class Frontend {
   Frontend& operator=(const Frontend&) = delete;
 
   FrontendStatus init(const FrontendParams& p, const CameraModel& cam);
+  // features_out (optional): the frame's tracked features with their labels.
   FrontendStatus process(const cv::Mat& grey, std::int64_t t_ns, const FrontendContext& ctx, FrameMotion& motion_out,
-                         MeasurementScan& scan_out, FrontendDebug* debug = nullptr);
+                         MeasurementScan& scan_out, FrontendDebug* debug = nullptr,
+                         FeatureObsList* features_out = nullptr);
   void reset();  // forget the previous frame (e.g. after a camera gap)
-  // Keep the feature density up around `n` (normalized) for the next frames, as around moving
-  // features (densify_radius_px): a target that stops moving keeps its features.
-  void request_density(const Eigen::Vector2f& n);
 
   const FeatureTracker& tracker() const { return tracker_; }
   const FrontendTimings& timings() const { return timings_; }
@@ -203,6 +272,8 @@ class Frontend {
 
  private:
   std::int64_t now() const { return p_.now_ns ? p_.now_ns() : 0; }
+  FrontendStatus process_frame(const cv::Mat& grey, std::int64_t t_ns, const FrontendContext& ctx,
+                               FrameMotion& motion_out, MeasurementScan& scan_out, FrontendDebug* debug);
   FrontendStatus finish(FrontendStatus s, FrameMotion& m, MeasurementScan& scan, FrontendDebug* dbg, std::int64_t t0);
   bool attitude_rotation(const Attitude& a, Eigen::Matrix3d& R_prev_to_cur) const;
   void update_thresholds(std::span<const Eigen::Vector2d> prev, std::span<const Eigen::Vector2d> cur, FrontendDebug* debug);

@@ -22,17 +22,11 @@
 #include <Eigen/Core>
 
 #include "algo/types/types.h"
+#include "rtos_shim/containers/param_table.h"
 
 namespace kestrel::algo {
 
 constexpr std::size_t kStationaryMembers = 64;
-
-// One tracked feature of the current frame as the check sees it.
-struct FeatureObs {
-  std::uint32_t id = 0;
-  Eigen::Vector2f pos = Eigen::Vector2f::Zero();  // normalized, current frame
-  bool moving = false;                            // labelled moving this frame
-};
 
 enum class StationaryStatus : std::uint8_t {
   kOff = 0,    // disabled
@@ -61,6 +55,24 @@ struct StationaryParams {
   // normalized units per second; 3 m/s at 21 m is about 0.1-0.16).
   float max_speed = 0.09f;
   float max_hold_s = 30.0f;    // longest hold of one stop
+};
+
+// The YAML keys of section `stationary` (rtos_shim/containers/param_table.h).
+inline constexpr rt::ParamDef kStationaryParamTable[] = {
+    rt::param<StationaryParams>("enabled", [](StationaryParams& p) -> auto& { return p.enabled; },
+        "hold a followed target that stops where its own KLT features (noted while it moved) still are"),
+    rt::param<StationaryParams>("min_gap_s", [](StationaryParams& p) -> auto& { return p.min_gap_s; }, 0.01, 10, "s",
+        "no measurement this long before the first decision"),
+    rt::param<StationaryParams>("min_members", [](StationaryParams& p) -> auto& { return p.min_members; }, 1, static_cast<double>(kStationaryMembers), "",
+        "noted features still tracked that a hold needs"),
+    rt::param<StationaryParams>("alive_frac", [](StationaryParams& p) -> auto& { return p.alive_frac; }, 0.01, 1, "",
+        "part of the noted features still tracked"),
+    rt::param<StationaryParams>("box_margin", [](StationaryParams& p) -> auto& { return p.box_margin; }, 0, 10, "",
+        "features within the track box grown by this part of its size"),
+    rt::param<StationaryParams>("max_speed", [](StationaryParams& p) -> auto& { return p.max_speed; }, 1e-3, 100, "1/s",
+        "not held if last measured faster than this, normalized units per second (a stopping target slows first)"),
+    rt::param<StationaryParams>("max_hold_s", [](StationaryParams& p) -> auto& { return p.max_hold_s; }, 0.1, 3600, "s",
+        "longest hold of one stop"),
 };
 
 struct StationaryResult {

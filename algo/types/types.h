@@ -90,4 +90,12 @@ struct HeightSample {
   bool valid = false;
 };
 
+// One tracked feature of the current frame, as the front end outputs it (Frontend::process)
+// for the stages after the tracker (the stationary-target check).
+struct FeatureObs {
+  std::uint32_t id = 0;
+  Eigen::Vector2f pos = Eigen::Vector2f::Zero();  // normalized, current frame
+  bool moving = false;                            // labelled moving this frame
+};
+
 }  // namespace kestrel::algo

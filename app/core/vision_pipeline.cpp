@@ -46,6 +46,7 @@ void VisionPipeline::reset() {
   frontend_.reset();
   tracker_.reset();
   stationary_.reset();
+  density_ = false;
   target_.reset();
   out_ = VisionOutput{};
   last_scan_t_ns_ = 0;
@@ -59,7 +60,13 @@ const VisionOutput& VisionPipeline::process(const cv::Mat& grey, std::int64_t t_
     return out_;
   }
   const std::int64_t t0 = now_ns ? now_ns() : 0;
-  out_.frontend_status = frontend_.process(grey, t_ns, ctx, out_.motion, out_.scan, debug);
+  algo::FrontendContext fctx = ctx;
+  fctx.keep_density = density_;
+  fctx.keep_density_at = density_at_;
+  density_ = false;
+  features_.clear();
+  out_.frontend_status =
+      frontend_.process(grey, t_ns, fctx, out_.motion, out_.scan, debug, stationary_.enabled() ? &features_ : nullptr);
   const std::int64_t t1 = now_ns ? now_ns() : 0;
   std::int64_t target_ns = 0;
   // The tracker needs strictly increasing scan times. A frame rejected for its time (or
@@ -74,27 +81,23 @@ const VisionOutput& VisionPipeline::process(const cv::Mat& grey, std::int64_t t_
     out_.tracker_status = tracker_.step(out_.scan, out_.motion, out_.tracks, dm);
     last_scan_t_ns_ = t_ns;
     // The followed track (last frame's selection): a stopped target is held where it stands.
-    std::size_t n = 0;
-    // (Disabled, the check returns kOff at once: the features are not copied.)
-    for (std::size_t i = 0; stationary_.enabled() && i < frontend_.correspondences() && n < obs_.size(); ++i) {
-      const auto& f = frontend_.tracker()[frontend_.correspondence_index(i)];
-      obs_[n].id = f.id;
-      obs_[n].pos = frontend_.correspondence_pos(i).cast<float>();
-      obs_[n].moving = frontend_.label(i) == algo::MotionLabel::kMoving;
-      ++n;
-    }
+    // (Disabled, the check returns kOff at once: the front end does not list its features.)
     const bool labelled = out_.frontend_status == algo::FrontendStatus::kOk;
-    out_.stationary = stationary_.step(std::span<const algo::FeatureObs>(obs_.data(), n), labelled, out_.tracks,
-                                       out_.selection.selected_id, t_ns);
+    out_.stationary = stationary_.step(std::span<const algo::FeatureObs>(features_.data(), features_.size()), labelled,
+                                       out_.tracks, out_.selection.selected_id, t_ns);
     if (out_.stationary.status == algo::StationaryStatus::kStopped)
       (void)tracker_.hold_stationary(out_.stationary.id, out_.stationary.pos, out_.tracks);
     // While its check waits or holds, the target keeps the feature density it had while moving
     // (the feature tracker prunes the extra corners of a cell that stops being boosted, and a
-    // stopped car loses most of its noted features within a few frames). Around a target that
-    // went under trees the extra corners can make clusters of canopy parallax.
+    // stopped car loses most of its noted features within a few frames): a request for the
+    // next frame. Around a target that went under trees the extra corners can make clusters of
+    // canopy parallax.
     if (out_.stationary.status == algo::StationaryStatus::kWaiting || out_.stationary.status == algo::StationaryStatus::kStopped)
       for (const auto& t : out_.tracks.tracks)
-        if (t.id == out_.stationary.id) frontend_.request_density(t.pos);
+        if (t.id == out_.stationary.id) {
+          density_at_ = t.pos;
+          density_ = true;
+        }
   }
   const std::int64_t t2 = now_ns ? now_ns() : 0;
   const algo::SelectCommand sel_cmd = target_.after_step(grey, tracker_, out_.tracks, cmd, out_.tracks.t_ns);

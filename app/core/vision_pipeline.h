@@ -75,7 +75,10 @@ class VisionPipeline {
   algo::Frontend frontend_;
   algo::mtt::Tracker tracker_;
   algo::StationaryCheck stationary_;
-  std::array<algo::FeatureObs, algo::kMaxFeatures> obs_{};  // the check's view of the front end's features
+  algo::FeatureObsList features_;  // the front end's features of this frame (for the check)
+  // The check's density request for the next frame (the front end's input).
+  Eigen::Vector2f density_at_ = Eigen::Vector2f::Zero();
+  bool density_ = false;
   algo::TrackSelector selector_;
   algo::target::DesignatedTarget target_;
   VisionOutput out_;
