@@ -3,4 +3,4 @@
 kestrel_add_module(kestrel_algo_control LAYER algo
   SOURCES virtual_frame.cpp position_controller.cpp heading_controller.cpp height_controller.cpp
           view_limit.cpp follow_controller.cpp
-  DEPS kestrel_algo_types Eigen3::Eigen)
+  DEPS kestrel_rt_containers kestrel_algo_types Eigen3::Eigen)

@@ -1,14 +1,16 @@
 // Gains, limits and timeouts of the target-following controller (eqs. 15-19 and the height
 // PID), with their documented defaults and ranges. All SI units; rates in 1/s or rad/s.
 //
-// Stable range of k1, k2 (eq. 15). Theorem 2 needs only k1 > 0, k2 > 0: with
-// eps_ddot^v = -lambda a^v the error e = eps^v - eps_d obeys e'' + (k1+k2) e' + k1 k2 e = 0, poles
-// -k1, -k2. The DOCUMENTED range, verified by the closed-loop test (point mass with a 0.1 s
-// acceleration lag and tilt, 30 Hz, saturations on) is k1, k2 in [0.8, 3.0] 1/s:
-//   lower bound 0.8: settle to 1 % of |eps_d| + 0.01 within 10 s from |e| <= 0.6;
-//   upper bound 3.0: stays well below the autopilot's acceleration bandwidth (~10 rad/s) and
-//   the Nyquist rate of a 30 Hz loop, and keeps the eps_dot noise gain (k1+k2)/lambda bounded.
-// Outside it the law is still stable in theory but untested (slow, or noise/lag-limited).
+// kFollowParamTable (end of this file) is the one list of the YAML keys (section `control`)
+// with their ranges and units; the struct initialisers are the defaults.
+//
+// Range of k1, k2 (eq. 15). Theorem 2 needs only k1 > 0, k2 > 0: with eps_ddot^v = -lambda a^v
+// the error e = eps^v - eps_d obeys e'' + (k1+k2) e' + k1 k2 e = 0, poles -k1, -k2. The table
+// accepts the range the closed-loop test verifies (point mass with a 0.1 s acceleration lag and
+// tilt, 30 Hz, saturations on), 0.8 .. 3.0 1/s: at 0.8 it settles to 1 % of |eps_d| + 0.01
+// within 10 s from |e| <= 0.6; 3.0 stays well below the autopilot's acceleration bandwidth
+// (~10 rad/s) and the Nyquist rate of a 30 Hz loop, and keeps the eps_dot noise gain
+// (k1+k2)/lambda bounded.
 #pragma once
 #include <cstdint>
 
@@ -16,6 +18,7 @@
 
 #include "algo/control/view_limit.h"
 #include "algo/control/virtual_frame.h"
+#include "rtos_shim/containers/param_table.h"
 
 namespace kestrel::algo {
 
@@ -35,8 +38,8 @@ enum class LosRateSource : std::uint8_t {
 };
 
 struct PositionParams {
-  float k1 = 1.5f;  // 1/s, eq. (15); documented range [0.8, 3.0]
-  float k2 = 1.5f;  // 1/s, eq. (15); documented range [0.8, 3.0]
+  float k1 = 1.5f;  // 1/s, eq. (15)
+  float k2 = 1.5f;  // 1/s, eq. (15)
   // Desired virtual line of sight eps_d^v (x, y). Default (0, -1): the target at the image
   // centre for the default 45-deg mount in level flight, i.e. one height ahead of the vehicle
   // (virtual y points backwards for a forward-looking camera; see eps_d_for_image_point()).
@@ -206,5 +209,98 @@ struct FollowParams {
 
 // eps_d^v that puts the target at the normalized image point eps_c in level flight.
 Eigen::Vector2f eps_d_for_image_point(const Eigen::Matrix3f& mount_r_cb, const Eigen::Vector2f& eps_c);
+
+
+// The YAML keys of section `control` (see the top of this file; app/core/app_config.cpp reads
+// them, `kestrel --print-config` writes them).
+inline constexpr const char* kOutputModeNames[] = {"acceleration", "velocity", nullptr};
+inline constexpr const char* kLosRateNames[] = {"track", "finite_diff", nullptr};
+inline constexpr const char* kFdFilterNames[] = {"lowpass", "alpha_beta", nullptr};
+inline constexpr const char* kFdSeedNames[] = {"difference", "track", "vehicle", "measurement", nullptr};
+
+inline constexpr rt::ParamDef kFollowParamTable[] = {
+    rt::choice<FollowParams>("output", [](FollowParams& p) -> auto& { return p.output; }, kOutputModeNames,
+        "setpoint kind: acceleration (SET_POSITION_TARGET_LOCAL_NED type_mask 3135) | velocity (1479)"),
+    rt::choice<FollowParams>("los_rate", [](FollowParams& p) -> auto& { return p.position.rate_source; }, kLosRateNames,
+        "line-of-sight rate in eq. (14): track (the tracker's velocity, as the paper) | finite_diff (the target-velocity observer on the relative position)"),
+    rt::param<FollowParams>("k1", [](FollowParams& p) -> auto& { return p.position.k1; }, 0.8, 3.0, "1/s",
+        "eq. (15) gain (the range the closed-loop test verifies)"),
+    rt::param<FollowParams>("k2", [](FollowParams& p) -> auto& { return p.position.k2; }, 0.8, 3.0, "1/s",
+        "eq. (15) gain"),
+    rt::param<FollowParams>("eps_d", [](FollowParams& p) -> auto& { return p.position.eps_d_v; }, -5, 5, "",
+        "desired line of sight [x, y] in the virtual image plane ([0, -1]: the target one height ahead)"),
+    rt::param<FollowParams>("accel_max_mps2", [](FollowParams& p) -> auto& { return p.position.accel_max_mps2; }, 0.1, 20, "m/s^2",
+        "horizontal acceleration limit"),
+    rt::param<FollowParams>("vel_max_mps", [](FollowParams& p) -> auto& { return p.position.vel_max_mps; }, 0.1, 30, "m/s",
+        "horizontal velocity limit"),
+    rt::param<FollowParams>("closing_speed_max_mps", [](FollowParams& p) -> auto& { return p.position.closing_speed_max_mps; }, 0.1, 30, "m/s",
+        "limit of the closing-speed demand h k1 k2/(k1+k2) |eps - eps_d| (no overshoot when saturated)"),
+    rt::param<FollowParams>("keep_in_view", [](FollowParams& p) -> auto& { return p.view.keep_in_view; },
+        "scale the acceleration down so that the tilt it takes keeps the target below the image's top edge minus view_margin (algo/control/view_limit.h)"),
+    rt::param<FollowParams>("view_margin", [](FollowParams& p) -> auto& { return p.view.margin; }, 0, 0.5, "",
+        "keep_in_view: margin below the top edge, normalized image units"),
+    rt::param<FollowParams>("eps_d_rotation_ff", [](FollowParams& p) -> auto& { return p.position.eps_d_rotation_ff; }, 0, 1, "",
+        "feedforward of the desired line of sight turning with the vehicle's yaw (0: eq. (15) as printed, 1: exact)"),
+    rt::param<FollowParams>("fd_tau_s", [](FollowParams& p) -> auto& { return p.position.fd_tau_s; }, 0.01, 5, "s",
+        "finite_diff: low-pass time constant of the target-velocity estimate the heading law uses (and the lowpass observer)"),
+    rt::choice<FollowParams>("fd_seed", [](FollowParams& p) -> auto& { return p.position.fd_seed; }, kFdSeedNames,
+        "finite_diff: the observer's start: difference (first one-frame difference) | track (the tracker's velocity) | vehicle (zero relative velocity) | measurement (the measurement's own flow velocity, else track)"),
+    rt::param<FollowParams>("fd_hold_coasting", [](FollowParams& p) -> auto& { return p.position.fd_hold_coasting; },
+        "finite_diff: hold the estimate while the followed track coasts (a prediction is not a measurement)"),
+    rt::choice<FollowParams>("fd_filter", [](FollowParams& p) -> auto& { return p.position.fd_filter; }, kFdFilterNames,
+        "finite_diff: the observer: lowpass (first-order low-pass of the one-frame difference) | alpha_beta (second-order filter of the relative position)"),
+    rt::param<FollowParams>("fd_omega_rps", [](FollowParams& p) -> auto& { return p.position.fd_omega_rps; }, 0.1, 20, "rad/s",
+        "alpha_beta: natural frequency (a target accelerating at a lags by 2 zeta a / omega)"),
+    rt::param<FollowParams>("fd_zeta", [](FollowParams& p) -> auto& { return p.position.fd_zeta; }, 0.1, 3, "",
+        "alpha_beta: damping"),
+    rt::param<FollowParams>("fd_filter_position", [](FollowParams& p) -> auto& { return p.position.fd_filter_position; },
+        "alpha_beta: the position law uses the filtered relative position as eps^v"),
+    rt::param<FollowParams>("fd_meas_vel_tau_s", [](FollowParams& p) -> auto& { return p.position.fd_meas_vel_tau_s; }, 0, 10, "s",
+        "finite_diff: the measurement's own velocity (its features' mean compensated flow) corrects the observer by dt / (tau + dt) per frame; 0: off"),
+    rt::param<FollowParams>("height_min_m", [](FollowParams& p) -> auto& { return p.position.height_min_m; }, 0.1, 100, "m",
+        "below this height the position law holds"),
+    rt::param<FollowParams>("height_sp_m", [](FollowParams& p) -> auto& { return p.height.height_sp_m; }, 0.5, 120, "m",
+        "height hold above ground (rangefinder)"),
+    rt::param<FollowParams>("range_max_m", [](FollowParams& p) -> auto& { return p.height.range_max_m; }, 1, 500, "m",
+        "rangefinder readings beyond this are invalid"),
+    rt::param<FollowParams>("range_tilt_compensate", [](FollowParams& p) -> auto& { return p.height.tilt_compensate; },
+        "the rangefinder reports the slant range along body z (DISTANCE_SENSOR, TFmini): multiply by cos(roll) cos(pitch)"),
+    rt::param<FollowParams>("yaw_rate_max_rps", [](FollowParams& p) -> auto& { return p.heading.yaw_rate_max_rps; }, 0.05, 6, "rad/s",
+        "yaw-rate limit (also the slew rate of the yaw setpoint)"),
+    rt::param<FollowParams>("k_yaw", [](FollowParams& p) -> auto& { return p.heading.k_yaw; }, 0.05, 20, "1/s",
+        "yaw-rate command per rad of heading error (eqs. 16-19)"),
+    rt::param<FollowParams>("yaw_los_weight", [](FollowParams& p) -> auto& { return p.heading.los_weight; }, 0, 1, "",
+        "weight of the bearing to the target in the desired yaw beyond yaw_los_deadband_rad (0: the target's course, eqs. 16-19)"),
+    rt::param<FollowParams>("yaw_los_deadband_rad", [](FollowParams& p) -> auto& { return p.heading.los_deadband_rad; }, 0, 3.14, "rad",
+        "yaw_los_weight: bearing offsets inside this do not count"),
+    rt::param<FollowParams>("yaw_hold_coasting", [](FollowParams& p) -> auto& { return p.heading.hold_coasting; },
+        "hold the heading (yaw rate 0) while the followed target coasts"),
+    rt::param<FollowParams>("heading_speed_on_mps", [](FollowParams& p) -> auto& { return p.heading.speed_on_mps; }, 0, 20, "m/s",
+        "align the heading with the target's course above this ground speed"),
+    rt::param<FollowParams>("heading_speed_off_mps", [](FollowParams& p) -> auto& { return p.heading.speed_off_mps; }, 0, 20, "m/s",
+        "... and hold the last desired yaw below this (hysteresis)"),
+    rt::param<FollowParams>("acquire_timeout_s", [](FollowParams& p) -> auto& { return p.acquire_timeout_s; }, 0.1, 3600, "s",
+        "acquire without a target this long: hold"),
+    rt::param<FollowParams>("lost_timeout_s", [](FollowParams& p) -> auto& { return p.lost_timeout_s; }, 0.1, 3600, "s",
+        "lost this long: hold"),
+    rt::param<FollowParams>("coast_s", [](FollowParams& p) -> auto& { return p.coast_s; }, 0, 5, "s",
+        "keep following a coasting (predicted, unmeasured) target this long before lost"),
+    rt::param<FollowParams>("lost_continue_s", [](FollowParams& p) -> auto& { return p.lost_continue_s; }, 0, 30, "s",
+        "after a target loss (target faults only) fly on at its last ground velocity this long, then hold; 0: hold at once"),
+    rt::param<FollowParams>("lost_continue_after_s", [](FollowParams& p) -> auto& { return p.lost_continue_after_s; }, 0, 60, "s",
+        "... only after following the same target this long"),
+    rt::param<FollowParams>("lost_continue_decay_s", [](FollowParams& p) -> auto& { return p.lost_continue_decay_s; }, 0, 60, "s",
+        "... the velocity decaying as exp(-t / decay); 0: constant"),
+    rt::param<FollowParams>("lost_continue_tau_s", [](FollowParams& p) -> auto& { return p.lost_continue_tau_s; }, 0, 10, "s",
+        "... the velocity low-passed with this time constant, flown only if the estimate stayed within lost_continue_tol_mps of it that long"),
+    rt::param<FollowParams>("lost_continue_tol_mps", [](FollowParams& p) -> auto& { return p.lost_continue_tol_mps; }, 0.01, 20, "m/s",
+        "... that tolerance"),
+    rt::param<FollowParams>("attitude_max_age_s", [](FollowParams& p) -> auto& { return p.attitude_max_age_s; }, 0.01, 5, "s",
+        "older attitude: hold"),
+    rt::param<FollowParams>("height_max_age_s", [](FollowParams& p) -> auto& { return p.height_max_age_s; }, 0.01, 5, "s",
+        "no accepted rangefinder reading this long: hold"),
+    rt::param<FollowParams>("target_max_age_s", [](FollowParams& p) -> auto& { return p.target_max_age_s; }, 0.01, 5, "s",
+        "older track list: hold"),
+};
 
 }  // namespace kestrel::algo

@@ -18,6 +18,7 @@
 #include <cstdint>
 
 #include "algo/types/types.h"
+#include "rtos_shim/containers/param_table.h"
 
 namespace kestrel::algo::mtt {
 
@@ -137,6 +138,58 @@ struct TrackerParams {
 };
 
 // Event counters since construction (never reset by step()).
+// The YAML keys of section `tracker` (rtos_shim/containers/param_table.h).
+inline constexpr const char* kAssociationNames[] = {"gnn", "pda", nullptr};
+inline constexpr const char* kMotionModelNames[] = {"constant_velocity", "constant_acceleration", nullptr};
+
+inline constexpr rt::ParamDef kTrackerParamTable[] = {
+    rt::param<TrackerParams>("window_scans", [](TrackerParams& p) -> auto& { return p.window_scans; }, 2, kMaxWindowScans, "",
+        "N: scans kept for RANSAC initialisation"),
+    rt::param<TrackerParams>("max_tracks", [](TrackerParams& p) -> auto& { return p.max_tracks; }, 1, kMaxBank, "",
+        "M: track bank size"),
+    rt::param<TrackerParams>("process_noise", [](TrackerParams& p) -> auto& { return p.process_noise; }, 1e-6, 100, "1/s^3",
+        "q: spectral density of the white-noise acceleration, normalized image units"),
+    rt::param<TrackerParams>("maneuver_nis_alpha", [](TrackerParams& p) -> auto& { return p.maneuver_nis_alpha; }, 0, 0.999, "",
+        "NIS-adaptive process noise for turning targets: EWMA weight of the past NIS; 0: off"),
+    rt::param<TrackerParams>("maneuver_max_q_scale", [](TrackerParams& p) -> auto& { return p.maneuver_max_q_scale; }, 1, 1e6, "",
+        "... the largest process-noise scale"),
+    rt::param<TrackerParams>("ransac_iterations", [](TrackerParams& p) -> auto& { return p.ransac_iterations; }, 1, 1000, "",
+        "hypotheses per initialisation attempt"),
+    rt::param<TrackerParams>("min_init_score", [](TrackerParams& p) -> auto& { return p.min_init_score; }, 2, kMaxWindowScans, "",
+        "window scans with an inlier a new track needs"),
+    rt::param<TrackerParams>("early_stop_score", [](TrackerParams& p) -> auto& { return p.early_stop_score; }, 2, kMaxWindowScans, "",
+        "RANSAC stops at a hypothesis with this score"),
+    rt::param<TrackerParams>("init_cov_scale", [](TrackerParams& p) -> auto& { return p.init_cov_scale; }, 0.1, 100, "",
+        "a hypothesis' inliers are gated on this times the measurement covariance"),
+    rt::param<TrackerParams>("init_max_chi2_per_dof", [](TrackerParams& p) -> auto& { return p.init_max_chi2_per_dof; }, 0.1, 1000, "",
+        "the final inliers must fit one trajectory with at most this chi2 per degree of freedom"),
+    rt::param<TrackerParams>("max_speed", [](TrackerParams& p) -> auto& { return p.max_speed; }, 1e-3, 100, "1/s",
+        "fastest plausible target, normalized image units per second"),
+    rt::param<TrackerParams>("gate", [](TrackerParams& p) -> auto& { return p.gate; }, 0.5, 1000, "",
+        "chi2(2) association gate"),
+    rt::param<TrackerParams>("partial_var_scale", [](TrackerParams& p) -> auto& { return p.partial_var_scale; }, 0, 1000, "",
+        "a measurement narrower than its track's extent is partial: this times the missing width^2 (height^2) is added to its variance; 0: off"),
+    rt::param<TrackerParams>("extent_shrink_alpha", [](TrackerParams& p) -> auto& { return p.extent_shrink_alpha; }, 1e-4, 1, "",
+        "the track extent shrinks towards a smaller box by this per update"),
+    rt::param<TrackerParams>("birth_meas_vel_var", [](TrackerParams& p) -> auto& { return p.birth_meas_vel_var; }, 0, 1, "1/s^2",
+        "a new track's velocity is updated with its measurement's own (the features' mean flow) at this variance; 0: off"),
+    rt::param<TrackerParams>("track_timeout_s", [](TrackerParams& p) -> auto& { return p.track_timeout_s; }, 0.05, 60, "s",
+        "a track without a measurement this long is removed"),
+    rt::param<TrackerParams>("good_inlier_ratio", [](TrackerParams& p) -> auto& { return p.good_inlier_ratio; }, 0, 1, "",
+        "window scans with an inlier per scan alive for a good track"),
+    rt::param<TrackerParams>("keep_inlier_ratio", [](TrackerParams& p) -> auto& { return p.keep_inlier_ratio; }, 0, 1, "",
+        "an ID'd track stays good above this ratio"),
+    rt::param<TrackerParams>("good_min_age_s", [](TrackerParams& p) -> auto& { return p.good_min_age_s; }, 0, 60, "s",
+        "a track is good only after this lifetime"),
+    rt::param<TrackerParams>("good_max_coast_s", [](TrackerParams& p) -> auto& { return p.good_max_coast_s; }, 0, 60, "s",
+        "a track without a measurement for longer is not good"),
+    rt::choice<TrackerParams>("association", [](TrackerParams& p) -> auto& { return p.association; }, kAssociationNames,
+        "gnn (optimal gated assignment) | pda (probabilistic data association)"),
+    rt::choice<TrackerParams>("model", [](TrackerParams& p) -> auto& { return p.model; }, kMotionModelNames,
+        "constant_velocity | constant_acceleration"),
+};
+
+
 struct TrackerStats {
   std::uint64_t scans = 0;                 // accepted scans
   std::uint64_t time_not_increasing = 0;   // rejected scans

@@ -23,6 +23,7 @@
 
 #include "algo/select/appearance.h"
 #include "algo/types/types.h"
+#include "rtos_shim/containers/param_table.h"
 
 namespace kestrel::algo {
 
@@ -85,6 +86,24 @@ struct SelectParams {
   int profile_init_frames = 5;   // steps averaged before the profile is usable
   float profile_min_score = 0.6f;// blend only while the locked box matches at least this
   AppearanceParams appearance;
+};
+
+// The YAML keys of section `selection` (rtos_shim/containers/param_table.h).
+inline constexpr const char* kSelectPolicyNames[] = {"center", "user", nullptr};
+
+inline constexpr rt::ParamDef kSelectParamTable[] = {
+    rt::choice<SelectParams>("policy", [](SelectParams& p) -> auto& { return p.policy; }, kSelectPolicyNames,
+        "center (the track closest to the image centre) | user (the ID a ground command names, MAV_CMD_USER_3)"),
+    rt::param<SelectParams>("reid", [](SelectParams& p) -> auto& { return p.reid_enabled; },
+        "re-acquire a lost target by its colour profile"),
+    rt::param<SelectParams>("confirm_frames", [](SelectParams& p) -> auto& { return p.confirm_frames; }, 1, 100, "",
+        "steps a new candidate must be the best before it is locked"),
+    rt::param<SelectParams>("reid_min_score", [](SelectParams& p) -> auto& { return p.reid_min_score; }, 0, 1, "",
+        "Bhattacharyya coefficient needed to re-acquire"),
+    rt::param<SelectParams>("reid_timeout_s", [](SelectParams& p) -> auto& { return p.reid_timeout_s; }, 0.1, 3600, "s",
+        "lost longer: forget the profile"),
+    rt::param<SelectParams>("coast_max_s", [](SelectParams& p) -> auto& { return p.coast_max_s; }, 0, 10, "s",
+        "keep the lock on a coasting track (same ID) while its last measurement is this recent"),
 };
 
 struct Selection {

@@ -27,6 +27,7 @@
 #include "algo/select/track_selector.h"
 #include "algo/target/target_model.h"
 #include "algo/types/types.h"
+#include "rtos_shim/containers/param_table.h"
 
 namespace kestrel::algo::target {
 
@@ -53,6 +54,24 @@ struct TargetParams {
   // it by max_size_ratio at most (either way; twice that while lost), so it cannot run away.
   float max_size_ratio = 1.4f;
   float size_alpha = 0.1f;
+};
+
+// The YAML keys of section `target` (rtos_shim/containers/param_table.h).
+inline constexpr rt::ParamDef kTargetParamTable[] = {
+    rt::param<TargetParams>("enabled", [](TargetParams& p) -> auto& { return p.enabled; },
+        "the designated target (a ground-station box or point) gets an appearance model: a template matched by normalized cross-correlation where its track predicts it"),
+    rt::param<TargetParams>("min_score", [](TargetParams& p) -> auto& { return p.min_score; }, -0.99, 0.99, "",
+        "NCC that keeps the target"),
+    rt::param<TargetParams>("reacquire_score", [](TargetParams& p) -> auto& { return p.reacquire_score; }, -0.99, 0.99, "",
+        "NCC that re-finds it once lost"),
+    rt::param<TargetParams>("template_px", [](TargetParams& p) -> auto& { return p.model.template_px; }, 4, static_cast<double>(kTemplateMaxPx), "px",
+        "template longer side at the model scale (cost grows with its square)"),
+    rt::param<TargetParams>("learn_rate", [](TargetParams& p) -> auto& { return p.model.learn_rate; }, 0, 1, "",
+        "template blending weight per frame while it matches"),
+    rt::param<TargetParams>("sigma_px", [](TargetParams& p) -> auto& { return p.sigma_px; }, 0.01, 100, "px",
+        "measurement standard deviation of a perfect match"),
+    rt::param<TargetParams>("lost_timeout_s", [](TargetParams& p) -> auto& { return p.lost_timeout_s; }, 0, 3600, "s",
+        "lost this long: the designation ends"),
 };
 
 enum class TargetState : std::uint8_t { kIdle = 0, kTracking, kLost };

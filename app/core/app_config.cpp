@@ -1,6 +1,9 @@
 #include "app/core/app_config.h"
 
 #include <algorithm>
+#include <charconv>
+#include <cstdio>
+#include <iterator>
 #include <cmath>
 #include <cstdlib>
 #include <set>
@@ -16,133 +19,204 @@ namespace {
 
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
 
-// One mapping of the YAML file: typed getters that record which keys were read, range checks,
-// and an unknown-key report at the end.
-class Section {
- public:
-  Section(const cv::FileNode& n, std::string name, std::vector<std::string>& errors)
-      : n_(n), name_(std::move(name)), errors_(errors) {
-    if (!n_.empty() && !n_.isMap()) err("", "must be a mapping of keys");
-  }
-  bool present() const { return !n_.empty() && n_.isMap(); }
+// --- The tables of the sections Kestrel's application owns (algo modules keep theirs beside
+// their parameter structs: kFollowParamTable, kTrackerParamTable, ...). ---
+constexpr const char* kCameraSourceNames[] = {"v4l2", "y4m", nullptr};
+constexpr const char* kPixelFormatNames[] = {"GREY", "YUYV", "NV12", nullptr};
+constexpr const char* kStopModeNames[] = {"none", "loiter", "position", "altitude", nullptr};
+constexpr const char* kRangefinderNames[] = {"fcu", "tfmini", nullptr};
 
-  template <typename T>
-  void num(const char* key, T& v, double lo, double hi) {
-    const cv::FileNode k = node(key);
-    if (k.empty()) return;
-    if (!k.isReal() && !k.isInt()) return err(key, "must be a number");
-    const double d = static_cast<double>(k);
-    if (!std::isfinite(d) || d < lo || d > hi) {
-      return err(key, std::to_string(d) + " is outside " + std::to_string(lo) + " .. " + std::to_string(hi));
-    }
-    if constexpr (std::is_integral_v<T>) {
-      if (d != std::floor(d)) return err(key, "must be an integer");
-    }
-    v = static_cast<T>(d);
-  }
-  void flag(const char* key, bool& v) {
-    const cv::FileNode k = node(key);
-    if (k.empty()) return;
-    if (k.isInt()) {
-      const int i = static_cast<int>(k);
-      if (i == 0 || i == 1) {
-        v = i == 1;
-        return;
-      }
-    } else if (k.isString()) {
-      const std::string s = static_cast<std::string>(k);
-      if (s == "true" || s == "yes" || s == "on") { v = true; return; }
-      if (s == "false" || s == "no" || s == "off") { v = false; return; }
-    }
-    err(key, "must be true or false");
-  }
-  void text(const char* key, std::string& v) {
-    const cv::FileNode k = node(key);
-    if (k.empty()) return;
-    if (!k.isString()) return err(key, "must be a string");
-    v = static_cast<std::string>(k);
-  }
-  // One of `choices`; returns the index or -1 (key absent or invalid).
-  int choice(const char* key, std::initializer_list<const char*> choices) {
-    const cv::FileNode k = node(key);
-    if (k.empty()) return -1;
-    std::string s = k.isString() ? static_cast<std::string>(k) : std::string();
-    int i = 0;
-    std::string all;
-    for (const char* c : choices) {
-      if (s == c) return i;
-      all += (i ? " | " : "") + std::string(c);
-      ++i;
-    }
-    err(key, "'" + s + "' is not one of " + all);
-    return -1;
-  }
-  void vec2(const char* key, Eigen::Vector2f& v, double lo, double hi) {
-    const cv::FileNode k = node(key);
-    if (k.empty()) return;
-    if (!k.isSeq() || k.size() != 2) return err(key, "must be a list of two numbers [x, y]");
-    Eigen::Vector2f out;
-    for (int i = 0; i < 2; ++i) {
-      const cv::FileNode e = k[i];
-      if (!e.isReal() && !e.isInt()) return err(key, "must be a list of two numbers [x, y]");
-      const double d = static_cast<double>(e);
-      if (!std::isfinite(d) || d < lo || d > hi) return err(key, "element outside " + std::to_string(lo) + " .. " + std::to_string(hi));
-      out[i] = static_cast<float>(d);
-    }
-    v = out;
-  }
-  // A list of integers in lo..hi (at most max_n).
-  void ints(const char* key, std::vector<int>& v, int lo, int hi, std::size_t max_n) {
-    const cv::FileNode k = node(key);
-    if (k.empty()) return;
-    if (!k.isSeq() || k.size() > max_n) return err(key, "must be a list of at most " + std::to_string(max_n) + " integers");
-    std::vector<int> out;
-    for (std::size_t i = 0; i < k.size(); ++i) {
-      const cv::FileNode e = k[static_cast<int>(i)];
-      const double d = e.isInt() || e.isReal() ? static_cast<double>(e) : std::nan("");
-      if (!std::isfinite(d) || d != std::floor(d) || d < lo || d > hi) {
-        return err(key, "elements must be integers in " + std::to_string(lo) + " .. " + std::to_string(hi));
-      }
-      out.push_back(static_cast<int>(d));
-    }
-    v = out;
-  }
-  void error(const char* key, const std::string& what) { err(key, what); }
-  void finish() {
-    if (!present()) return;
-    std::set<std::string> seen;
-    for (auto it = n_.begin(); it != n_.end(); ++it) {
-      const std::string k = (*it).name();
-      if (!used_.count(k)) err(k.c_str(), "unknown key");
-      // cv::FileStorage keeps both entries and a lookup returns one of them: name it.
-      if (!seen.insert(k).second) err(k.c_str(), "given more than once");
-    }
-  }
-
- private:
-  cv::FileNode node(const char* key) {
-    used_.insert(key);
-    return present() ? n_[key] : cv::FileNode();
-  }
-  void err(const char* key, const std::string& what) {
-    errors_.push_back(name_ + (key[0] ? std::string(".") + key : std::string()) + ": " + what);
-  }
-  cv::FileNode n_;
-  std::string name_;
-  std::vector<std::string>& errors_;
-  std::set<std::string> used_;
+constexpr rt::ParamDef kCameraTable[] = {
+    rt::choice<CameraConfig>("source", [](CameraConfig& c) -> auto& { return c.source; }, kCameraSourceNames,
+        "v4l2 | y4m (a YUV4MPEG2 file played as the camera, bench tests)"),
+    rt::param<CameraConfig>("device", [](CameraConfig& c) -> auto& { return c.device; }, "V4L2 device, or the .y4m path"),
+    rt::param<CameraConfig>("width", [](CameraConfig& c) -> auto& { return c.width; }, 16, 8192, "px", "image width"),
+    rt::param<CameraConfig>("height", [](CameraConfig& c) -> auto& { return c.height; }, 16, 8192, "px", "image height"),
+    rt::param<CameraConfig>("fps", [](CameraConfig& c) -> auto& { return c.fps; }, 1, 240, "1/s", "frame rate"),
+    rt::choice<CameraConfig>("pixel_format", [](CameraConfig& c) -> auto& { return c.pixel_format; }, kPixelFormatNames,
+        "GREY | YUYV | NV12 (the Y plane is used; chroma for re-identification)"),
+    rt::param<CameraConfig>("calibration", [](CameraConfig& c) -> auto& { return c.calibration; },
+        "OpenCV or ROS calibration YAML (camera_matrix, distortion_coefficients, image size); empty: a pinhole from hfov_deg"),
+    rt::param<CameraConfig>("hfov_deg", [](CameraConfig& c) -> auto& { return c.hfov_deg; }, 10, 170, "deg",
+        "horizontal field of view when there is no calibration"),
+};
+constexpr rt::ParamDef kMountTable[] = {
+    rt::param<MountConfig>("pitch_down_deg", [](MountConfig& m) -> auto& { return m.pitch_down_deg; }, -90, 90, "deg",
+        "camera looking forward, pitched down from the body x axis"),
+    rt::param<MountConfig>("roll_deg", [](MountConfig& m) -> auto& { return m.roll_deg; }, -180, 180, "deg",
+        "roll about the optical axis"),
+    rt::param<MountConfig>("yaw_deg", [](MountConfig& m) -> auto& { return m.yaw_deg; }, -180, 180, "deg",
+        "yaw about the body z axis"),
+};
+constexpr rt::ParamDef kFcuTable[] = {
+    rt::param<FcuConfigFile>("port", [](FcuConfigFile& f) -> auto& { return f.port; },
+        "UART wired to the autopilot's TELEM port (MAVLink 2)"),
+    rt::param<FcuConfigFile>("baud", [](FcuConfigFile& f) -> auto& { return f.baud; }, 9600, 2000000, "bit/s",
+        "a standard rate (57600, 115200, 921600, ...)"),
+    rt::param<FcuConfigFile>("system_id", [](FcuConfigFile& f) -> auto& { return f.system_id; }, 0, 255, "",
+        "the autopilot's system id; 0: adopt the first autopilot HEARTBEAT on this link, then never switch"),
+    rt::param<FcuConfigFile>("dry_run", [](FcuConfigFile& f) -> auto& { return f.dry_run; },
+        "telemetry only, never a setpoint (also --dry-run)"),
+    rt::param<FcuConfigFile>("allow_mode_switch", [](FcuConfigFile& f) -> auto& { return f.allow_mode_switch; },
+        "may request OFFBOARD (PX4) / GUIDED (ArduPilot)"),
+    rt::param<FcuConfigFile>("allow_arm", [](FcuConfigFile& f) -> auto& { return f.allow_arm; }, "may arm"),
+    rt::choice<FcuConfigFile>("on_stop_mode", [](FcuConfigFile& f) -> auto& { return f.on_stop_mode; }, kStopModeNames,
+        "when following stops in OFFBOARD/GUIDED, switch to (with allow_mode_switch): none | loiter (AUTO.LOITER, LOITER) | position (POSCTL, POSHOLD) | altitude (ALTCTL, ALT_HOLD); until then the hold setpoint streams"),
+    rt::param<FcuConfigFile>("time_sync", [](FcuConfigFile& f) -> auto& { return f.time_sync; },
+        "stamp telemetry with the autopilot's own sample times mapped onto the companion clock (hal/mavlink/fcu_clock_sync.h), not the time the bytes were read"),
+    rt::param<FcuConfigFile>("tlog", [](FcuConfigFile& f) -> auto& { return f.tlog; },
+        ".tlog telemetry log path (QGroundControl and MAVProxy read it): each run writes DIR/NAME-YYYYMMDD-HHMMSS.tlog; empty: off"),
+};
+constexpr rt::ParamDef kGcsTable[] = {
+    rt::param<GcsConfigFile>("udp", [](GcsConfigFile& g) -> auto& { return g.udp; },
+        "\"HOST:PORT\" of a ground station over UDP (QGroundControl: port 14550), accepted only from it; empty: the FCU's UART only"),
+    rt::param<GcsConfigFile>("camera_component_id", [](GcsConfigFile& g) -> auto& { return g.camera_component_id; }, 100, 105, "",
+        "MAVLink component id of Kestrel's camera (QGroundControl's tracking UI)"),
+    rt::param<GcsConfigFile>("params_file", [](GcsConfigFile& g) -> auto& { return g.params_file; },
+        "file the parameters set over MAVLink (PARAM_SET) are kept in; empty: not kept"),
+    rt::param<GcsConfigFile>("tlog_max_mib", [](GcsConfigFile& g) -> auto& { return g.tlog_max_mib; }, 1, 4096, "MiB",
+        ".tlog rotation size"),
+    rt::param<GcsConfigFile>("allowed_sysids", [](GcsConfigFile& g) -> auto& { return g.allowed_sysids; }, 1, 255, "",
+        "system ids whose commands are obeyed; []: the pinned autopilot's and 255"),
+    rt::param<GcsConfigFile>("allow_broadcast", [](GcsConfigFile& g) -> auto& { return g.allow_broadcast; },
+        "obey commands addressed to every system (target_system 0)"),
+    rt::param<GcsConfigFile>("signing_key", [](GcsConfigFile& g) -> auto& { return g.signing_key; },
+        "MAVLink 2 signing key file (mode 0600: 64 hex digits or a passphrase); empty: no signing"),
+    rt::param<GcsConfigFile>("require_signing", [](GcsConfigFile& g) -> auto& { return g.require_signing; },
+        "with a key: refuse unsigned frames (RADIO_STATUS exempt)"),
+    rt::param<GcsConfigFile>("signing_link_id", [](GcsConfigFile& g) -> auto& { return g.signing_link_id; }, 0, 255, "",
+        "link id written into Kestrel's signatures"),
+};
+constexpr rt::ParamDef kRangefinderTable[] = {
+    rt::choice<RangefinderConfig>("source", [](RangefinderConfig& r) -> auto& { return r.source; }, kRangefinderNames,
+        "fcu: DISTANCE_SENSOR (downward) from the autopilot | tfmini: a serial TFmini"),
+    rt::param<RangefinderConfig>("port", [](RangefinderConfig& r) -> auto& { return r.port; }, "tfmini: serial port"),
+    rt::param<RangefinderConfig>("baud", [](RangefinderConfig& r) -> auto& { return r.baud; }, 9600, 2000000, "bit/s",
+        "tfmini: a standard rate"),
+};
+constexpr rt::ParamDef kAppControlTable[] = {
+    rt::param<AppConfig>("auto_engage", [](AppConfig& c) -> auto& { return c.auto_engage; },
+        "follow as soon as a target is selected (else: ground command MAV_CMD_USER_1 or a camera track command)"),
+};
+constexpr rt::ParamDef kRealtimeTable[] = {
+    rt::param<RealtimeConfig>("fifo_priority", [](RealtimeConfig& r) -> auto& { return r.fifo_priority; }, 0, 99, "",
+        "1..99: SCHED_FIFO (needs CAP_SYS_NICE); 0: normal scheduling"),
+    rt::param<RealtimeConfig>("lock_memory", [](RealtimeConfig& r) -> auto& { return r.lock_memory; },
+        "mlockall (needs CAP_IPC_LOCK)"),
+    rt::param<RealtimeConfig>("cpu", [](RealtimeConfig& r) -> auto& { return r.cpu; }, -1, 1023, "", "pin to this CPU; -1: any"),
+};
+constexpr rt::ParamDef kRecorderTable[] = {
+    rt::param<RecorderConfigFile>("enabled", [](RecorderConfigFile& r) -> auto& { return r.enabled; },
+        "flight recorder: every HAL input and the key outputs into DIR/PREFIX_NNNNNN.klog (kestrel-replay --log replays it; also kestrel --record DIR)"),
+    rt::param<RecorderConfigFile>("dir", [](RecorderConfigFile& r) -> auto& { return r.dir; }, "folder of the flight logs"),
+    rt::param<RecorderConfigFile>("prefix", [](RecorderConfigFile& r) -> auto& { return r.prefix; },
+        "file name prefix (1..60 characters, no '/')"),
+    rt::param<RecorderConfigFile>("max_file_mib", [](RecorderConfigFile& r) -> auto& { return r.max_file_mib; }, 1, 4096, "MiB",
+        "rotation: a new file beyond this size"),
+    rt::param<RecorderConfigFile>("max_files", [](RecorderConfigFile& r) -> auto& { return r.max_files; }, 1, 100000, "",
+        "files kept (the oldest are deleted)"),
+    rt::param<RecorderConfigFile>("ring_mib", [](RecorderConfigFile& r) -> auto& { return r.ring_mib; }, 1, 1024, "MiB",
+        "producer -> writer ring, a power of two, allocated at init"),
+    rt::param<RecorderConfigFile>("frame_decimation", [](RecorderConfigFile& r) -> auto& { return r.frame_decimation; }, 0, 1000, "",
+        "store every Nth frame (1: all, needed for an exact replay; 0: none)"),
+    rt::param<RecorderConfigFile>("frame_colour", [](RecorderConfigFile& r) -> auto& { return r.frame_colour; },
+        "store chroma too (forced on when selection.reid is on, for an exact replay)"),
+    rt::param<RecorderConfigFile>("sync", [](RecorderConfigFile& r) -> auto& { return r.sync; },
+        "fdatasync after each flush: flushed records survive power loss"),
+    rt::param<RecorderConfigFile>("flush_kib", [](RecorderConfigFile& r) -> auto& { return r.flush_kib; }, 16, 65536, "KiB",
+        "bytes the writer writes per flush"),
+    rt::param<RecorderConfigFile>("flush_us", [](RecorderConfigFile& r) -> auto& { return r.flush_us; }, 0, 100000, "us",
+        "without sync: time per flush (checked every 128 KiB); 0: bytes only"),
 };
 
-void read_camera(Section s, CameraConfig& c) {
-  if (int i = s.choice("source", {"v4l2", "y4m"}); i >= 0) c.source = static_cast<CameraSource>(i);
-  s.text("device", c.device);
-  s.num("width", c.width, 16, 8192);
-  s.num("height", c.height, 16, 8192);
-  s.num("fps", c.fps, 1, 240);
-  if (int i = s.choice("pixel_format", {"GREY", "YUYV", "NV12"}); i >= 0) c.pixel_format = i == 0 ? "GREY" : i == 1 ? "YUYV" : "NV12";
-  s.text("calibration", c.calibration);
-  s.num("hfov_deg", c.hfov_deg, 10, 170);
-  s.finish();
+#define KESTREL_SECTION(name, doc, table, member) \
+  rt::ParamSection<AppConfig> { name, doc, table, [](AppConfig& c) -> void* { return &c.member; } }
+
+const rt::ParamSection<AppConfig> kSections[] = {
+    KESTREL_SECTION("camera", "the camera (hardware)", kCameraTable, camera),
+    KESTREL_SECTION("mount", "the camera mount (hardware)", kMountTable, mount),
+    KESTREL_SECTION("fcu", "the autopilot link", kFcuTable, fcu),
+    KESTREL_SECTION("gcs", "the ground station: UDP link, camera component, who may command, MAVLink 2 signing", kGcsTable, gcs),
+    KESTREL_SECTION("rangefinder", "height above ground (hardware)", kRangefinderTable, rangefinder),
+    KESTREL_SECTION("control", "the following controller (algo/control/follow_params.h)", algo::kFollowParamTable, control),
+    rt::ParamSection<AppConfig>{"control", "", kAppControlTable, [](AppConfig& c) -> void* { return &c; }},
+    KESTREL_SECTION("selection", "which track is followed (algo/select)", algo::kSelectParamTable, select),
+    KESTREL_SECTION("tracker", "the R-RANSAC multiple-target tracker (algo/mtt/tracker_params.h)", algo::mtt::kTrackerParamTable, tracker),
+    KESTREL_SECTION("frontend", "KLT features, homography and essential matrix, moving/static segmentation, measurements (algo/frontend)", algo::kFrontendParamTable, frontend),
+    KESTREL_SECTION("stationary", "a followed target that stops (algo/stationary)", algo::kStationaryParamTable, stationary),
+    KESTREL_SECTION("target", "the designated target's appearance model (algo/target)", algo::target::kTargetParamTable, target),
+    KESTREL_SECTION("realtime", "scheduling of the process", kRealtimeTable, realtime),
+    KESTREL_SECTION("recorder", "the flight recorder (hal/flightlog)", kRecorderTable, recorder),
+};
+#undef KESTREL_SECTION
+
+std::string fmt(double d) {
+  char b[64];
+  std::snprintf(b, sizeof b, "%.9g", d);
+  return b;
+}
+
+// Reads one YAML value into the field `d` names; an error names the key.
+void read_value(const rt::ParamDef& d, const cv::FileNode& k, void* obj, const std::string& name,
+                std::vector<std::string>& errors) {
+  auto err = [&](const std::string& what) { errors.push_back(name + ": " + what); };
+  auto in_range = [&](double x) { return std::isfinite(x) && x >= d.min && x <= d.max; };
+  auto range = [&] { return fmt(d.min) + " .. " + fmt(d.max); };
+  switch (d.kind) {
+    case rt::ParamKind::kReal:
+    case rt::ParamKind::kInt: {
+      if (!k.isReal() && !k.isInt()) return err("must be a number");
+      const double x = static_cast<double>(k);
+      if (!in_range(x)) return err(fmt(x) + " is outside " + range());
+      if (d.kind == rt::ParamKind::kInt && x != std::floor(x)) return err("must be an integer");
+      return rt::set_number(d, obj, x);
+    }
+    case rt::ParamKind::kBool: {
+      if (k.isInt() && (static_cast<int>(k) == 0 || static_cast<int>(k) == 1)) return rt::set_number(d, obj, static_cast<int>(k));
+      const std::string s = k.isString() ? static_cast<std::string>(k) : std::string();
+      if (s == "true" || s == "yes" || s == "on") return rt::set_number(d, obj, 1);
+      if (s == "false" || s == "no" || s == "off") return rt::set_number(d, obj, 0);
+      return err("must be true or false");
+    }
+    case rt::ParamKind::kChoice:
+    case rt::ParamKind::kText: {
+      if (!k.isString()) return err(d.choices ? "must be one of " + choice_list(d) : std::string("must be a string"));
+      const std::string s = static_cast<std::string>(k);
+      if (d.choices != nullptr) {
+        int i = 0;
+        while (d.choices[i] != nullptr && s != d.choices[i]) ++i;
+        if (d.choices[i] == nullptr) return err("'" + s + "' is not one of " + choice_list(d));
+        if (d.kind == rt::ParamKind::kChoice) return rt::set_number(d, obj, i);
+      }
+      *static_cast<std::string*>(d.ref(obj)) = s;
+      return;
+    }
+    case rt::ParamKind::kReal2: {
+      if (!k.isSeq() || k.size() != 2) return err("must be a list of two numbers [x, y]");
+      float out[2];
+      for (int i = 0; i < 2; ++i) {
+        const cv::FileNode e = k[i];
+        if (!e.isReal() && !e.isInt()) return err("must be a list of two numbers [x, y]");
+        const double x = static_cast<double>(e);
+        if (!in_range(x)) return err("element outside " + range());
+        out[i] = static_cast<float>(x);
+      }
+      std::copy(out, out + 2, static_cast<float*>(d.ref(obj)));
+      return;
+    }
+    case rt::ParamKind::kIntList: {
+      if (!k.isSeq()) return err("must be a list of integers");
+      std::vector<int> out;
+      for (std::size_t i = 0; i < k.size(); ++i) {
+        const cv::FileNode e = k[static_cast<int>(i)];
+        const double x = e.isInt() || e.isReal() ? static_cast<double>(e) : std::nan("");
+        if (!in_range(x) || x != std::floor(x)) return err("elements must be integers in " + range());
+        out.push_back(static_cast<int>(x));
+      }
+      *static_cast<std::vector<int>*>(d.ref(obj)) = out;
+      return;
+    }
+  }
 }
 
 bool supported_baud(int baud) {
@@ -150,159 +224,46 @@ bool supported_baud(int baud) {
   return kBauds.count(baud) != 0;
 }
 
-void read_fcu(Section s, FcuConfigFile& f) {
-  s.text("port", f.port);
-  int baud = f.baud;
-  s.num("baud", baud, 1200, 3000000);
-  if (supported_baud(baud)) {
-    f.baud = baud;
-  } else {
-    s.error("baud", std::to_string(baud) + " is not a supported baud rate (9600 .. 2000000, e.g. 57600, 115200, 921600)");
+// Rules on values that a range cannot say (checked even when other keys failed; a refused value
+// is put back to its default, as a key out of range is never taken).
+void check_values(AppConfig& cfg, std::vector<std::string>& errors) {
+  auto err = [&](const std::string& key, const std::string& what) { errors.push_back(key + ": " + what); };
+  if (!supported_baud(cfg.fcu.baud)) {
+    err("fcu.baud", std::to_string(cfg.fcu.baud) + " is not a supported baud rate (9600 .. 2000000, e.g. 57600, 115200, 921600)");
+    cfg.fcu.baud = FcuConfigFile{}.baud;
   }
-  s.num("system_id", f.system_id, 0, 255);
-  s.flag("dry_run", f.dry_run);
-  s.flag("allow_mode_switch", f.allow_mode_switch);
-  s.flag("allow_arm", f.allow_arm);
-  if (int i = s.choice("on_stop_mode", {"none", "loiter", "position", "altitude"}); i >= 0)
-    f.on_stop_mode = static_cast<hal::mavlink::StopMode>(i);
-  s.flag("time_sync", f.time_sync);
-  s.text("tlog", f.tlog);
-  s.finish();
-}
-
-
-void read_control(Section s, algo::FollowParams& p, bool& auto_engage) {
-  s.flag("auto_engage", auto_engage);
-  if (int i = s.choice("output", {"acceleration", "velocity"}); i >= 0) p.output = static_cast<algo::OutputMode>(i);
-  if (int i = s.choice("los_rate", {"track", "finite_diff"}); i >= 0) p.position.rate_source = static_cast<algo::LosRateSource>(i);
-  s.num("k1", p.position.k1, 0.05, 10);
-  s.num("k2", p.position.k2, 0.05, 10);
-  s.vec2("eps_d", p.position.eps_d_v, -5, 5);
-  s.num("accel_max_mps2", p.position.accel_max_mps2, 0.1, 20);
-  s.num("vel_max_mps", p.position.vel_max_mps, 0.1, 30);
-  s.num("closing_speed_max_mps", p.position.closing_speed_max_mps, 0.1, 30);
-  s.num("eps_d_rotation_ff", p.position.eps_d_rotation_ff, 0, 1);
-  s.num("fd_tau_s", p.position.fd_tau_s, 0.01, 5);
-  s.flag("fd_hold_coasting", p.position.fd_hold_coasting);
-  if (int i = s.choice("fd_filter", {"lowpass", "alpha_beta"}); i >= 0) p.position.fd_filter = static_cast<algo::FdFilter>(i);
-  s.num("fd_omega_rps", p.position.fd_omega_rps, 0.1, 20);
-  s.num("fd_zeta", p.position.fd_zeta, 0.1, 3);
-  s.num("fd_meas_vel_tau_s", p.position.fd_meas_vel_tau_s, 0, 10);
-  s.flag("fd_filter_position", p.position.fd_filter_position);
-  s.flag("keep_in_view", p.view.keep_in_view);
-  s.num("view_margin", p.view.margin, 0, 0.5);
-  if (int i = s.choice("fd_seed", {"difference", "track", "vehicle", "measurement"}); i >= 0) p.position.fd_seed = static_cast<algo::FdSeed>(i);
-  s.flag("range_tilt_compensate", p.height.tilt_compensate);
-  s.num("height_min_m", p.position.height_min_m, 0.1, 100);
-  s.num("height_sp_m", p.height.height_sp_m, 0.5, 120);
-  s.num("range_max_m", p.height.range_max_m, 1, 500);
-  s.num("yaw_rate_max_rps", p.heading.yaw_rate_max_rps, 0.05, 6);
-  s.num("k_yaw", p.heading.k_yaw, 0.05, 20);
-  s.num("yaw_los_weight", p.heading.los_weight, 0, 1);
-  s.num("yaw_los_deadband_rad", p.heading.los_deadband_rad, 0, 3.14);
-  s.flag("yaw_hold_coasting", p.heading.hold_coasting);
-  s.num("lost_continue_s", p.lost_continue_s, 0, 30);
-  s.num("lost_continue_after_s", p.lost_continue_after_s, 0, 60);
-  s.num("lost_continue_decay_s", p.lost_continue_decay_s, 0, 60);
-  s.num("lost_continue_tau_s", p.lost_continue_tau_s, 0, 10);
-  s.num("lost_continue_tol_mps", p.lost_continue_tol_mps, 0.01, 20);
-  s.num("heading_speed_on_mps", p.heading.speed_on_mps, 0, 20);
-  s.num("heading_speed_off_mps", p.heading.speed_off_mps, 0, 20);
-  s.num("acquire_timeout_s", p.acquire_timeout_s, 0.1, 3600);
-  s.num("lost_timeout_s", p.lost_timeout_s, 0.1, 3600);
-  s.num("coast_s", p.coast_s, 0, 5);
-  s.num("attitude_max_age_s", p.attitude_max_age_s, 0.01, 5);
-  s.num("height_max_age_s", p.height_max_age_s, 0.01, 5);
-  s.num("target_max_age_s", p.target_max_age_s, 0.01, 5);
-  s.finish();
-}
-
-void read_tracker(Section s, algo::mtt::TrackerParams& t) {
-  s.num("window_scans", t.window_scans, 2, algo::mtt::kMaxWindowScans);
-  s.num("max_tracks", t.max_tracks, 1, algo::mtt::kMaxBank);
-  s.num("process_noise", t.process_noise, 1e-6, 100);
-  s.num("ransac_iterations", t.ransac_iterations, 1, 1000);
-  s.num("min_init_score", t.min_init_score, 2, algo::mtt::kMaxWindowScans);
-  s.num("early_stop_score", t.early_stop_score, 2, algo::mtt::kMaxWindowScans);
-  s.num("init_cov_scale", t.init_cov_scale, 0.1, 100);
-  s.num("partial_var_scale", t.partial_var_scale, 0, 1000);
-  s.num("extent_shrink_alpha", t.extent_shrink_alpha, 1e-4, 1);
-  s.num("birth_meas_vel_var", t.birth_meas_vel_var, 0, 1);
-  s.num("init_max_chi2_per_dof", t.init_max_chi2_per_dof, 0.1, 1000);
-  s.num("max_speed", t.max_speed, 1e-3, 100);
-  s.num("gate", t.gate, 0.5, 1000);
-  s.num("track_timeout_s", t.track_timeout_s, 0.05, 60);
-  s.num("good_inlier_ratio", t.good_inlier_ratio, 0, 1);
-  s.num("good_min_age_s", t.good_min_age_s, 0, 60);
-  s.num("keep_inlier_ratio", t.keep_inlier_ratio, 0, 1);
-  s.num("good_max_coast_s", t.good_max_coast_s, 0, 60);
-  s.num("maneuver_nis_alpha", t.maneuver_nis_alpha, 0, 0.999);
-  s.num("maneuver_max_q_scale", t.maneuver_max_q_scale, 1, 1e6);
-  if (int i = s.choice("association", {"gnn", "pda"}); i >= 0) t.association = static_cast<algo::mtt::Association>(i);
-  if (int i = s.choice("model", {"constant_velocity", "constant_acceleration"}); i >= 0) t.model = static_cast<algo::mtt::MotionModel>(i);
-  std::uint64_t seed = t.seed;
-  s.num("seed", seed, 0, 9.0e15);
-  t.seed = seed;
-  s.finish();
-}
-
-void read_frontend(Section s, algo::FrontendParams& f) {
-  s.num("features", f.features.target_features, 16, algo::kMaxFeatures);
-  s.num("grid_cols", f.features.grid_cols, 1, 64);
-  s.num("grid_rows", f.features.grid_rows, 1, 64);
-  s.num("lk_window", f.features.lk_window, 5, 31);
-  s.num("pyramid_levels", f.features.pyramid_levels, 1, 6);
-  s.num("fb_threshold_px", f.features.fb_threshold_px, 0.05, 10);
-  s.num("fb_gate_px", f.features.fb_gate_px, 0, 10);
-  s.num("refresh_cells", f.features.refresh_cells, 0, algo::kMaxGridCells);
-  if (int i = s.choice("classifier", {"paper", "parallax"}); i >= 0) f.seg.mode = static_cast<algo::MotionSegMode>(i);
-  s.num("eta1_sigmas", f.eta1_sigmas, 1, 20);
-  s.num("eta1_min_px", f.eta1_min_px, 0.05, 20);
-  s.num("eta2_px", f.eta2_px, 0.1, 50);
-  s.num("noise_min_px", f.noise_min_px, 0.01, 10);
-  s.num("homography_threshold_px", f.homography_threshold_px, 0.1, 50);
-  s.num("max_structure_height_m", f.seg.max_structure_height_m, 0, 500);
-  if (int i = s.choice("measurements", {"clusters", "difference"}); i >= 0) f.source = static_cast<algo::MeasurementSource>(i);
-  s.num("cluster_radius_px", f.cluster_radius_px, 1, 500);
-  s.num("cluster_far_px", f.cluster_far_px, 0, 500);
-  s.num("cluster_flow_tol_px", f.cluster_flow_tol_px, 0.01, 50);
-  s.num("cluster_box_weight", f.cluster_box_weight, 0, 1);
-  s.num("min_cluster_size", f.min_cluster_size, 1, 1000);
-  s.flag("use_essential", f.use_essential);
-  s.flag("multi_view", f.multi_view);
-  s.flag("ground_check", f.ground_check);
-  s.num("ground_check_px", f.ground_check_px, 0.1, 100);
-  s.num("ground_check_min_agree", f.ground_check_min_agree, 0, 1);
-  s.num("multi_view_sigmas", f.multi_view_params.moving_sigmas, 0.5, 20);
-  s.finish();
-}
-
-void read_gcs(Section s, GcsConfigFile& g) {
-  s.text("udp", g.udp);
-  if (!g.udp.empty()) {
-    const std::size_t colon = g.udp.rfind(':');
-    const std::string port = colon == std::string::npos ? "" : g.udp.substr(colon + 1);
+  if (!supported_baud(cfg.rangefinder.baud)) {
+    err("rangefinder.baud", std::to_string(cfg.rangefinder.baud) + " is not a supported baud rate");
+    cfg.rangefinder.baud = RangefinderConfig{}.baud;
+  }
+  if (cfg.target.reacquire_score < cfg.target.min_score)
+    err("target.reacquire_score", "must be at least min_score (target.min_score)");
+  const std::string& udp = cfg.gcs.udp;
+  if (!udp.empty()) {
+    const std::size_t colon = udp.rfind(':');
+    const std::string port = colon == std::string::npos ? "" : udp.substr(colon + 1);
     char* end = nullptr;
     const long p = port.empty() ? 0 : std::strtol(port.c_str(), &end, 10);
     if (colon == 0 || colon == std::string::npos || end == nullptr || *end != '\0' || p < 1 || p > 65535)
-      s.error("udp", "'" + g.udp + "' is not HOST:PORT (e.g. 192.168.1.10:14550)");
+      err("gcs.udp", "'" + udp + "' is not HOST:PORT (e.g. 192.168.1.10:14550)");
   }
-  s.num("camera_component_id", g.camera_component_id, 100, 105);
-  s.text("params_file", g.params_file);
-  s.num("tlog_max_mib", g.tlog_max_mib, 1, 4096);
-  s.ints("allowed_sysids", g.allowed_sysids, 1, 255, hal::mavlink::CommandGateConfig::kMaxAllowed);
-  s.flag("allow_broadcast", g.allow_broadcast);
-  s.text("signing_key", g.signing_key);
-  s.flag("require_signing", g.require_signing);
-  s.num("signing_link_id", g.signing_link_id, 0, 255);
-  if (!g.signing_key.empty()) {
-    std::string err;
-    if (!hal::mavlink::load_signing_key(g.signing_key, g.key, err)) s.error("signing_key", err);
-  }
-  s.finish();
+  if (cfg.gcs.allowed_sysids.size() > hal::mavlink::CommandGateConfig::kMaxAllowed)
+    err("gcs.allowed_sysids", "must be a list of at most " + std::to_string(hal::mavlink::CommandGateConfig::kMaxAllowed) + " integers");
+  const RecorderConfigFile& r = cfg.recorder;
+  if (r.prefix.empty() || r.prefix.find('/') != std::string::npos || r.prefix.size() > 60)
+    err("recorder.prefix", "must be 1..60 characters without '/'");
+  if ((r.ring_mib & (r.ring_mib - 1)) != 0) err("recorder.ring_mib", std::to_string(r.ring_mib) + " is not a power of two");
 }
 
 }  // namespace
+
+std::span<const rt::ParamSection<AppConfig>> config_sections() { return kSections; }
+
+std::string choice_list(const rt::ParamDef& d) {
+  std::string all;
+  for (int i = 0; d.choices != nullptr && d.choices[i] != nullptr; ++i) all += (i ? " | " : "") + std::string(d.choices[i]);
+  return all;
+}
 
 void apply_mount(AppConfig& cfg) {
   const Eigen::Matrix3f r_cb = algo::camera_mount_pitched_down(static_cast<float>(cfg.mount.pitch_down_deg * kDeg));
@@ -311,19 +272,6 @@ void apply_mount(AppConfig& cfg) {
   const Eigen::Matrix3f roll = Eigen::AngleAxisf(static_cast<float>(cfg.mount.roll_deg * kDeg), Eigen::Vector3f::UnitZ()).toRotationMatrix();
   cfg.control.mount_r_cb = roll * r_cb * yaw.transpose();
   cfg.frontend.q_body_cam = Eigen::Quaternionf(cfg.control.mount_r_cb.transpose());
-}
-
-// The designated target's appearance model (algo/target).
-void read_target(Section s, algo::target::TargetParams& t) {
-  s.flag("enabled", t.enabled);
-  s.num("min_score", t.min_score, -0.99, 0.99);
-  s.num("reacquire_score", t.reacquire_score, -0.99, 0.99);
-  s.num("template_px", t.model.template_px, 4, static_cast<double>(algo::target::kTemplateMaxPx));
-  s.num("learn_rate", t.model.learn_rate, 0, 1);
-  s.num("sigma_px", t.sigma_px, 0.01, 100);
-  s.num("lost_timeout_s", t.lost_timeout_s, 0, 3600);
-  s.finish();
-  if (t.reacquire_score < t.min_score) s.error("reacquire_score", "must be at least min_score");
 }
 
 bool load_app_config(const std::string& path, AppConfig& cfg, std::vector<std::string>& errors) {
@@ -336,86 +284,52 @@ bool load_app_config(const std::string& path, AppConfig& cfg, std::vector<std::s
       return false;
     }
     const cv::FileNode root = fs.root();
-    static const std::set<std::string> kSections{"camera", "mount", "fcu", "rangefinder", "control",
-                                                 "selection", "tracker", "frontend", "stationary",
-                                                 "realtime", "recorder", "gcs", "target"};
     std::set<std::string> seen;
     for (auto it = root.begin(); it != root.end(); ++it) {
-      if (!kSections.count((*it).name())) errors.push_back((*it).name() + ": unknown section");
+      const cv::FileNode sec = *it;
+      const std::string name = sec.name();
+      bool known = false;
+      for (const auto& s : kSections) known = known || name == s.name;
+      if (!known) {
+        errors.push_back(name + ": unknown section");
+        continue;
+      }
       // cv::FileStorage keeps both and a lookup returns one of them: the other would be ignored.
-      else if (!seen.insert((*it).name()).second) errors.push_back((*it).name() + ": section given more than once");
-    }
-    read_camera(Section(root["camera"], "camera", errors), cfg.camera);
-    {
-      Section s(root["mount"], "mount", errors);
-      s.num("pitch_down_deg", cfg.mount.pitch_down_deg, -90, 90);
-      s.num("roll_deg", cfg.mount.roll_deg, -180, 180);
-      s.num("yaw_deg", cfg.mount.yaw_deg, -180, 180);
-      s.finish();
-    }
-    read_fcu(Section(root["fcu"], "fcu", errors), cfg.fcu);
-    read_gcs(Section(root["gcs"], "gcs", errors), cfg.gcs);
-    {
-      Section s(root["rangefinder"], "rangefinder", errors);
-      if (int i = s.choice("source", {"fcu", "tfmini"}); i >= 0) cfg.rangefinder.source = static_cast<RangefinderSource>(i);
-      s.text("port", cfg.rangefinder.port);
-      s.num("baud", cfg.rangefinder.baud, 1200, 3000000);
-      s.finish();
-    }
-    read_control(Section(root["control"], "control", errors), cfg.control, cfg.auto_engage);
-    {
-      Section s(root["selection"], "selection", errors);
-      if (int i = s.choice("policy", {"center", "user"}); i >= 0) cfg.select.policy = static_cast<algo::SelectPolicy>(i);
-      s.flag("reid", cfg.select.reid_enabled);
-      s.num("confirm_frames", cfg.select.confirm_frames, 1, 100);
-      s.num("reid_min_score", cfg.select.reid_min_score, 0, 1);
-      s.num("reid_timeout_s", cfg.select.reid_timeout_s, 0.1, 3600);
-      s.num("coast_max_s", cfg.select.coast_max_s, 0, 10);
-      s.finish();
-    }
-    read_tracker(Section(root["tracker"], "tracker", errors), cfg.tracker);
-    read_target(Section(root["target"], "target", errors), cfg.target);
-    read_frontend(Section(root["frontend"], "frontend", errors), cfg.frontend);
-    {
-      Section s(root["stationary"], "stationary", errors);
-      algo::StationaryParams& st = cfg.stationary;
-      s.flag("enabled", st.enabled);
-      s.num("min_gap_s", st.min_gap_s, 0.01, 10);
-      s.num("min_members", st.min_members, 1, static_cast<double>(algo::kStationaryMembers));
-      s.num("alive_frac", st.alive_frac, 0.01, 1);
-      s.num("box_margin", st.box_margin, 0, 10);
-      s.num("max_speed", st.max_speed, 1e-3, 100);
-      s.num("max_hold_s", st.max_hold_s, 0.1, 3600);
-      s.finish();
-    }
-    {
-      Section s(root["realtime"], "realtime", errors);
-      s.num("fifo_priority", cfg.realtime.fifo_priority, 0, 99);
-      s.flag("lock_memory", cfg.realtime.lock_memory);
-      s.num("cpu", cfg.realtime.cpu, -1, 1023);
-      s.finish();
-    }
-    {
-      Section s(root["recorder"], "recorder", errors);
-      RecorderConfigFile& r = cfg.recorder;
-      s.flag("enabled", r.enabled);
-      s.text("dir", r.dir);
-      s.text("prefix", r.prefix);
-      if (r.prefix.empty() || r.prefix.find('/') != std::string::npos || r.prefix.size() > 60)
-        s.error("prefix", "must be 1..60 characters without '/'");
-      s.num("max_file_mib", r.max_file_mib, 1, 4096);
-      s.num("max_files", r.max_files, 1, 100000);
-      s.num("ring_mib", r.ring_mib, 1, 1024);
-      if ((r.ring_mib & (r.ring_mib - 1)) != 0) s.error("ring_mib", std::to_string(r.ring_mib) + " is not a power of two");
-      s.num("frame_decimation", r.frame_decimation, 0, 1000);
-      s.flag("frame_colour", r.frame_colour);
-      s.flag("sync", r.sync);
-      s.num("flush_kib", r.flush_kib, 16, 65536);
-      s.num("flush_us", r.flush_us, 0, 100000);
-      s.finish();
+      if (!seen.insert(name).second) {
+        errors.push_back(name + ": section given more than once");
+        continue;
+      }
+      if (sec.empty() || sec.isNone()) continue;
+      if (!sec.isMap()) {
+        errors.push_back(name + ": must be a mapping of keys");
+        continue;
+      }
+      std::set<std::string> keys;
+      for (auto k = sec.begin(); k != sec.end(); ++k) {
+        const std::string key = (*k).name();
+        const std::string full = name + "." + key;
+        if (!keys.insert(key).second) {
+          errors.push_back(full + ": given more than once");
+          continue;
+        }
+        const rt::ParamDef* def = nullptr;
+        void* obj = nullptr;
+        for (const auto& s : kSections) {
+          if (name != s.name || def != nullptr) continue;
+          def = rt::find_param(s.defs, key.c_str());
+          if (def != nullptr) obj = s.params(cfg);
+        }
+        if (def == nullptr) errors.push_back(full + ": unknown key");
+        else read_value(*def, *k, obj, full, errors);
+      }
     }
   } catch (const cv::Exception& e) {
     errors.push_back(path + ": " + e.what());
+  }
+  check_values(cfg, errors);
+  if (!cfg.gcs.signing_key.empty()) {
+    std::string err;
+    if (!hal::mavlink::load_signing_key(cfg.gcs.signing_key, cfg.gcs.key, err)) errors.push_back("gcs.signing_key: " + err);
   }
   apply_mount(cfg);
   if (errors.size() == before) check_cross_fields(cfg, errors);
@@ -453,8 +367,6 @@ void check_cross_fields(const AppConfig& cfg, std::vector<std::string>& errors) 
     err("tracker.early_stop_score", "must lie in tracker.min_init_score .. tracker.window_scans");
   if (t.keep_inlier_ratio > t.good_inlier_ratio)
     err("tracker.keep_inlier_ratio", "must not exceed tracker.good_inlier_ratio");
-  if (!supported_baud(cfg.rangefinder.baud))
-    err("rangefinder.baud", std::to_string(cfg.rangefinder.baud) + " is not a supported baud rate");
 }
 
 void check_hardware_only(const std::string& path, std::vector<std::string>& errors) {
@@ -497,6 +409,140 @@ bool resolve_intrinsics(const AppConfig& cfg, algo::CameraIntrinsics& k, std::st
   }
   if (!load_calibration(cfg.camera.calibration, k, err)) return false;
   return check_calibration_size(k, cfg.camera.width, cfg.camera.height, err);
+}
+
+
+// A value as YAML writes it: reals with a decimal point, text quoted when YAML needs it.
+std::string format_value(const rt::ParamDef& d, void* obj) {
+  char b[64];
+  switch (d.kind) {
+    case rt::ParamKind::kReal: {
+      const double x = rt::get_number(d, obj);
+      const auto r = d.storage == rt::ParamStorage::kF32 ? std::to_chars(b, b + sizeof b, static_cast<float>(x))
+                                                          : std::to_chars(b, b + sizeof b, x);
+      std::string s(b, r.ptr);
+      if (s.find_first_of(".e") == std::string::npos) s += ".0";
+      return s;
+    }
+    case rt::ParamKind::kInt: {
+      std::snprintf(b, sizeof b, "%.0f", rt::get_number(d, obj));
+      return b;
+    }
+    case rt::ParamKind::kBool: return rt::get_number(d, obj) != 0 ? "true" : "false";
+    case rt::ParamKind::kChoice: return d.choices[static_cast<int>(rt::get_number(d, obj))];
+    case rt::ParamKind::kText: {
+      const std::string& s = *static_cast<std::string*>(d.ref(obj));
+      if (s.empty() || s.find_first_of(":#'\" ") != std::string::npos) return "\"" + s + "\"";
+      return s;
+    }
+    case rt::ParamKind::kReal2: {
+      const float* v = static_cast<float*>(d.ref(obj));
+      std::string s = "[";
+      for (int i = 0; i < 2; ++i) {
+        const auto r = std::to_chars(b, b + sizeof b, v[i]);
+        std::string e(b, r.ptr);
+        if (e.find_first_of(".e") == std::string::npos) e += ".0";
+        s += (i ? ", " : "") + e;
+      }
+      return s + "]";
+    }
+    case rt::ParamKind::kIntList: {
+      std::string s = "[";
+      const auto& v = *static_cast<std::vector<int>*>(d.ref(obj));
+      for (std::size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + std::to_string(v[i]);
+      return s + "]";
+    }
+  }
+  return "";
+}
+
+namespace {
+
+std::string range_text(const rt::ParamDef& d) {
+  switch (d.kind) {
+    case rt::ParamKind::kReal:
+    case rt::ParamKind::kInt:
+    case rt::ParamKind::kReal2:
+    case rt::ParamKind::kIntList: return fmt(d.min) + " .. " + fmt(d.max);
+    case rt::ParamKind::kChoice:
+    case rt::ParamKind::kText: return d.choices ? choice_list(d) : "";
+    case rt::ParamKind::kBool: return "true | false";
+  }
+  return "";
+}
+
+// Word-wraps `text` into '# ' comment lines indented by `indent`.
+void comment(std::string& out, const std::string& indent, const std::string& text) {
+  constexpr std::size_t kWidth = 100;
+  std::size_t i = 0;
+  while (i < text.size()) {
+    std::size_t n = text.size() - i;
+    const std::size_t room = kWidth - indent.size() - 2;
+    if (n > room) {
+      n = text.rfind(' ', i + room) - i;
+      if (n == 0 || n > room) n = room;
+    }
+    out += indent + "# " + text.substr(i, n) + "\n";
+    i += n;
+    while (i < text.size() && text[i] == ' ') ++i;
+  }
+}
+
+}  // namespace
+
+std::string config_yaml() {
+  AppConfig defaults;
+  std::string out =
+      "%YAML:1.0\n---\n"
+      "# Kestrel configuration. Every key is optional; the value shown is the default (the compiled-in\n"
+      "# defaults: this file is written by `kestrel --print-config`, from the parameter tables).\n"
+      "# Comments stand on their own lines (OpenCV's YAML reader keeps a trailing '# ...' as part of\n"
+      "# a plain value). Check a file without flying:  kestrel --config kestrel.yaml --check-config\n";
+  for (std::size_t i = 0; i < std::size(kSections); ++i) {
+    const auto& s = kSections[i];
+    if (i == 0 || std::string(kSections[i - 1].name) != s.name) {
+      out += "\n";
+      comment(out, "", s.doc);
+      out += std::string(s.name) + ":\n";
+    }
+    for (const rt::ParamDef& d : s.defs) {
+      std::string c = d.doc;
+      const std::string r = d.kind == rt::ParamKind::kChoice || d.kind == rt::ParamKind::kBool || d.kind == rt::ParamKind::kText
+                                ? std::string()
+                                : range_text(d);
+      if (!r.empty() || d.unit[0] != '\0') c += " [" + std::string(d.unit) + (d.unit[0] && !r.empty() ? ", " : "") + r + "]";
+      comment(out, "  ", c);
+      out += "  " + std::string(d.key) + ": " + format_value(d, s.params(defaults)) + "\n";
+    }
+  }
+  return out;
+}
+
+std::string config_reference_markdown() {
+  AppConfig defaults;
+  std::string out;
+  for (std::size_t i = 0; i < std::size(kSections); ++i) {
+    const auto& s = kSections[i];
+    if (i == 0 || std::string(kSections[i - 1].name) != s.name) {
+      out += std::string(i ? "\n" : "") + "**`" + s.name + "`** " + s.doc + "\n\n";
+      out += "| key | default | range | unit | meaning |\n|---|---|---|---|---|\n";
+    }
+    for (const rt::ParamDef& d : s.defs) {
+      std::string r = range_text(d);
+      for (std::size_t p = r.find('|'); p != std::string::npos; p = r.find('|', p + 2)) r.replace(p, 1, "\\|");
+      std::string doc = d.doc;
+      for (std::size_t p = doc.find('|'); p != std::string::npos; p = doc.find('|', p + 2)) doc.replace(p, 1, "\\|");
+      out += "| `" + std::string(d.key) + "` | `" + format_value(d, s.params(defaults)) + "` | " + r + " | " + d.unit +
+             " | " + doc + " |\n";
+    }
+  }
+  return out;
+}
+
+std::size_t config_key_count() {
+  std::size_t n = 0;
+  for (const auto& s : kSections) n += s.defs.size();
+  return n;
 }
 
 }  // namespace kestrel::app

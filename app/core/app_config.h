@@ -1,25 +1,12 @@
-// Kestrel's one YAML configuration (read at init with cv::FileStorage; see
-// app/kestrel/kestrel.example.yaml for every key with its default and meaning). Sections:
-//   camera      source (v4l2 | y4m), device, width, height, fps, pixel_format, calibration, hfov_deg
-//   mount       pitch_down_deg (camera pitched down from the body x axis), roll_deg, yaw_deg
-//   fcu         port, baud, system_id, dry_run,
-//               allow_mode_switch, allow_arm, on_stop_mode, tlog, time_sync
-//   gcs         udp (HOST:PORT of a ground station), camera_component_id, params_file,
-//               tlog_max_mib
-//   rangefinder source (fcu | tfmini), port, baud
-//   control     output (acceleration | velocity), auto_engage, gains, desired line of sight,
-//               limits, height hold, timeouts
-//   selection   policy (center | user), reid (true: re-acquire a lost target by appearance)
-//   tracker     R-RANSAC parameters
-//   frontend    feature and classifier parameters
-//   realtime    fifo_priority (0 = off), lock_memory, cpu (-1 = any)
-//   gcs         who may command: allowed_sysids, allow_broadcast; MAVLink 2 signing:
-//               signing_key (key file, 0600), require_signing, signing_link_id
-//   recorder    flight recorder (hal/flightlog): enabled, dir, prefix, file/ring sizes,
-//               frame_decimation, frame_colour, sync, flush_kib
-// Every key is optional (defaults are the module defaults); an unknown key, a value of the wrong
-// type or out of range is an error that names the key ("fcu.baud: 12345 is not a supported
-// baud rate"). Errors are collected, not thrown: load_app_config() returns them all at once.
+// Kestrel's one YAML configuration, read at init with cv::FileStorage. Every key is a row of a
+// parameter table (rtos_shim/containers/param_table.h): the algo modules' tables stand beside their
+// parameter structs (kFollowParamTable in algo/control/follow_params.h, ...), the application's
+// sections (camera, mount, fcu, gcs, rangefinder, realtime, recorder) in app_config.cpp. The
+// tables give the reader its keys and ranges, and make app/kestrel/kestrel.example.yaml and the
+// README's key reference. Every key is optional (defaults are the struct initialisers); an
+// unknown key, a value of the wrong type or out of range is an error that names the key
+// ("fcu.baud: 12345 is not a supported baud rate"). Errors are collected, not thrown:
+// load_app_config() returns them all at once.
 #pragma once
 #include <string>
 #include <vector>
@@ -33,6 +20,7 @@
 #include "algo/target/designated_target.h"
 #include "hal/mavlink/mode_manager.h"
 #include "hal/mavlink/signing.h"
+#include "rtos_shim/containers/param_table.h"
 
 namespace kestrel::app {
 
@@ -132,6 +120,20 @@ struct AppConfig {
   bool intrinsics_override = false;
   algo::CameraIntrinsics intrinsics{};
 };
+
+// The YAML sections in file order, each bound to its module's parameter table (a section may
+// take keys from more than one table: `control` holds auto_engage besides the controller's).
+std::span<const rt::ParamSection<AppConfig>> config_sections();
+// "a | b | c" of a choice key.
+std::string choice_list(const rt::ParamDef& d);
+// The example YAML (every key, its default, unit, range and meaning), made from the tables:
+// app/kestrel/kestrel.example.yaml is this text (`kestrel --print-config`; tests/app checks it).
+std::string config_yaml();
+// The README's key reference (markdown tables), made from the same tables (`kestrel --print-params`).
+std::string config_reference_markdown();
+std::size_t config_key_count();
+// A key's value as the example YAML writes it (obj: the struct its section binds).
+std::string format_value(const rt::ParamDef& d, void* obj);
 
 // Reads `path` into `cfg` (which holds the defaults on entry). Returns false and one message
 // per problem in `errors`. Calibration files named in it are not read here.

@@ -14,17 +14,22 @@ namespace {
 
 struct Def {
   const char* name;  // <= 16 characters (PARAM_VALUE param_id)
-  float lo, hi;      // the YAML key's range (app_config.cpp read_control)
+  const char* key;   // its row in algo::kFollowParamTable (YAML control.<key>): the range
 };
-// control.k1, k2, k_yaw, accel_max_mps2, vel_max_mps, height_sp_m
 constexpr std::array<Def, TunableParams::kCount> kDefs{{
-    {"KST_K1", 0.05f, 10.0f},
-    {"KST_K2", 0.05f, 10.0f},
-    {"KST_K_YAW", 0.05f, 20.0f},
-    {"KST_ACCEL_MAX", 0.1f, 20.0f},
-    {"KST_VEL_MAX", 0.1f, 30.0f},
-    {"KST_HEIGHT_SP", 0.5f, 120.0f},
+    {"KST_K1", "k1"},
+    {"KST_K2", "k2"},
+    {"KST_K_YAW", "k_yaw"},
+    {"KST_ACCEL_MAX", "accel_max_mps2"},
+    {"KST_VEL_MAX", "vel_max_mps"},
+    {"KST_HEIGHT_SP", "height_sp_m"},
 }};
+
+// The YAML key's range, so that a PARAM_SET and the file accept the same values.
+bool in_range(std::size_t i, double v) {
+  const rt::ParamDef* d = rt::find_param(algo::kFollowParamTable, kDefs[i].key);
+  return d != nullptr && v >= d->min && v <= d->max;  // NaN: false
+}
 
 }  // namespace
 
@@ -52,7 +57,7 @@ int TunableParams::find(const char* name) const {
 
 hal::mavlink::ParamSetStatus TunableParams::set(std::size_t i, float v) {
   if (i >= kCount) return hal::mavlink::ParamSetStatus::kUnknown;
-  if (!(v >= kDefs[i].lo && v <= kDefs[i].hi)) return hal::mavlink::ParamSetStatus::kOutOfRange;  // NaN too
+  if (!in_range(i, v)) return hal::mavlink::ParamSetStatus::kOutOfRange;
   if (v != v_[i]) {
     v_[i] = v;
     changed_ = dirty_ = true;
@@ -73,7 +78,7 @@ bool TunableParams::load(const std::string& path, std::string& err) {
     double x = 0;
     if (!(ls >> name) || name[0] == '#') continue;
     const int i = find(name.c_str());
-    if (i < 0 || !(ls >> x) || !(x >= kDefs[static_cast<std::size_t>(i)].lo && x <= kDefs[static_cast<std::size_t>(i)].hi)) {
+    if (i < 0 || !(ls >> x) || !in_range(static_cast<std::size_t>(i), x)) {
       err = path + ":" + std::to_string(no) + ": '" + line + "' is not a known parameter with a value in range";
       return false;
     }

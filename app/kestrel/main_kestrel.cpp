@@ -2,6 +2,7 @@
 // gains, limits), opens the Linux HAL, and runs the Application's task table in real time until
 // SIGINT/SIGTERM, then prints the per-task timing table.
 //   kestrel --config kestrel.yaml [--dry-run] [--duration S] [--record DIR] [--check-config]
+//   kestrel --print-config | --print-params   (the parameter tables as YAML / markdown)
 // --dry-run sends telemetry (heartbeat, tracks, target status) but never a setpoint.
 // --record DIR turns the flight recorder on (the config's recorder: section, into DIR); replay
 // the log with `kestrel-replay --log DIR --out OUT`.
@@ -52,7 +53,9 @@ void usage() {
       "  --dry-run        send telemetry only, never a setpoint (overrides fcu.dry_run)\n"
       "  --duration S     stop after S seconds (default: until SIGINT/SIGTERM)\n"
       "  --record DIR     flight recorder on, log files in DIR (overrides recorder.enabled/dir)\n"
-      "  --check-config   validate the configuration and the calibration, then exit\n");
+      "  --check-config   validate the configuration and the calibration, then exit\n"
+      "  --print-config   print every key with its default, unit, range and meaning (the example YAML)\n"
+      "  --print-params   print the key reference as markdown tables (README)\n");
 }
 
 struct Platform {
@@ -103,6 +106,12 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "kestrel: --duration '%s' is not a positive number of seconds\n", argv[i]);
         return 2;
       }
+    } else if (a == "--print-config") {
+      std::fputs(app::config_yaml().c_str(), stdout);
+      return 0;
+    } else if (a == "--print-params") {
+      std::fputs(app::config_reference_markdown().c_str(), stdout);
+      return 0;
     } else if (a == "--help" || a == "-h") {
       usage();
       return 0;

@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -458,4 +460,58 @@ TEST_CASE("the gcs section: allow-list, broadcast, signing key file; defaults fr
   REQUIRE(has(errs, "must be 0600"));
   REQUIRE(has(errs, "gcs.sysids: unknown key"));
   std::remove(key.c_str());
+}
+
+namespace {
+std::string slurp(const std::string& path) {
+  std::ifstream in(path);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+}  // namespace
+
+TEST_CASE("the example YAML is the text the parameter tables make (kestrel --print-config)") {
+  // Regenerate: build/host-release/app/kestrel/kestrel --print-config > app/kestrel/kestrel.example.yaml
+  REQUIRE(slurp("app/kestrel/kestrel.example.yaml") == app::config_yaml());
+}
+
+TEST_CASE("the README's key reference is the text the parameter tables make (kestrel --print-params)") {
+  // Regenerate: app/kestrel/update_param_docs.sh build/host-release/app/kestrel/kestrel
+  const std::string readme = slurp("README.md");
+  const std::string begin = "<!-- params:begin (kestrel --print-params) -->\n", end = "<!-- params:end -->";
+  const std::size_t a = readme.find(begin), b = readme.find(end);
+  REQUIRE(a != std::string::npos);
+  REQUIRE(b != std::string::npos);
+  REQUIRE(readme.substr(a + begin.size(), b - a - begin.size()) == app::config_reference_markdown());
+}
+
+TEST_CASE("every key of every table: its default is in range, the example gives it, a value outside is refused by name") {
+  app::AppConfig ex;
+  std::vector<std::string> errs;
+  REQUIRE(app::load_app_config("app/kestrel/kestrel.example.yaml", ex, errs));
+  app::AppConfig defaults;
+  std::size_t keys = 0;
+  for (const auto& s : app::config_sections()) {
+    for (const rt::ParamDef& d : s.defs) {
+      ++keys;
+      const std::string name = std::string(s.name) + "." + d.key;
+      INFO(name);
+      CHECK(app::format_value(d, s.params(ex)) == app::format_value(d, s.params(defaults)));
+      CHECK(d.doc[0] != '\0');
+      if (d.kind == rt::ParamKind::kReal || d.kind == rt::ParamKind::kInt) {
+        const double v = rt::get_number(d, s.params(defaults));
+        CHECK(v >= d.min);
+        CHECK(v <= d.max);
+        CHECK(d.min < d.max);
+        app::AppConfig bad;
+        std::vector<std::string> e;
+        const double outside = d.max + (d.max - d.min) + 1;
+        std::ostringstream yaml;
+        yaml.precision(17);
+        yaml << s.name << ":\n  " << d.key << ": " << outside << "\n";
+        CHECK_FALSE(app::load_app_config(write("range_" + std::to_string(keys), yaml.str()), bad, e));
+        CHECK(has(e, name + ":"));
+      }
+    }
+  }
+  CHECK(keys == app::config_key_count());
 }
