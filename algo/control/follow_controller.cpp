@@ -281,8 +281,8 @@ const Setpoint& FollowController::step(const TargetInput& target, const Attitude
     bool ab_step = false;
     if (hold_fd) {
       // A coasting track is a prediction, not a measurement: its position drifts with the
-      // vehicle's own rotation (kestrel-sim stop_and_go: a stopped car's coasted track gave
-      // 6.8 m/s). Hold the estimate; the observer resumes on the next measured position.
+      // vehicle's own rotation (a stopped car's coasted track seems to move). Hold the
+      // estimate; the observer resumes on the next measured position.
     } else if (same) {
       const float hdt = age_s(t_ns, fd_t_);
       const Eigen::Vector2f vt_raw = vc.head<2>() + (rel - fd_rel_) / hdt;

@@ -73,13 +73,10 @@ struct FeatureTrackerParams {
   // its 3x3 grid cells (at least fb_gate_min_neighbours of them) is checked back on level 0 only,
   // from the exact inverse guess (1 template + 1-2 iterations instead of a full pyramid pass); the
   // others (moving targets, occlusion edges, slips) get the full backward track. 0: always full.
-  // car14 (443 f, tracker only): background H outliers, tracks on the car and replay coverage as
-  // with the full check at 0.5 px; at 1.0 px the 120-frame replay coverage fell 0.942 -> 0.933.
   float fb_gate_px = 0.5f;
   int fb_gate_min_neighbours = 6;
   int fb_levels = 0;              // pyramid levels of the backward track; <= 0 or >= levels: all. Fewer
-                                  //   is cheaper (2: -24 % LK instructions) but a weaker check: on car14
-                                  //   2 or 3 levels dropped replay coverage 0.942 -> 0.917 with a 2nd ID
+                                  //   is cheaper but a weaker check
   float min_eigen = 6.0f;         // Shi-Tomasi: min eigenvalue of the 3x3 mean structure tensor, (grey/px)^2
   float min_distance_px = 8.0f;   // between a new corner and every existing feature
   int border_px = 8;              // no features closer than this to the image edge

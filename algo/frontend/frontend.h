@@ -108,8 +108,8 @@ struct FrontendParams {
   // y down: camera x = body y, camera y = body z, camera z = body x).
   bool use_attitude_prior = true;
   // Without an attitude, a coarse "down" prior still resolves the plane's two-fold ambiguity
-  // (E's solution vs its homography twin, algo/motion_seg; on car14 E alone picks the wrong one
-  // in ~15 % of the frames and the followed car then looks static): the plane normal of the
+  // (E's solution vs its homography twin, algo/motion_seg; on real footage E alone sometimes
+  // picks the wrong one and the followed car then looks static): the plane normal of the
   // previous frames, else the mount's nominal down for a level vehicle (q_body_cam). A frame's
   // normal is kept as history only within mount_normal_tolerance_deg of the nominal one (so a
   // wrong twin cannot lock in) and expires after history_normal_max_frames frames.

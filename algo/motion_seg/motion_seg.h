@@ -23,8 +23,8 @@
 //    Hs - R = t~ n^T; a nearly planar scene leaves E with the homography's two-fold ambiguity,
 //    so when a "down" prior is known (attitude, or a coarse prior: previous frames / the
 //    mount) the one of {this solution, its exact homography twin} whose n is closer to the
-//    prior is taken, if within the tolerance (on real footage, car14, E alone picks the wrong
-//    twin in ~15 % of the frames and the followed car then looks like static parallax); (2) Hs and the
+//    prior is taken, if within the tolerance (on real footage E alone sometimes picks the
+//    wrong twin, and the followed car then looks like static parallax); (2) Hs and the
 //    context's velocity, dt, height, normal and gyro rotation (t~ = -R v dt / h) when all are
 //    valid; (3) Hs and the attitude's ground normal alone (Hs m = R m for m orthogonal to n,
 //    t~ = (Hs - R) n); (4) the context without rotation (R = I). The height sets the

@@ -6,11 +6,7 @@
 // chi-square thresholds on squared Mahalanobis distances. The YAML `tracker:` section
 // (app/core/app_config.cpp, app/kestrel/kestrel.example.yaml) sets the run-time fields. The
 // defaults below suit a 30 Hz camera with a ~90 deg horizontal field of view and measurement
-// noise of a few 1e-3 (tests/mtt scenarios A-F), and also the 10 fps real clip: on UAV123
-// car14 (kestrel-replay, 120 frames) they give coverage 0.942 with one ID and a 113-frame run;
-// the previous defaults (q 0.05, min_init_score 5, max_speed 1.0, good ratio 0.6, min age
-// 0.15 s) give 0.958, the difference being the first good report 2 scans earlier. The
-// clip's earlier 0.875 was the front end (a wrong homography twin), not these values.
+// noise of a few 1e-3 (tests/mtt scenarios A-F), and also 10 fps real footage (tests/replay).
 // Counts in scans (min_init_score, early_stop_score, window_scans) last 3x longer at 10 fps:
 // min_init_score 7 means a first ID after 0.7 s at 10 fps, 0.23 s at 30 Hz.
 #pragma once

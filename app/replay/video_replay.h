@@ -18,8 +18,8 @@
 // first frame) is slerped to each frame time. Parameters: module defaults (with the default
 // mount, 45 deg down, which gives the front end its nominal "down" when there is no attitude),
 // then an app YAML (app/core/app_config.h: `mount:`, `frontend:` and `tracker:` sections), then
-// command-line overrides. The tracker's module defaults are used unchanged for footage: on the
-// 10 fps car14 clip they reach coverage 0.942 (tests/replay; algo/mtt/tracker_params.h).
+// command-line overrides. The tracker's module defaults are used unchanged for footage
+// (tests/replay asserts what they reach on the shared clips).
 // Outputs are written to `*.partial` names and renamed when complete: after an error nothing
 // half-written carries a final name, and the message says so. tracks.txt and annotated.y4m are
 // deterministic (bit-identical on the same build); summary.json holds timings, which are not.

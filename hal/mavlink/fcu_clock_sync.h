@@ -2,10 +2,9 @@
 // time_boot_ms, HIGHRES_IMU time_usec) onto Kestrel's clock, so that an attitude sample is
 // stamped with the time it describes and not with the time its bytes were read. The reception
 // time includes the UART latency, the serialization of the frame and up to one fcu_rx period
-// (8.3 ms at 120 Hz) of polling delay: in kestrel-sim that put the attitude 3-11 ms late,
-// and with the vehicle pitching at 2-3 rad/s the de-rotated line of sight of the target
-// carried a pitch-rate-correlated error (std 0.026 of the normalized plane, correlation 0.44
-// with the pitch rate; 0.018 and 0.03 with the sample time).
+// (8.3 ms at 120 Hz) of polling delay, several milliseconds in all: with the vehicle pitching
+// fast, a late attitude gives the de-rotated line of sight of the target an error that follows
+// the pitch rate.
 //
 // Estimator: offset = t_rx - t_fcu per sample; the smallest one is the sample with the least
 // transport delay, so the running minimum tracks (true offset + minimum latency). It may rise
