@@ -45,13 +45,8 @@ FrontendStatus Frontend::init(const FrontendParams& p, const CameraModel& cam) {
                   std::isfinite(p.densify_radius_px) && p.densify_radius_px >= 0 && p.q_body_cam.coeffs().allFinite() &&
                   p.mount_normal_tolerance_deg > 0 && p.mount_normal_tolerance_deg < 90 && p.history_normal_max_frames >= 0 &&
                   std::abs(p.q_body_cam.norm() - 1.f) < 1e-3f;
-  const MultiViewParams& mvp = p.multi_view_params;
-  const bool mv_ok = std::isfinite(mvp.decay) && mvp.decay >= 0 && mvp.decay < 1 && std::isfinite(mvp.moving_sigmas) &&
-                     mvp.moving_sigmas > 0 && mvp.min_frames >= 1 && mvp.max_age_frames >= 1;
-  if (!ok || !mv_ok) return FrontendStatus::kInvalidParams;
+  if (!ok) return FrontendStatus::kInvalidParams;
   p_ = p;
-  multi_view_.configure(p.multi_view_params);
-  mv_stats_ = MultiViewStats{};
   cam_ = cam;
   const double npp = cam.normalized_per_pixel();
   p_.features.width = cam.intrinsics().width;
@@ -63,7 +58,6 @@ FrontendStatus Frontend::init(const FrontendParams& p, const CameraModel& cam) {
   p_.seg.noise_sigma = p.noise_min_px * npp;
   sigma_r_ = -1;
   if (tracker_.init(p_.features) != FeatureStatus::kOk) return FrontendStatus::kInvalidParams;
-  if (!differ_.init(p_.features.width, p_.features.height, p_.difference)) return FrontendStatus::kInvalidParams;
   const CameraIntrinsics& k = cam.intrinsics();
   K_ << k.fx, 0, k.cx, 0, k.fy, k.cy, 0, 0, 1;
   Kinv_ = K_.inverse();
@@ -80,7 +74,6 @@ void Frontend::reset() {
   att_prev_ = Attitude{};
   n_hist_age_ = -1;
   sigma_r_ = -1;
-  multi_view_.reset();
 }
 
 bool Frontend::attitude_rotation(const Attitude& a, Eigen::Matrix3d& R) const {
@@ -113,7 +106,7 @@ FrontendStatus Frontend::finish(FrontendStatus s, FrameMotion& m, MeasurementSca
       d.cluster = -1;
       (void)dbg->features.push_back(d);
     }
-    if (s == FrontendStatus::kOk && p_.source == MeasurementSource::kFeatureClusters) {
+    if (s == FrontendStatus::kOk) {
       std::size_t j = 0;
       for (std::size_t i = 0; i < nc_; ++i)
         if (labels_[i] == MotionLabel::kMoving && j < nc_) {
@@ -130,62 +123,6 @@ FrontendStatus Frontend::finish(FrontendStatus s, FrameMotion& m, MeasurementSca
   }
   timings_.total_ns = now() - t0;
   return s;
-}
-
-void Frontend::ground_check(std::span<const Eigen::Vector2d> prev, std::span<const Eigen::Vector2d> cur,
-                            const MotionContext& mc, const Eigen::Matrix3d& Rbc, FrontendDebug* debug) {
-  if (debug) {
-    debug->ground_pred_valid = false;
-    debug->ground_consistent = debug->ground_agree = 0;
-    debug->ground_refit = false;
-  }
-  // Needs the measured attitude pair (mc.normal is the attitude's here: the coarse prior is set later), the velocity and the height.
-  if (!p_.ground_check || !mc.rotation_valid || !mc.normal_valid || !mc.velocity_valid ||
-      !mc.height_valid || !(mc.dt_s > 0))
-    return;
-  const Eigen::Vector3d& n = mc.ground_normal_cam;
-  // Slant range along body z -> vertical height: times cos(tilt) = down . body z (camera frame).
-  const double h = mc.height_m * n.dot(Rbc.transpose() * Eigen::Vector3d::UnitZ());
-  if (!(h > 1.0)) return;
-  const Eigen::Vector3d c = mc.velocity_cam_mps * mc.dt_s;
-  const Eigen::Matrix3d& R_att = mc.R_prior;
-  const Eigen::Matrix3d Hp = predict_ground_homography(R_att, c, n, h);
-  if (!Hp.allFinite()) return;
-  const double tau = p_.ground_check_px * p_.homography.threshold / std::max(1e-9, p_.homography_threshold_px);
-  std::size_t consistent = 0, agree = 0, m = 0;
-  for (std::size_t i = 0; i < prev.size(); ++i) {
-    if (!(homography_transfer_error(Hp, prev[i], cur[i]) <= tau)) continue;
-    ++consistent;
-    if (hres_.inlier[i]) ++agree;
-    sub_prev_[m] = prev[i];
-    sub_cur_[m] = cur[i];
-    ++m;
-  }
-  if (debug) {
-    debug->ground_pred_valid = true;
-    debug->ground_consistent = consistent;
-    debug->ground_agree = agree;
-  }
-  if (static_cast<double>(agree) >= p_.ground_check_min_agree * static_cast<double>(hres_.num_inliers)) return;
-  if (m < static_cast<std::size_t>(p_.min_features)) return;
-  const std::span<const Eigen::Vector2d> sp(sub_prev_.data(), m), sc(sub_cur_.data(), m);
-  if (estimate_homography(sp, sc, p_.homography, hsub_) != GeometryStatus::kOk || !hsub_.H.allFinite()) return;
-  // The refit H over every correspondence.
-  std::size_t ni = 0;
-  double ss = 0;
-  for (std::size_t i = 0; i < prev.size(); ++i) {
-    const double e = homography_transfer_error(hsub_.H, prev[i], cur[i]);
-    const bool in = e <= p_.homography.threshold;
-    hres_.inlier[i] = in ? 1 : 0;
-    if (in) {
-      ++ni;
-      ss += e * e;
-    }
-  }
-  hres_.H = hsub_.H;
-  hres_.num_inliers = ni;
-  hres_.inlier_rms = ni > 0 ? std::sqrt(ss / static_cast<double>(ni)) : 0.0;
-  if (debug) debug->ground_refit = true;
 }
 
 FrontendStatus Frontend::process(const cv::Mat& grey, std::int64_t t_ns, const FrontendContext& ctx,
@@ -265,7 +202,7 @@ FrontendStatus Frontend::process(const cv::Mat& grey, std::int64_t t_ns, const F
   if (static_cast<double>(hres_.num_inliers) < p_.min_inlier_fraction * static_cast<double>(nc_))
     return finish(FrontendStatus::kHomographyFailed, motion_out, scan_out, debug, t0);
   update_thresholds(prev, cur, debug);
-  // The vehicle's motion as the classifier (and the ground check) sees it.
+  // The vehicle's motion as the classifier sees it.
   const Eigen::Matrix3d Rbc = p_.q_body_cam.normalized().toRotationMatrix().cast<double>();
   MotionContext mc;
   if (ctx.height.valid && std::isfinite(ctx.height.height_m) && ctx.height.height_m > 0) {
@@ -286,7 +223,6 @@ FrontendStatus Frontend::process(const cv::Mat& grey, std::int64_t t_ns, const F
       mc.velocity_valid = true;
     }
   }
-  ground_check(prev, cur, mc, Rbc, debug);
 
   // 4. Essential matrix on every correspondence (the classifier takes E only for the same
   //    spans as H).
@@ -314,17 +250,8 @@ FrontendStatus Frontend::process(const cv::Mat& grey, std::int64_t t_ns, const F
     mc.normal_coarse = true;
   }
   MotionSegStats st;
-  const bool mv = p_.multi_view && p_.seg.mode == MotionSegMode::kPlaneParallax;
   const MotionSegStatus ss =
-      classify_motion(prev, cur, hres_, e, p_.seg, mc, std::span<MotionLabel>(labels_.data(), nc_), &st,
-                      mv ? std::span<ParallaxMeasurement>(parallax_.data(), nc_) : std::span<ParallaxMeasurement>{});
-  mv_stats_ = MultiViewStats{};
-  if (mv && ss == MotionSegStatus::kOk) {
-    for (std::size_t i = 0; i < nc_; ++i) ids_[i] = tracker_[idx_[i]].id;
-    (void)multi_view_.update(std::span<const std::uint32_t>(ids_.data(), nc_),
-                             std::span<const ParallaxMeasurement>(parallax_.data(), nc_),
-                             std::span<MotionLabel>(labels_.data(), nc_), &mv_stats_);
-  }
+      classify_motion(prev, cur, hres_, e, p_.seg, mc, std::span<MotionLabel>(labels_.data(), nc_), &st);
   const std::int64_t t5 = now();
   timings_.classify_ns = t5 - t4;
   if (debug) debug->seg_status = ss;
@@ -353,37 +280,29 @@ FrontendStatus Frontend::process(const cv::Mat& grey, std::int64_t t_ns, const F
 
   // 6. Measurements.
   const double npp = cam_.normalized_per_pixel();
-  if (p_.source == MeasurementSource::kFeatureClusters) {
-    std::size_t nm = 0;
-    const double min_flow = p_.min_flow_px * npp;
-    for (std::size_t i = 0; i < nc_; ++i) {
-      if (labels_[i] != MotionLabel::kMoving) continue;
-      const Eigen::Vector3d hp = hres_.H * Eigen::Vector3d(prev_n_[i].x(), prev_n_[i].y(), 1.0);
-      if (!(std::abs(hp.z()) > 1e-12)) continue;
-      const Eigen::Vector2d flow = cur_n_[i] - hp.head<2>() / hp.z();
-      if (!flow.allFinite() || flow.norm() < min_flow) continue;
-      moving_[nm].pos = cur_n_[i].cast<float>();
-      moving_[nm].flow = flow.cast<float>();
-      moving_idx_[nm] = static_cast<std::uint16_t>(i);
-      ++nm;
-    }
-    for (std::size_t j = nm; j < nc_; ++j) moving_idx_[j] = 0xFFFF;
-    ClusterParams cp;
-    cp.radius = static_cast<float>(p_.cluster_radius_px * npp);
-    cp.far_radius = static_cast<float>(p_.cluster_far_px * npp);
-    cp.flow_tol = static_cast<float>(p_.cluster_flow_tol_px * npp);
-    cp.box_weight = static_cast<float>(p_.cluster_box_weight);
-    cp.min_size = p_.min_cluster_size;
-    cp.max_extent = static_cast<float>(p_.max_cluster_extent_px * npp);
-    cp.cov_floor = static_cast<float>(p_.seg.noise_sigma * p_.seg.noise_sigma);
-    clusterer_.run(moving_.data(), nm, static_cast<float>(dt_s), cp, scan_out);
-  } else {
-    const int prev_pyr = 1 - tracker_.current_pyramid();
-    const FeatureTracker::Level& L = tracker_.level(prev_pyr, 0);
-    const Eigen::Matrix3d H_px = K_ * hres_.H * Kinv_;
-    if (differ_.run(L.data, L.stride, grey, H_px, cam_, scan_out) < 0)
-      return finish(FrontendStatus::kNonFinite, motion_out, scan_out, debug, t0);
+  std::size_t nm = 0;
+  const double min_flow = p_.min_flow_px * npp;
+  for (std::size_t i = 0; i < nc_; ++i) {
+    if (labels_[i] != MotionLabel::kMoving) continue;
+    const Eigen::Vector3d hp = hres_.H * Eigen::Vector3d(prev_n_[i].x(), prev_n_[i].y(), 1.0);
+    if (!(std::abs(hp.z()) > 1e-12)) continue;
+    const Eigen::Vector2d flow = cur_n_[i] - hp.head<2>() / hp.z();
+    if (!flow.allFinite() || flow.norm() < min_flow) continue;
+    moving_[nm].pos = cur_n_[i].cast<float>();
+    moving_[nm].flow = flow.cast<float>();
+    moving_idx_[nm] = static_cast<std::uint16_t>(i);
+    ++nm;
   }
+  for (std::size_t j = nm; j < nc_; ++j) moving_idx_[j] = 0xFFFF;
+  ClusterParams cp;
+  cp.radius = static_cast<float>(p_.cluster_radius_px * npp);
+  cp.far_radius = static_cast<float>(p_.cluster_far_px * npp);
+  cp.flow_tol = static_cast<float>(p_.cluster_flow_tol_px * npp);
+  cp.box_weight = static_cast<float>(p_.cluster_box_weight);
+  cp.min_size = p_.min_cluster_size;
+  cp.max_extent = static_cast<float>(p_.max_cluster_extent_px * npp);
+  cp.cov_floor = static_cast<float>(p_.seg.noise_sigma * p_.seg.noise_sigma);
+  clusterer_.run(moving_.data(), nm, static_cast<float>(dt_s), cp, scan_out);
   timings_.measure_ns = now() - t5;
 
   motion_out.H = hres_.H / hres_.H(2, 2);

@@ -3,8 +3,7 @@
 //   (algo/camera) -> homography H_{k-1}^k by RANSAC (Eq. 3-4, algo/geometry) -> essential
 //   matrix by 5-point RANSAC (Eq. 9) -> moving / non-moving classification (M_k^in / M_k^out
 //   with eta1, M_k^moving with eta2, or the plane+parallax classifier; algo/motion_seg) ->
-//   target measurements: clusters of moving features (algo/frontend/clustering.h) or, selectable,
-//   homography-compensated image differencing (algo/frontend/image_difference.h).
+//   target measurements: clusters of moving features (algo/frontend/clustering.h).
 // Outputs FrameMotion (H in normalized coordinates, valid flag, t, dt) and a MeasurementScan
 // for the tracker. Every failure (bad image, dt <= 0, too few features, uniform image, every
 // feature moving, homography / essential / classifier failure, non-finite values) returns a
@@ -26,11 +25,9 @@
 #include "algo/camera/camera_model.h"
 #include "algo/features/feature_tracker.h"
 #include "algo/frontend/clustering.h"
-#include "algo/frontend/image_difference.h"
 #include "algo/geometry/essential.h"
 #include "algo/geometry/homography.h"
 #include "algo/motion_seg/motion_seg.h"
-#include "algo/motion_seg/multi_view.h"
 #include "algo/types/types.h"
 #include "rtos_shim/containers/static_vector.h"
 
@@ -53,8 +50,6 @@ enum class FrontendStatus : std::uint8_t {
 
 const char* to_string(FrontendStatus s);
 
-enum class MeasurementSource : std::uint8_t { kFeatureClusters, kImageDifference };
-
 struct FrontendParams {
   FeatureTrackerParams features{};  // width/height are taken from the camera model
   // RANSAC for H_{k-1}^k; the threshold is set from homography_threshold_px.
@@ -68,10 +63,6 @@ struct FrontendParams {
   // Classifier (mode: the paper's two tests or plane+parallax). eta1/eta2/noise_sigma are set
   // from the pixel values below.
   MotionSegParams seg{};
-  // Multi-view evidence (plane + parallax only, algo/motion_seg/multi_view.h): the parallax of
-  // each feature ID accumulated over frames upgrades slow movers along the epipolar lines.
-  bool multi_view = false;
-  MultiViewParams multi_view_params{};
   // The paper's eta1 (homography transfer threshold) and the parallax test's per-point noise
   // follow the residual noise of the frame's static features: sigma_r, the per-axis transfer
   // residual of the homography's inliers (their median transfer error / 1.1774, the Rayleigh
@@ -82,8 +73,7 @@ struct FrontendParams {
   double eta1_min_px = 0.5;
   double noise_min_px = 0.2;
   double eta2_px = 1.0;             // epipolar (Sampson) threshold (paper's eta2), pixels
-  // Measurements.
-  MeasurementSource source = MeasurementSource::kFeatureClusters;
+  // Measurements: clusters of moving features.
   double cluster_radius_px = 30.0;  // link distance between moving features
   // ... and up to this distance when their compensated flows differ by less than
   // cluster_flow_tol_px per frame (clustering.h; cluster_far_px <= cluster_radius_px: off)
@@ -95,7 +85,6 @@ struct FrontendParams {
   int min_cluster_size = 3;
   double max_cluster_extent_px = 200.0;
   double min_flow_px = 0.0;         // moving features with |compensated flow| below this are ignored
-  DifferenceParams difference{};
   // Ask the tracker for denser features around moving features (small targets need several).
   bool densify_moving = true;
   double densify_radius_px = 40.0;
@@ -113,16 +102,6 @@ struct FrontendParams {
   // normal is kept as history only within mount_normal_tolerance_deg of the nominal one (so a
   // wrong twin cannot lock in) and expires after history_normal_max_frames frames.
   bool normal_prior_from_history = true;
-  // Ground check (beyond the paper; off): with attitude, height and vehicle velocity, the
-  // ground's homography is predicted, H_pred = R (I - c n^T / h) (see
-  // predict_ground_homography). When the estimated H's inliers are mostly NOT explained by it
-  // within ground_check_px (RANSAC found another plane: a facade filling the view, or a followed
-  // target that holds the most features), H is re-estimated on the correspondences H_pred
-  // explains. With the simulator's attitude noise the prediction refits on poor subsets, so it
-  // stays off; the trace (KESTREL_SIM_TRACE) prints its counts ("gnd consistent/features agree N").
-  bool ground_check = false;
-  double ground_check_px = 3.0;
-  double ground_check_min_agree = 0.5;  // fraction of H's inliers H_pred must explain
   double mount_normal_tolerance_deg = 60.0;
   int history_normal_max_frames = 10;
   Eigen::Quaternionf q_body_cam = Eigen::Quaternionf(Eigen::Matrix3f((Eigen::Matrix3f() << 0, 0, 1, 1, 0, 0, 0, 1, 0).finished()));
@@ -157,23 +136,7 @@ struct FrontendDebug {
   GeometryStatus h_status = GeometryStatus::kNoConsensus, e_status = GeometryStatus::kNoConsensus;
   MotionSegStatus seg_status = MotionSegStatus::kOk;
   FeatureFrameStats tracker{};
-  // Ground check (FrontendParams::ground_check): the ground homography predicted from the
-  // attitude pair, the vehicle velocity and the height; how many correspondences it explains
-  // (within ground_check_px), how many of the estimated H's inliers it explains, and whether
-  // H was re-estimated on the ground-consistent subset.
-  bool ground_pred_valid = false;
-  std::size_t ground_consistent = 0, ground_agree = 0;
-  bool ground_refit = false;
 };
-
-// Homography of the ground plane between two frames from the vehicle's own motion (normalized
-// coordinates, cur ~ H prev): R rotates previous-camera vectors into the current camera, c is
-// the camera displacement and n the unit "down" normal, both in the previous camera frame, h the
-// camera's height above the plane (n^T X = h on the ground). H = R (I - c n^T / h).
-inline Eigen::Matrix3d predict_ground_homography(const Eigen::Matrix3d& R, const Eigen::Vector3d& c,
-                                                 const Eigen::Vector3d& n, double h) {
-  return R * (Eigen::Matrix3d::Identity() - c * n.transpose() / h);
-}
 
 class Frontend {
  public:
@@ -197,7 +160,6 @@ class Frontend {
   // Labels of the last frame's correspondences (same order as correspondence_index()).
   std::size_t correspondences() const { return nc_; }
   MotionLabel label(std::size_t i) const { return labels_[i]; }
-  const MultiViewStats& multi_view_stats() const { return mv_stats_; }
   std::size_t correspondence_index(std::size_t i) const { return idx_[i]; }  // into tracker()
   const Eigen::Vector2d& correspondence_pos(std::size_t i) const { return cur_n_[i]; }  // normalized, frame k
 
@@ -206,15 +168,12 @@ class Frontend {
   FrontendStatus finish(FrontendStatus s, FrameMotion& m, MeasurementScan& scan, FrontendDebug* dbg, std::int64_t t0);
   bool attitude_rotation(const Attitude& a, Eigen::Matrix3d& R_prev_to_cur) const;
   void update_thresholds(std::span<const Eigen::Vector2d> prev, std::span<const Eigen::Vector2d> cur, FrontendDebug* debug);
-  void ground_check(std::span<const Eigen::Vector2d> prev, std::span<const Eigen::Vector2d> cur,
-                    const MotionContext& mc, const Eigen::Matrix3d& Rbc, FrontendDebug* debug);
 
   FrontendParams p_{};
   CameraModel cam_{};
   bool initialized_ = false;
   FeatureTracker tracker_;
   FeatureClusterer clusterer_;
-  ImageDifferencer differ_;
   bool have_prev_ = false;
   std::int64_t t_prev_ns_ = 0;
   Attitude att_prev_{};
@@ -226,17 +185,11 @@ class Frontend {
   std::array<Eigen::Vector2d, kMaxFeatures> prev_n_{}, cur_n_{};
   std::array<std::uint16_t, kMaxFeatures> idx_{};
   std::array<MotionLabel, kMaxFeatures> labels_{};
-  std::array<ParallaxMeasurement, kMaxFeatures> parallax_{};
-  std::array<std::uint32_t, kMaxFeatures> ids_{};
-  MultiViewParallax multi_view_{};
-  MultiViewStats mv_stats_{};
   std::array<ClusterInput, kMaxFeatures> moving_{};
   std::array<std::uint16_t, kMaxFeatures> moving_idx_{};
   HomographyResult hres_{};
   std::array<double, kMaxFeatures> resid_{};  // transfer errors of H's inliers (scratch)
   double sigma_r_ = -1;                        // smoothed residual sigma, normalized; < 0: none yet
-  HomographyResult hsub_{};  // ground check: H on the ground-consistent subset
-  std::array<Eigen::Vector2d, kMaxFeatures> sub_prev_{}, sub_cur_{};
   EssentialResult eres_{};
   FrontendTimings timings_{};
 };

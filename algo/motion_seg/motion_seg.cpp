@@ -275,7 +275,7 @@ MotionSegStatus classify_motion(std::span<const Eigen::Vector2d> prev, std::span
     const double eh = homography_transfer_error(h.H, prev[i], cur[i]);
     if (eh <= p.eta1) {
       labels[i] = MotionLabel::kStatic;
-      if (have_geometry && !parallax.empty()) measure(i, parallax[i]);  // for multi-view evidence
+      if (have_geometry && !parallax.empty()) measure(i, parallax[i]);  // diagnostics only
       continue;
     }
     if (p.mode == MotionSegMode::kPaperTwoTest) {

@@ -107,11 +107,9 @@ struct MotionSegStats {
   double height_ratio_max = 0.0;                       // rho upper bound used
 };
 
-// Per-correspondence parallax measurements (plane + parallax), for diagnostics and for
-// multi-frame accumulation by callers: gamma, its 1-sigma, the implied height ratio rho,
-// and the distance to the epipolar line.
-// Filled for every correspondence when a plane geometry is available (also for kStatic ones,
-// so that slow movers can be accumulated over frames by MultiViewParallax).
+// Per-correspondence parallax measurements (plane + parallax), for diagnostics: gamma, its
+// 1-sigma, the implied height ratio rho, and the distance to the epipolar line.
+// Filled for every correspondence when a plane geometry is available (also for kStatic ones).
 struct ParallaxMeasurement {
   double gamma = 0.0, gamma_sigma = 0.0, rho = 0.0, epipolar_dist = 0.0;
   double excess_sigmas = 0.0;    // signed distance of gamma outside the static interval, in gamma_sigma

@@ -262,18 +262,12 @@ void read_frontend(Section s, algo::FrontendParams& f) {
   s.num("noise_min_px", f.noise_min_px, 0.01, 10);
   s.num("homography_threshold_px", f.homography_threshold_px, 0.1, 50);
   s.num("max_structure_height_m", f.seg.max_structure_height_m, 0, 500);
-  if (int i = s.choice("measurements", {"clusters", "difference"}); i >= 0) f.source = static_cast<algo::MeasurementSource>(i);
   s.num("cluster_radius_px", f.cluster_radius_px, 1, 500);
   s.num("cluster_far_px", f.cluster_far_px, 0, 500);
   s.num("cluster_flow_tol_px", f.cluster_flow_tol_px, 0.01, 50);
   s.num("cluster_box_weight", f.cluster_box_weight, 0, 1);
   s.num("min_cluster_size", f.min_cluster_size, 1, 1000);
   s.flag("use_essential", f.use_essential);
-  s.flag("multi_view", f.multi_view);
-  s.flag("ground_check", f.ground_check);
-  s.num("ground_check_px", f.ground_check_px, 0.1, 100);
-  s.num("ground_check_min_agree", f.ground_check_min_agree, 0, 1);
-  s.num("multi_view_sigmas", f.multi_view_params.moving_sigmas, 0.5, 20);
   s.finish();
 }
 

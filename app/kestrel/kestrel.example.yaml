@@ -268,8 +268,6 @@ frontend:
   noise_min_px: 0.2
   homography_threshold_px: 1.5
   max_structure_height_m: 15.0
-  # clusters (of moving features) | difference (homography-compensated differencing)
-  measurements: clusters
   cluster_radius_px: 30.0
   # moving features up to cluster_far_px apart join one target when their ground-compensated
   # flows agree within cluster_flow_tol_px per frame (0: off); the ends of a slow car move alike
@@ -280,11 +278,6 @@ frontend:
   cluster_box_weight: 1.0
   min_cluster_size: 3
   use_essential: true
-  # plane+parallax only: accumulate each feature's parallax over frames (finds slow movers
-  # along the epipolar lines); a feature turns moving when its accumulated distance beyond the
-  # static interval exceeds multi_view_sigmas (one-sided; 3: 0.13 % for a static point at a bound)
-  multi_view: false
-  multi_view_sigmas: 3.0
 realtime:
   # 1..99: SCHED_FIFO (needs root or CAP_SYS_NICE); 0: normal scheduling
   fifo_priority: 0

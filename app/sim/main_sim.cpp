@@ -223,8 +223,6 @@ void on_frame(void* ctx, const hs::FrameTruth& truth, const hs::Renderer& r) {
                      fs.v_target_ned.x(), fs.v_target_ned.y(), fs.course_valid ? 1 : 0, sp.yaw_rate_rps);
       }
       std::fprintf(run.trace, " res %.3f eta1 %.3f noise %.3f", d.residual_px, d.eta1_px, d.noise_px);
-      if (d.ground_pred_valid)
-        std::fprintf(run.trace, " gnd %zu/%zu agree %zu%s", d.ground_consistent, d.features.size(), d.ground_agree, d.ground_refit ? " REFIT" : "");
       {
         const auto& fst = run.app->pipeline().frontend().tracker().stats();
         std::fprintf(run.trace, " klt(kept %d lost %d fb %d det %d pruned %d)", fst.tracked, fst.lost, fst.lost_fb, fst.detected, fst.pruned);

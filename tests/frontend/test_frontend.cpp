@@ -1,6 +1,6 @@
 // Front-end tests on the synthetic aerial scene (moving camera over textured ground, moving
-// textured targets): homography against the truth, measurements at the targets' true positions
-// (feature clusters and image differencing), every degenerate input of the brief -> a defined
+// textured targets): homography against the truth, measurements (feature clusters) at the
+// targets' true positions, every degenerate input of the brief -> a defined
 // status with no estimate, zero allocations after the first two frames.
 #include <algorithm>
 #include <cmath>
@@ -162,20 +162,6 @@ TEST_CASE("Frontend: homography and target measurements on a synthetic flight", 
   CHECK(r.false_meas <= r.total_meas / 10);
   CHECK(med < 5.0);
   CHECK(r.worst_vel_err < 0.5);
-}
-
-TEST_CASE("Frontend: image-difference measurement source finds the targets", "[frontend]") {
-  SceneParams sp;
-  sp.seed = 6;
-  SyntheticScene scene(sp);
-  FrontendParams fp;
-  fp.source = MeasurementSource::kImageDifference;
-  const SeqResult r = run_sequence(scene, fp, 20, false);
-  INFO("ok " << r.ok << "/" << r.frames << ", hits " << r.hits[0] << "/" << r.visible[0] << ", " << r.hits[1] << "/"
-             << r.visible[1] << ", false " << r.false_meas << "/" << r.total_meas << ", worst pos err " << r.worst_pos_err_px);
-  CHECK(r.ok >= r.frames - 1);
-  for (std::size_t i = 0; i < r.hits.size(); ++i) CHECK(r.hits[i] >= static_cast<int>(0.8 * r.visible[i]));
-  CHECK(r.false_meas <= r.total_meas / 5);
 }
 
 namespace {
@@ -340,61 +326,29 @@ TEST_CASE("Frontend: zero allocations after the first two frames", "[frontend][a
   std::vector<cv::Mat> frames(10);
   for (int k = 0; k < 10; ++k) scene.render(k, frames[static_cast<std::size_t>(k)]);
   const CameraModel cam = scene_camera(scene);
-  for (MeasurementSource src : {MeasurementSource::kFeatureClusters, MeasurementSource::kImageDifference}) {
-    FrontendParams fp;
-    fp.source = src;
-    auto fe = std::make_unique<Frontend>();
-    auto dbg = std::make_unique<FrontendDebug>();
-    REQUIRE(fe->init(fp, cam) == FrontendStatus::kOk);
-    FrameMotion m;
-    MeasurementScan s;
-    FrontendContext ctx;
-    ctx.attitude.valid = true;
-    ctx.height.valid = true;
-    ctx.height.height_m = 40.f;
-    REQUIRE(fe->process(frames[0], 0, ctx, m, s, dbg.get()) == FrontendStatus::kFirstFrame);
-    REQUIRE(fe->process(frames[1], 33'000'000, ctx, m, s, dbg.get()) == FrontendStatus::kOk);
-    int ok = 0;
-    std::size_t meas = 0;
-    REQUIRE_NO_ALLOC({
-      for (int k = 2; k < 10; ++k) {
-        if (fe->process(frames[static_cast<std::size_t>(k)], k * 33'000'000LL, ctx, m, s, dbg.get()) == FrontendStatus::kOk) ++ok;
-        meas += s.z.size();
-      }
-      // Degenerate paths are allocation-free too.
-      (void)fe->process(cv::Mat(), 11 * 33'000'000LL, ctx, m, s, dbg.get());
-      (void)fe->process(frames[9], 0, ctx, m, s, dbg.get());
-    });
-    CHECK(ok == 8);
-    CHECK(meas >= 8);
-  }
-}
-
-TEST_CASE("Frontend: ground homography predicted from attitude, velocity and height matches the plane's", "[frontend][ground]") {
-  // The ground check's H_pred = R (I - c n^T / h) against the synthetic scene's exact ground
-  // homography, from the scene's camera poses (rotation, displacement, down, height).
-  SceneParams sp;
-  sp.seed = 3;
-  sp.tilt_deg = 45.0;  // a forward-looking 45-deg mount, yawing and translating
-  SyntheticScene scene(sp);
-  double worst = 0;
-  for (int k = 1; k <= 30; ++k) {
-    Eigen::Matrix3d R0, R1;
-    Eigen::Vector3d C0, C1;
-    scene.pose(k - 1, R0, C0);
-    scene.pose(k, R1, C1);
-    const Eigen::Matrix3d R = R1 * R0.transpose();
-    const Eigen::Vector3d c = R0 * (C1 - C0);
-    const Eigen::Vector3d n = R0 * Eigen::Vector3d::UnitZ();
-    const double h = -C0.z();
-    const Eigen::Matrix3d Hp = predict_ground_homography(R, c, n, h);
-    const Eigen::Matrix3d Ht = scene.H_norm(k);
-    for (double x = -0.5; x <= 0.5; x += 0.25)
-      for (double y = -0.4; y <= 0.4; y += 0.2) {
-        const Eigen::Vector2d p(x, y);
-        worst = std::max(worst, (SyntheticScene::apply(Hp, p) - SyntheticScene::apply(Ht, p)).norm());
-      }
-  }
-  INFO("worst transfer difference " << worst << " (normalized)");
-  CHECK(worst < 1e-9);
+  FrontendParams fp;
+  auto fe = std::make_unique<Frontend>();
+  auto dbg = std::make_unique<FrontendDebug>();
+  REQUIRE(fe->init(fp, cam) == FrontendStatus::kOk);
+  FrameMotion m;
+  MeasurementScan s;
+  FrontendContext ctx;
+  ctx.attitude.valid = true;
+  ctx.height.valid = true;
+  ctx.height.height_m = 40.f;
+  REQUIRE(fe->process(frames[0], 0, ctx, m, s, dbg.get()) == FrontendStatus::kFirstFrame);
+  REQUIRE(fe->process(frames[1], 33'000'000, ctx, m, s, dbg.get()) == FrontendStatus::kOk);
+  int ok = 0;
+  std::size_t meas = 0;
+  REQUIRE_NO_ALLOC({
+    for (int k = 2; k < 10; ++k) {
+      if (fe->process(frames[static_cast<std::size_t>(k)], k * 33'000'000LL, ctx, m, s, dbg.get()) == FrontendStatus::kOk) ++ok;
+      meas += s.z.size();
+    }
+    // Degenerate paths are allocation-free too.
+    (void)fe->process(cv::Mat(), 11 * 33'000'000LL, ctx, m, s, dbg.get());
+    (void)fe->process(frames[9], 0, ctx, m, s, dbg.get());
+  });
+  CHECK(ok == 8);
+  CHECK(meas >= 8);
 }

@@ -1,2 +1,2 @@
-kestrel_add_test(test_motion_seg SOURCES test_motion_seg.cpp test_motion_seg_real.cpp test_multi_view.cpp
+kestrel_add_test(test_motion_seg SOURCES test_motion_seg.cpp test_motion_seg_real.cpp
   DEPS kestrel_algo_motion_seg opencv_video opencv_imgproc opencv_core)
