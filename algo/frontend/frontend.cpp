@@ -28,6 +28,21 @@ const char* to_string(FrontendStatus s) {
 
 namespace {
 bool finite_pos(double v) { return std::isfinite(v) && v > 0; }
+
+// Fixed design choices of the front end (not tunables: no configuration sets them).
+// A cluster of moving features wider or taller than this is not one target (clustering.h).
+constexpr double kMaxClusterExtentPx = 200.0;
+// The tracker is asked for denser features within this radius of every moving feature (small
+// targets need several) and of request_density()'s points.
+constexpr double kDensifyRadiusPx = 40.0;
+// Without an attitude, a coarse "down" prior still resolves the plane's two-fold ambiguity (E's
+// solution vs its homography twin, algo/motion_seg; E alone picks the wrong one in a share of
+// the frames and the followed car then looks static): the plane normal of the previous frames,
+// else the mount's nominal down for a level vehicle (q_body_cam). A frame's normal is kept as
+// history only within kMountNormalToleranceDeg of the nominal one (so a wrong twin cannot lock
+// in) and expires after kHistoryNormalMaxFrames frames.
+constexpr double kMountNormalToleranceDeg = 60.0;
+constexpr int kHistoryNormalMaxFrames = 10;
 }  // namespace
 
 FrontendStatus Frontend::init(const FrontendParams& p, const CameraModel& cam) {
@@ -38,12 +53,10 @@ FrontendStatus Frontend::init(const FrontendParams& p, const CameraModel& cam) {
                   finite_pos(p.noise_min_px) &&
                   finite_pos(p.cluster_radius_px) && std::isfinite(p.cluster_far_px) && p.cluster_far_px >= 0 &&
                   finite_pos(p.cluster_flow_tol_px) && p.cluster_box_weight >= 0 && p.cluster_box_weight <= 1 &&
-                  p.min_cluster_size >= 1 && finite_pos(p.max_cluster_extent_px) &&
-                  std::isfinite(p.min_flow_px) && p.min_flow_px >= 0 && p.min_features >= 5 &&
+                  p.min_cluster_size >= 1 && p.min_features >= 5 &&
                   std::isfinite(p.min_inlier_fraction) && p.min_inlier_fraction >= 0 && p.min_inlier_fraction <= 1 &&
                   std::isfinite(p.max_moving_fraction) && p.max_moving_fraction > 0 && p.max_moving_fraction <= 1 &&
-                  std::isfinite(p.densify_radius_px) && p.densify_radius_px >= 0 && p.q_body_cam.coeffs().allFinite() &&
-                  p.mount_normal_tolerance_deg > 0 && p.mount_normal_tolerance_deg < 90 && p.history_normal_max_frames >= 0 &&
+                  p.q_body_cam.coeffs().allFinite() &&
                   std::abs(p.q_body_cam.norm() - 1.f) < 1e-3f;
   if (!ok) return FrontendStatus::kInvalidParams;
   p_ = p;
@@ -158,7 +171,7 @@ FrontendStatus Frontend::process(const cv::Mat& grey, std::int64_t t_ns, const F
   const bool have_rot = have_prev_ && attitude_rotation(ctx.attitude, R_att);
   Eigen::Matrix3f prior_px;
   const Eigen::Matrix3f* prior = nullptr;
-  if (have_rot && p_.use_attitude_prior) {
+  if (have_rot) {
     prior_px = (K_ * R_att * Kinv_).cast<float>();
     prior = &prior_px;
   }
@@ -243,8 +256,8 @@ FrontendStatus Frontend::process(const cv::Mat& grey, std::int64_t t_ns, const F
   // No attitude: a coarse "down" prior (previous frames' plane normal, else the mount's nominal).
   const Eigen::Vector3d nominal_down = (Rbc.transpose() * Eigen::Vector3d::UnitZ()).normalized();
   constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
-  if (!mc.normal_valid && p_.normal_prior_from_history) {
-    const bool hist = n_hist_age_ >= 0 && n_hist_age_ <= p_.history_normal_max_frames;
+  if (!mc.normal_valid) {
+    const bool hist = n_hist_age_ >= 0 && n_hist_age_ <= kHistoryNormalMaxFrames;
     mc.ground_normal_cam = hist ? n_hist_ : nominal_down;
     mc.normal_valid = true;
     mc.normal_coarse = true;
@@ -257,7 +270,7 @@ FrontendStatus Frontend::process(const cv::Mat& grey, std::int64_t t_ns, const F
   if (debug) debug->seg_status = ss;
   if (n_hist_age_ >= 0 && n_hist_age_ < 1000000) ++n_hist_age_;
   if (ss == MotionSegStatus::kOk && st.source == ParallaxSource::kEssential && st.normal.allFinite() &&
-      st.normal.norm() > 0.5 && st.normal.normalized().dot(nominal_down) >= std::cos(p_.mount_normal_tolerance_deg * kDegToRad)) {
+      st.normal.norm() > 0.5 && st.normal.normalized().dot(nominal_down) >= std::cos(kMountNormalToleranceDeg * kDegToRad)) {
     n_hist_ = st.normal.normalized();
     n_hist_age_ = 0;
   }
@@ -270,10 +283,10 @@ FrontendStatus Frontend::process(const cv::Mat& grey, std::int64_t t_ns, const F
     if (labels_[i] != MotionLabel::kUnknown) ++n_known;
   }
   if (debug) debug->n_moving = n_moving;
-  if (p_.densify_moving && n_moving > 0 && static_cast<double>(n_moving) <= p_.max_moving_fraction * static_cast<double>(n_known))
+  if (n_moving > 0 && static_cast<double>(n_moving) <= p_.max_moving_fraction * static_cast<double>(n_known))
     for (std::size_t i = 0; i < nc_; ++i)
       if (labels_[i] == MotionLabel::kMoving)
-        tracker_.request_density(tracker_[idx_[i]].cur_px, static_cast<float>(p_.densify_radius_px));
+        tracker_.request_density(tracker_[idx_[i]].cur_px, static_cast<float>(kDensifyRadiusPx));
   if (n_known < static_cast<std::size_t>(p_.min_features)) return finish(FrontendStatus::kTooFewFeatures, motion_out, scan_out, debug, t0);
   if (static_cast<double>(n_moving) > p_.max_moving_fraction * static_cast<double>(n_known))
     return finish(FrontendStatus::kAllMoving, motion_out, scan_out, debug, t0);
@@ -281,13 +294,12 @@ FrontendStatus Frontend::process(const cv::Mat& grey, std::int64_t t_ns, const F
   // 6. Measurements.
   const double npp = cam_.normalized_per_pixel();
   std::size_t nm = 0;
-  const double min_flow = p_.min_flow_px * npp;
   for (std::size_t i = 0; i < nc_; ++i) {
     if (labels_[i] != MotionLabel::kMoving) continue;
     const Eigen::Vector3d hp = hres_.H * Eigen::Vector3d(prev_n_[i].x(), prev_n_[i].y(), 1.0);
     if (!(std::abs(hp.z()) > 1e-12)) continue;
     const Eigen::Vector2d flow = cur_n_[i] - hp.head<2>() / hp.z();
-    if (!flow.allFinite() || flow.norm() < min_flow) continue;
+    if (!flow.allFinite()) continue;
     moving_[nm].pos = cur_n_[i].cast<float>();
     moving_[nm].flow = flow.cast<float>();
     moving_idx_[nm] = static_cast<std::uint16_t>(i);
@@ -300,7 +312,7 @@ FrontendStatus Frontend::process(const cv::Mat& grey, std::int64_t t_ns, const F
   cp.flow_tol = static_cast<float>(p_.cluster_flow_tol_px * npp);
   cp.box_weight = static_cast<float>(p_.cluster_box_weight);
   cp.min_size = p_.min_cluster_size;
-  cp.max_extent = static_cast<float>(p_.max_cluster_extent_px * npp);
+  cp.max_extent = static_cast<float>(kMaxClusterExtentPx * npp);
   cp.cov_floor = static_cast<float>(p_.seg.noise_sigma * p_.seg.noise_sigma);
   clusterer_.run(moving_.data(), nm, static_cast<float>(dt_s), cp, scan_out);
   timings_.measure_ns = now() - t5;
@@ -342,7 +354,7 @@ void Frontend::update_thresholds(std::span<const Eigen::Vector2d> prev, std::spa
 void Frontend::request_density(const Eigen::Vector2f& n) {
   if (!initialized_ || !n.allFinite()) return;
   const Eigen::Vector2d px = cam_.project(n.cast<double>());
-  if (px.allFinite()) tracker_.request_density(px.cast<float>(), static_cast<float>(p_.densify_radius_px));
+  if (px.allFinite()) tracker_.request_density(px.cast<float>(), static_cast<float>(kDensifyRadiusPx));
 }
 
 }  // namespace kestrel::algo

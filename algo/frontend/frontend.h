@@ -83,27 +83,14 @@ struct FrontendParams {
   // (clustering.h, ClusterParams::box_weight)
   double cluster_box_weight = 1.0;
   int min_cluster_size = 3;
-  double max_cluster_extent_px = 200.0;
-  double min_flow_px = 0.0;         // moving features with |compensated flow| below this are ignored
-  // Ask the tracker for denser features around moving features (small targets need several).
-  bool densify_moving = true;
-  double densify_radius_px = 40.0;
   // Degeneracy limits.
   int min_features = 12;            // correspondences needed to estimate anything
   double min_inlier_fraction = 0.25;  // homography inliers / correspondences
   double max_moving_fraction = 0.6;   // more moving than this -> kAllMoving
-  // Attitude prior: camera -> body rotation (default: camera looking forward, x right,
-  // y down: camera x = body y, camera y = body z, camera z = body x).
-  bool use_attitude_prior = true;
-  // Without an attitude, a coarse "down" prior still resolves the plane's two-fold ambiguity
-  // (E's solution vs its homography twin, algo/motion_seg; on car14 E alone picks the wrong one
-  // in ~15 % of the frames and the followed car then looks static): the plane normal of the
-  // previous frames, else the mount's nominal down for a level vehicle (q_body_cam). A frame's
-  // normal is kept as history only within mount_normal_tolerance_deg of the nominal one (so a
-  // wrong twin cannot lock in) and expires after history_normal_max_frames frames.
-  bool normal_prior_from_history = true;
-  double mount_normal_tolerance_deg = 60.0;
-  int history_normal_max_frames = 10;
+  // Camera -> body rotation (default: camera looking forward, x right, y down: camera x = body
+  // y, camera y = body z, camera z = body x). With an attitude pair it seeds LK and the
+  // classifier with the rotation; without one, the mount's nominal "down" is the classifier's
+  // coarse plane-normal prior (frontend.cpp).
   Eigen::Quaternionf q_body_cam = Eigen::Quaternionf(Eigen::Matrix3f((Eigen::Matrix3f() << 0, 0, 1, 1, 0, 0, 0, 1, 0).finished()));
   std::int64_t (*now_ns)() = nullptr;  // optional profiling clock (app-provided)
 };
@@ -149,7 +136,7 @@ class Frontend {
                          MeasurementScan& scan_out, FrontendDebug* debug = nullptr);
   void reset();  // forget the previous frame (e.g. after a camera gap)
   // Keep the feature density up around `n` (normalized) for the next frames, as around moving
-  // features (densify_radius_px): a target that stops moving keeps its features.
+  // features (kDensifyRadiusPx, frontend.cpp): a target that stops moving keeps its features.
   void request_density(const Eigen::Vector2f& n);
 
   const FeatureTracker& tracker() const { return tracker_; }
