@@ -54,10 +54,9 @@ bool transform_measurement(const Eigen::Matrix3d& H, Vec2& pos, Mat2& cov) {
   return cov.allFinite();
 }
 
-bool transform_state(const Eigen::Matrix3d& H, bool with_acc, Vec6& x, Mat6& P) {
+bool transform_state(const Eigen::Matrix3d& H, Vec6& x, Mat6& P) {
   const Vec2 p = x.segment<2>(0);
   const Vec2 v = x.segment<2>(2);
-  const Vec2 a = x.segment<2>(4);
   Vec2 p_new;
   if (!transform_point(H, p, p_new)) return false;
   const Mat2 G = jacobian_G(H, p);
@@ -69,12 +68,6 @@ bool transform_state(const Eigen::Matrix3d& H, bool with_acc, Vec6& x, Mat6& P) 
   Vec6 xn = Vec6::Zero();
   xn.segment<2>(0) = p_new;
   xn.segment<2>(2) = G * v;
-  if (with_acc) {
-    xn.segment<2>(4) = G * a + Dv * v;
-    J.block<2, 2>(4, 0) = jacobian_D(H, p, a);
-    J.block<2, 2>(4, 2) = 2.0 * Dv;
-    J.block<2, 2>(4, 4) = G;
-  }
   Mat6 Pn = J * P * J.transpose();
   Pn = 0.5 * (Pn + Pn.transpose());
   if (!xn.allFinite() || !Pn.allFinite()) return false;

@@ -4,8 +4,7 @@
 //   G(eps, H) = ((h3' eps + h4) H1 - (H1 eps + h2) h3') / (h3' eps + h4)^2       (eq. 12)
 //   velocity  v' = G v (eq. 11), covariances  Sigma' = G Sigma G' (Theorem 1).
 // Beyond the paper (first-order, same linearization): D(v) = d(G v)/d eps couples position
-// uncertainty into velocity, so the full [p v] covariance moves with J = [G 0; D(v) G]; for the
-// constant-acceleration state a' = G a + D(v) v and J = [G 0 0; D(v) G 0; D(a) 2D(v) G].
+// uncertainty into velocity, so the full [p v] covariance moves with J = [G 0; D(v) G].
 // With D = 0 (affine H, h3 = 0) these reduce exactly to Theorem 1. Double precision; no heap.
 #pragma once
 #include <Eigen/Core>
@@ -33,9 +32,9 @@ Mat2 jacobian_D(const Eigen::Matrix3d& H, const Vec2& eps, const Vec2& w);
 // Measurement: position and its covariance (Theorem 1, first and third line).
 bool transform_measurement(const Eigen::Matrix3d& H, Vec2& pos, Mat2& cov);
 
-// Track state x = [p v a] (a = 0 and its covariance 0 when with_acc is false) and its 6x6
-// covariance, with the full first-order Jacobian described above. False: behind the camera.
-bool transform_state(const Eigen::Matrix3d& H, bool with_acc, Vec6& x, Mat6& P);
+// Track state x = [p v a] (a is set to 0 and its covariance to 0: constant velocity) and its
+// 6x6 covariance, with the full first-order Jacobian described above. False: behind the camera.
+bool transform_state(const Eigen::Matrix3d& H, Vec6& x, Mat6& P);
 
 // Theorem 1 exactly as printed (block-diagonal: no D terms), for comparison in tests.
 bool transform_state_theorem1(const Eigen::Matrix3d& H, Vec2& p, Vec2& v, Mat2& Pp, Mat2& Pv);

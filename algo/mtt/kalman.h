@@ -1,8 +1,8 @@
 // Linear Kalman filter for a point target in normalized image coordinates: constant velocity
-// (state [p v], white-noise acceleration) or constant acceleration (state [p v a], white-noise
-// jerk), with the real dt of each scan. One 6-element state for both models: in the CV model the
-// acceleration entries and their covariance are kept at exactly zero. Position-only measurements
-// z = p + r, r ~ N(0, R). Joseph-form covariance update. Double precision, fixed size, no heap.
+// (state [p v], white-noise acceleration) with the real dt of each scan. The state is stored in
+// 6 elements [p v a] whose acceleration entries stay at exactly zero (F and Q leave them alone,
+// no update reaches them). Position-only measurements z = p + r, r ~ N(0, R). Joseph-form
+// covariance update. Double precision, fixed size, no heap.
 #pragma once
 #include <Eigen/Core>
 
@@ -12,7 +12,7 @@
 namespace kestrel::algo::mtt {
 
 // x <- F x, P <- F P F' + Q(dt, q).
-void kf_predict(Vec6& x, Mat6& P, double dt_s, MotionModel model, double q);
+void kf_predict(Vec6& x, Mat6& P, double dt_s, double q);
 
 // Innovation nu = z - p and its covariance S = P_pp + R.
 inline void kf_innovation(const Vec6& x, const Mat6& P, const Vec2& z, const Mat2& R, Vec2& nu, Mat2& S) {
@@ -29,10 +29,5 @@ bool kf_update(Vec6& x, Mat6& P, const Vec2& z, const Mat2& R);
 // Update with a measurement of the velocity, v = v_state + r, r ~ N(0, R) (a cluster's mean
 // compensated flow). False (state unchanged) if S is not positive definite.
 bool kf_update_velocity(Vec6& x, Mat6& P, const Vec2& v, const Mat2& R);
-
-// PDA update (Bar-Shalom): combined innovation nu = sum beta_j nu_j over the n gated
-// measurements, beta0 = probability that none is the target; covariance
-// P = beta0 P- + (1 - beta0) P_c + K (sum beta_j nu_j nu_j' - nu nu') K'.
-bool kf_update_pda(Vec6& x, Mat6& P, const Vec2* nus, const double* betas, int n, double beta0, const Mat2& R);
 
 }  // namespace kestrel::algo::mtt

@@ -6,9 +6,8 @@
 
 namespace kestrel::algo::mtt {
 
-bool fit_trajectory(const double* tau_s, const Vec2* z, const Mat2* W, std::size_t n, MotionModel model,
-                    Vec6& theta) {
-  const int dim = model == MotionModel::kConstantAcceleration ? 6 : 4;
+bool fit_trajectory(const double* tau_s, const Vec2* z, const Mat2* W, std::size_t n, Vec6& theta) {
+  constexpr int dim = 4;
   if (n * 2 < static_cast<std::size_t>(dim)) return false;
   Mat6 N = Mat6::Zero();
   Vec6 b = Vec6::Zero();
@@ -17,22 +16,15 @@ bool fit_trajectory(const double* tau_s, const Vec2* z, const Mat2* W, std::size
     const double t = tau_s[i];
     A(0, 0) = A(1, 1) = 1.0;
     A(0, 2) = A(1, 3) = t;
-    if (dim == 6) A(0, 4) = A(1, 5) = 0.5 * t * t;
     const Eigen::Matrix<double, 6, 2> AtW = A.transpose() * W[i];
     N.noalias() += AtW * A;
     b.noalias() += AtW * z[i];
   }
   theta.setZero();
-  if (dim == 6) {
-    Eigen::LDLT<Mat6> ldlt(N);
-    if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().minCoeff() > 1e-12 * ldlt.vectorD().maxCoeff())) return false;
-    theta = ldlt.solve(b);
-  } else {
-    const Eigen::Matrix4d N4 = N.topLeftCorner<4, 4>();
-    Eigen::LDLT<Eigen::Matrix4d> ldlt(N4);
-    if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().minCoeff() > 1e-12 * ldlt.vectorD().maxCoeff())) return false;
-    theta.head<4>() = ldlt.solve(b.head<4>());
-  }
+  const Eigen::Matrix4d N4 = N.topLeftCorner<4, 4>();
+  Eigen::LDLT<Eigen::Matrix4d> ldlt(N4);
+  if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().minCoeff() > 1e-12 * ldlt.vectorD().maxCoeff())) return false;
+  theta.head<4>() = ldlt.solve(b.head<4>());
   return theta.allFinite();
 }
 
@@ -112,48 +104,32 @@ bool RansacInitializer::find(const MeasurementWindow& window, const TrackerParam
     tau_[a] = static_cast<double>(window.scan(a).t_ns - cur.t_ns) * 1e-9;
     if (a > 0 && window.scan(a).n_free > 0) earlier_[n_earlier++] = static_cast<std::uint8_t>(a);
   }
-  const bool ca = params.model == MotionModel::kConstantAcceleration;
-  const std::size_t need = ca ? 2 : 1;
-  if (n_earlier < need) return false;
+  if (n_earlier == 0) return false;
 
   const auto thr = static_cast<float>(params.init_gate * params.init_cov_scale);
   Vec6 best_theta = Vec6::Zero();
   std::size_t best_score = 0;
   for (std::size_t it = 0; it < params.ransac_iterations; ++it) {
-    // Minimal subset: a current measurement plus one (CV) or two (CA) from distinct earlier scans.
+    // Minimal subset: a current measurement plus one from an earlier scan.
     const std::size_t i = current_free_[rng.below(static_cast<std::uint32_t>(n_cur))];
-    double taus[3];
-    Vec2 zs[3];
-    Mat2 Ws[3];
+    double taus[2];
+    Vec2 zs[2];
+    Mat2 Ws[2];
     taus[0] = 0.0;
     zs[0] = cur.pos(i);
     Ws[0] = cur.cov(i).inverse();
     const double base_reach = 3.0 * std::sqrt(static_cast<double>(cur.cxx[i] + cur.cyy[i]));
-    std::size_t a1 = earlier_[rng.below(static_cast<std::uint32_t>(n_earlier))];
-    std::size_t a2 = a1;
-    if (ca) {
-      while (a2 == a1) a2 = earlier_[rng.below(static_cast<std::uint32_t>(n_earlier))];
-    }
-    bool ok = true;
-    std::size_t n_pts = 1;
-    for (std::size_t k = 0; k < need && ok; ++k) {
-      const std::size_t a = k == 0 ? a1 : a2;
-      const WindowScan& sc = window.scan(a);
-      const double reach = params.max_speed * std::abs(tau_[a]) + 2.0 * base_reach;
-      const int j = draw_reachable(sc, zs[0], reach, rng);
-      if (j < 0) {
-        ok = false;
-        break;
-      }
-      taus[n_pts] = tau_[a];
-      zs[n_pts] = sc.pos(static_cast<std::size_t>(j));
-      Ws[n_pts] = sc.cov(static_cast<std::size_t>(j)).inverse();
-      ++n_pts;
-    }
+    const std::size_t a = earlier_[rng.below(static_cast<std::uint32_t>(n_earlier))];
+    const WindowScan& sc = window.scan(a);
+    const double reach = params.max_speed * std::abs(tau_[a]) + 2.0 * base_reach;
+    const int j = draw_reachable(sc, zs[0], reach, rng);
     ++hypotheses_tried;
-    if (!ok) continue;
+    if (j < 0) continue;
+    taus[1] = tau_[a];
+    zs[1] = sc.pos(static_cast<std::size_t>(j));
+    Ws[1] = sc.cov(static_cast<std::size_t>(j)).inverse();
     Vec6 theta;
-    if (!fit_trajectory(taus, zs, Ws, n_pts, params.model, theta)) continue;
+    if (!fit_trajectory(taus, zs, Ws, 2, theta)) continue;
     if (theta.segment<2>(2).norm() > params.max_speed) continue;
     const std::size_t s = score(window, theta, thr, best_score, false, nullptr);
     if (s > best_score) {
@@ -180,7 +156,7 @@ bool RansacInitializer::find(const MeasurementWindow& window, const TrackerParam
       Ws[k] = sc.cov(h.inliers[k].index).inverse();
     }
     Vec6 refit;
-    if (fit_trajectory(taus, zs, Ws, h.n_inliers, params.model, refit) && refit.segment<2>(2).norm() <= params.max_speed) {
+    if (fit_trajectory(taus, zs, Ws, h.n_inliers, refit) && refit.segment<2>(2).norm() <= params.max_speed) {
       Hypothesis h2;
       (void)score(window, refit, thr, 0, true, &h2);
       // The refit must still explain a current measurement (age 0).
@@ -205,12 +181,12 @@ bool RansacInitializer::find(const MeasurementWindow& window, const TrackerParam
       Ws[k] = sc.cov(h.inliers[k].index).inverse();
     }
     Vec6 fit;
-    const int dim = ca ? 6 : 4;
-    if (!fit_trajectory(taus, zs, Ws, h.n_inliers, params.model, fit)) return false;
+    constexpr int dim = 4;  // p and v
+    if (!fit_trajectory(taus, zs, Ws, h.n_inliers, fit)) return false;
     double chi2 = 0.0;
     for (std::size_t k = 0; k < h.n_inliers; ++k) {
       const double t = taus[k];
-      const Vec2 r = zs[k] - (fit.segment<2>(0) + fit.segment<2>(2) * t + 0.5 * fit.segment<2>(4) * t * t);
+      const Vec2 r = zs[k] - (fit.segment<2>(0) + fit.segment<2>(2) * t);
       chi2 += r.dot(Ws[k] * r);
     }
     const double dof = static_cast<double>(2 * h.n_inliers) - dim;

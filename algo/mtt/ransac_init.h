@@ -1,8 +1,7 @@
 // R-RANSAC track initialization (paper, "Track Initialization"; Niedfeldt & Beard 2014):
 // from the free (unassociated) measurements of the window, repeatedly draw a minimal subset
-// -- one measurement of the current scan plus one (constant velocity) or two (constant
-// acceleration) measurements of distinct earlier scans, each drawn among those reachable at
-// `max_speed` -- fit the trajectory p(tau) = p + v tau (+ a tau^2 / 2) by weighted least
+// -- one measurement of the current scan plus one measurement of an earlier scan, drawn among
+// those reachable at `max_speed` -- fit the trajectory p(tau) = p + v tau by weighted least
 // squares (weights R^-1), count as score the number of distinct scans holding an inlier
 // (squared Mahalanobis distance under init_gate with init_cov_scale * R), stop early at
 // early_stop_score, and refit the best hypothesis by WLS on all its inliers (one local
@@ -26,16 +25,15 @@ struct InlierRef {
 };
 
 struct Hypothesis {
-  Vec6 theta = Vec6::Zero();  // [p v a] at the current scan time (tau = 0)
+  Vec6 theta = Vec6::Zero();  // [p v a] at the current scan time (tau = 0); a = 0
   std::size_t score = 0;      // distinct scans with an inlier
   std::size_t n_inliers = 0;
   std::array<InlierRef, kMaxWindowScans> inliers{};  // sorted by age, one per scan
 };
 
-// Weighted least-squares trajectory fit. tau_s: time of each point relative to the reference
+// Weighted least-squares fit of p + v tau. tau_s: time of each point relative to the reference
 // time; W: inverse covariances. False if under-determined or ill-conditioned.
-bool fit_trajectory(const double* tau_s, const Vec2* z, const Mat2* W, std::size_t n, MotionModel model,
-                    Vec6& theta);
+bool fit_trajectory(const double* tau_s, const Vec2* z, const Mat2* W, std::size_t n, Vec6& theta);
 
 class RansacInitializer {
  public:

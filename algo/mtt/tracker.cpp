@@ -51,12 +51,9 @@ Tracker::Tracker(const TrackerParams& params) : p_(params), window_(kMaxWindowSc
   fix(p_.init_max_chi2_per_dof, d.init_max_chi2_per_dof);
   fix(p_.max_speed, d.max_speed);
   fix(p_.init_vel_var, d.init_vel_var);
-  fix(p_.init_acc_var, d.init_acc_var);
   fix(p_.gate, d.gate);
-  fix(p_.pda_clutter_density, d.pda_clutter_density);
   fix(p_.track_timeout_s, d.track_timeout_s);
   fix(p_.merge_gate, d.merge_gate);
-  if (!(p_.maneuver_nis_alpha >= 0.0 && p_.maneuver_nis_alpha < 1.0)) { p_.maneuver_nis_alpha = d.maneuver_nis_alpha; bad = true; }
   if (!(std::isfinite(p_.maneuver_max_q_scale) && p_.maneuver_max_q_scale >= 1.0)) { p_.maneuver_max_q_scale = d.maneuver_max_q_scale; bad = true; }
   if (!(std::isfinite(p_.merge_starved_s) && p_.merge_starved_s >= 0.0)) { p_.merge_starved_s = d.merge_starved_s; bad = true; }
   if (!(std::isfinite(p_.partial_var_scale) && p_.partial_var_scale >= 0.0)) { p_.partial_var_scale = d.partial_var_scale; bad = true; }
@@ -65,7 +62,6 @@ Tracker::Tracker(const TrackerParams& params) : p_(params), window_(kMaxWindowSc
   if (!(std::isfinite(p_.designated_max_area) && p_.designated_max_area > 0.0)) { p_.designated_max_area = d.designated_max_area; bad = true; }
   if (!(std::isfinite(p_.designated_consume_scale) && p_.designated_consume_scale > 0.0)) { p_.designated_consume_scale = d.designated_consume_scale; bad = true; }
   if (!(std::isfinite(p_.meas_var_floor) && p_.meas_var_floor >= 0.0)) { p_.meas_var_floor = d.meas_var_floor; bad = true; }
-  if (!(p_.pda_detection_prob > 0.0 && p_.pda_detection_prob <= 1.0)) { p_.pda_detection_prob = d.pda_detection_prob; bad = true; }
   if (!(p_.good_inlier_ratio >= 0.0 && p_.good_inlier_ratio <= 1.0)) { p_.good_inlier_ratio = d.good_inlier_ratio; bad = true; }
   if (!(p_.keep_inlier_ratio >= 0.0 && p_.keep_inlier_ratio <= p_.good_inlier_ratio)) { p_.keep_inlier_ratio = p_.good_inlier_ratio; bad = true; }
   if (!(std::isfinite(p_.good_max_coast_s) && p_.good_max_coast_s >= 0.0)) { p_.good_max_coast_s = d.good_max_coast_s; bad = true; }
@@ -108,9 +104,8 @@ double Tracker::rating(const Track& t, std::int64_t now_ns) const {
 }
 
 void Tracker::transform_bank(const Eigen::Matrix3d& H) {
-  const bool ca = p_.model == MotionModel::kConstantAcceleration;
   std::size_t lost = bank_.erase_if([&](Track& t) {
-    if (!transform_state(H, ca, t.x, t.P)) return true;
+    if (!transform_state(H, t.x, t.P)) return true;
     // The box: its corners through eq. 10, then their bounding box; its reference point too.
     const Vec2 c[4] = {{t.box.x0, t.box.y0}, {t.box.x1, t.box.y0}, {t.box.x0, t.box.y1}, {t.box.x1, t.box.y1}};
     Vec2 lo(1e300, 1e300), hi(-1e300, -1e300);
@@ -149,8 +144,7 @@ void Tracker::birth_velocity(Track& t, const ScanMeas& m) const {
 }
 
 void Tracker::assign(Track& t, const ScanMeas& m, std::int64_t t_ns, double nis) {
-  t.nis_avg = p_.maneuver_nis_alpha * t.nis_avg + (1.0 - p_.maneuver_nis_alpha) * std::min(nis, 1e3);
-  const double r = t.nis_avg / 2.0;
+  const double r = std::min(nis, 1e3) / 2.0;
   t.q_scale = std::clamp(r * r, 1.0, p_.maneuver_max_q_scale);
   t.t_update_ns = t_ns;
   t.t_stationary_ns = 0;
@@ -226,68 +220,23 @@ void Tracker::associate_gnn(std::int64_t t_ns) {
   }
 }
 
-void Tracker::associate_pda(std::int64_t t_ns) {
-  const double pd = p_.pda_detection_prob;
-  const double pg = 1.0 - std::exp(-0.5 * p_.gate);  // chi2(2) gate probability
-  for (Track& t : bank_) {
-    Vec2 nus[kMaxScanMeasurements];
-    double betas[kMaxScanMeasurements];
-    int n = 0;
-    double sum = 0.0, best = -1.0;
-    std::size_t best_j = 0;
-    Mat2 S = t.P.topLeftCorner<2, 2>();
-    for (std::size_t j = 0; j < meas_.size(); ++j) {
-      if (!fits_designated(t, meas_[j])) continue;
-      Vec2 nu;
-      kf_innovation(t.x, t.P, meas_[j].z, meas_cov(t, meas_[j]), nu, S);
-      const double d2 = mahalanobis2(nu, S);
-      if (d2 > p_.gate) continue;
-      meas_[j].used = true;
-      nus[n] = nu;
-      betas[n] = std::exp(-0.5 * d2);
-      sum += betas[n];
-      if (betas[n] > best) {
-        best = betas[n];
-        best_j = j;
-      }
-      ++n;
-    }
-    if (n == 0) continue;
-    // Measurement noise of the combined update: the most likely measurement's.
-    const Mat2 R = meas_cov(t, meas_[best_j]);
-    S = t.P.topLeftCorner<2, 2>() + R;
-    const double b = p_.pda_clutter_density * 2.0 * 3.14159265358979323846 * std::sqrt(std::max(S.determinant(), 0.0)) *
-                     (1.0 - pd * pg) / pd;
-    const double den = b + sum;
-    for (int k = 0; k < n; ++k) betas[k] /= den;
-    Vec2 nu_c = Vec2::Zero();
-    for (int k = 0; k < n; ++k) nu_c += betas[k] * nus[k];
-    const double nis = mahalanobis2(nu_c, S) / std::max(1.0 - b / den, 1e-3);
-    if (kf_update_pda(t.x, t.P, nus, betas, n, b / den, R)) assign(t, meas_[best_j], t_ns, nis);
-  }
-}
-
 bool Tracker::initialize(std::int64_t t_ns, bool& bank_full) {
   Hypothesis h;
   if (!ransac_.find(window_, p_, rng_, h, stats_.ransac_hypotheses)) return false;
-  const bool ca = p_.model == MotionModel::kConstantAcceleration;
   // Filter the hypothesis through its inliers, oldest first (inliers are sorted by age).
   const InlierRef oldest = h.inliers[h.n_inliers - 1];
   const WindowScan& so = window_.scan(oldest.age);
-  const double tau = static_cast<double>(so.t_ns - t_ns) * 1e-9;
   Track tr;
   tr.x.setZero();
   tr.x.segment<2>(0) = so.pos(oldest.index);
-  tr.x.segment<2>(2) = h.theta.segment<2>(2) + h.theta.segment<2>(4) * tau;
-  if (ca) tr.x.segment<2>(4) = h.theta.segment<2>(4);
+  tr.x.segment<2>(2) = h.theta.segment<2>(2);
   tr.P.setZero();
   tr.P.topLeftCorner<2, 2>() = so.cov(oldest.index);
   tr.P(2, 2) = tr.P(3, 3) = p_.init_vel_var;
-  if (ca) tr.P(4, 4) = tr.P(5, 5) = p_.init_acc_var;
   std::int64_t t_prev = so.t_ns;
   for (std::size_t k = h.n_inliers - 1; k-- > 0;) {
     const WindowScan& s = window_.scan(h.inliers[k].age);
-    kf_predict(tr.x, tr.P, static_cast<double>(s.t_ns - t_prev) * 1e-9, p_.model, p_.process_noise);
+    kf_predict(tr.x, tr.P, static_cast<double>(s.t_ns - t_prev) * 1e-9, p_.process_noise);
     (void)kf_update(tr.x, tr.P, s.pos(h.inliers[k].index), s.cov(h.inliers[k].index));
     t_prev = s.t_ns;
   }
@@ -365,8 +314,7 @@ void Tracker::manage(std::int64_t t_ns) {
       const double d2 = ldlt.info() == Eigen::Success ? d.dot(ldlt.solve(d)) : 1e300;
       const std::int64_t starved_ns =
           t_ns - std::min(bank_[i].t_update_ns, bank_[j].t_update_ns);  // longer of the two gaps
-      const bool starved = p_.association == Association::kProbabilisticData ||
-                           static_cast<double>(starved_ns) * 1e-9 >= p_.merge_starved_s;
+      const bool starved = static_cast<double>(starved_ns) * 1e-9 >= p_.merge_starved_s;
       if (!(d2 < p_.merge_gate) || !starved) {
         ++j;
         continue;
@@ -454,7 +402,6 @@ bool Tracker::hold_stationary(std::uint32_t id, const Eigen::Vector2f& pos, Trac
     t.P.bottomLeftCorner<4, 2>().setZero();
     t.P.bottomRightCorner<4, 4>().setZero();
     t.P(2, 2) = t.P(3, 3) = p_.init_vel_var;
-    t.P(4, 4) = t.P(5, 5) = p_.init_acc_var;
     t.P(0, 1) = t.P(1, 0) = 0.0;
     t.P(0, 0) = std::min(t.P(0, 0), p_.stationary_pos_var);
     t.P(1, 1) = std::min(t.P(1, 1), p_.stationary_pos_var);
@@ -479,7 +426,6 @@ std::uint32_t Tracker::designate(const Measurement& m, std::int64_t t_ns, TrackL
   tr.P.setZero();
   tr.P.topLeftCorner<2, 2>() = m.cov.cast<double>() + Mat2::Identity() * p_.meas_var_floor;
   tr.P(2, 2) = tr.P(3, 3) = p_.init_vel_var;
-  tr.P(4, 4) = tr.P(5, 5) = p_.init_acc_var;
   tr.t_birth_ns = last_t_ns_;
   tr.t_update_ns = last_t_ns_;
   tr.hits = 1ull;
@@ -542,7 +488,7 @@ Status Tracker::step(const MeasurementScan& scan, const FrameMotion& motion, Tra
     }
     const double dt_s = static_cast<double>(t_ns - last_t_ns_) * 1e-9;
     for (Track& t : bank_) {
-      kf_predict(t.x, t.P, dt_s, p_.model, p_.process_noise * t.q_scale);
+      kf_predict(t.x, t.P, dt_s, p_.process_noise * t.q_scale);
       t.hits <<= 1u;
       t.scans_alive = std::min<std::uint32_t>(t.scans_alive + 1u, 64u);
     }
@@ -574,8 +520,7 @@ Status Tracker::step(const MeasurementScan& scan, const FrameMotion& motion, Tra
   const bool aided = d >= 0 && designated != nullptr && designated->pos.allFinite() && designated->cov.allFinite() &&
                      box_finite(designated->box);
   designated_box_ = aided ? &designated->box : nullptr;
-  if (p_.association == Association::kProbabilisticData) associate_pda(t_ns);
-  else associate_gnn(t_ns);
+  associate_gnn(t_ns);
   if (aided) {
     Track& t = bank_[static_cast<std::size_t>(d)];
     ScanMeas am;

@@ -4,9 +4,9 @@
 //  1. moves every window measurement and every track from frame k-1 to frame k by H_{k-1}^k
 //     (Theorem 1, eqs. 10-12, frame_transform.h); without a usable H the tracks coast with
 //     inflated covariance and the window measurements get the same inflation;
-//  2. predicts each track to the scan time with the real dt (kalman.h, CV or CA model);
+//  2. predicts each track to the scan time with the real dt (kalman.h, constant velocity);
 //  3. associates the scan's measurements to tracks (gated global nearest neighbour via an
-//     optimal assignment, or PDA) and updates the Kalman filters;
+//     optimal assignment) and updates the Kalman filters;
 //  4. stores the scan in the sliding window; unassociated measurements stay available for
 //     initialization until they expire;
 //  5. initializes new tracks by RANSAC over the free window measurements (ransac_init.h),
@@ -42,8 +42,7 @@ struct Track {
   std::uint64_t hits = 0;         // bit k: the scan of age k held an associated measurement
   std::uint32_t scans_alive = 0;  // window scans since birth (capped at 64)
   std::uint32_t id = 0;           // 0 until good
-  double nis_avg = 2.0;           // EWMA of the normalized innovation squared
-  double q_scale = 1.0;           // process-noise scale from nis_avg (maneuver adaptation)
+  double q_scale = 1.0;           // process-noise scale from the last NIS (maneuver adaptation)
   bool good = false;
   Box box;                        // last associated extent ...
   Vec2 box_ref = Vec2::Zero();    // ... and the track position it was taken at
@@ -114,7 +113,6 @@ class Tracker {
   void associate_gnn(std::int64_t t_ns);
   int find_id(std::uint32_t id) const;
   bool fits_designated(const Track& t, const ScanMeas& m) const;
-  void associate_pda(std::int64_t t_ns);
   // A new track's velocity update with its measurement's own (TrackerParams::birth_meas_vel_var);
   // nothing when off or unmeasured.
   void birth_velocity(Track& t, const ScanMeas& m) const;

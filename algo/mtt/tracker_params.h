@@ -50,30 +50,18 @@ constexpr const char* to_string(Status s) {
   return "?";
 }
 
-enum class MotionModel : std::uint8_t {
-  kConstantVelocity = 0,   // state [p v], white-noise acceleration
-  kConstantAcceleration,   // state [p v a], white-noise jerk
-};
-
-enum class Association : std::uint8_t {
-  kGlobalNearestNeighbor = 0,  // optimal gated assignment (Hungarian), one measurement per track
-  kProbabilisticData,          // PDA: every gated measurement weighted by its association probability
-};
-
 struct TrackerParams {
   // --- measurement window ---
   std::size_t window_scans = 15;     // N: scans kept for initialization (<= kMaxWindowScans)
 
-  // --- track bank and models ---
+  // --- track bank and model (constant velocity) ---
   std::size_t max_tracks = 10;       // M: bank size (<= kMaxBank)
-  MotionModel model = MotionModel::kConstantVelocity;
-  Association association = Association::kGlobalNearestNeighbor;
-  double process_noise = 0.005;        // q: spectral density of the white-noise acceleration (CV,
-                                     //   (1/s^2)^2*s) or jerk (CA); normalized units
-  double maneuver_nis_alpha = 0.0;   // adaptive process noise: EWMA weight of the past normalized
-                                     //   innovation squared (NIS, expected 2) of each track ...
-  double maneuver_max_q_scale = 100; // ... and q is scaled by clamp((NIS_avg / 2)^2, 1, this):
-                                     //   low q keeps crossing targets apart, a turn raises it (1: off)
+  double process_noise = 0.005;      // q: spectral density of the white-noise acceleration,
+                                     //   (1/s^2)^2*s, normalized units
+  double maneuver_max_q_scale = 100; // adaptive process noise: a track's q is scaled by
+                                     //   clamp((NIS / 2)^2, 1, this), NIS its last update's
+                                     //   normalized innovation squared (expected 2): low q keeps
+                                     //   crossing targets apart, a turn raises it (1: off)
   double meas_var_floor = 1e-6;      // added to every measurement covariance diagonal
 
   // --- RANSAC initialization ---
@@ -87,12 +75,9 @@ struct TrackerParams {
   double max_speed = 0.5;                 // fastest plausible target, normalized units per second
   std::uint64_t seed = 0x6b657374726c31ull;  // PRNG seed (PCG32); same seed + inputs -> same tracks
   double init_vel_var = 0.04;             // velocity variance at the first inlier of a new track
-  double init_acc_var = 0.25;             // acceleration variance (CA model)
 
   // --- association and update ---
   double gate = 11.8;                     // chi2(2) association gate on nu' S^-1 nu (99.7 %)
-  double pda_detection_prob = 0.9;        // P_D for PDA
-  double pda_clutter_density = 10.0;      // lambda: false measurements per unit normalized area (PDA)
   // Partial measurements: each track keeps a slowly shrinking estimate of its target's extent
   // (box width and height: a larger box is taken at once, a smaller one with weight
   // extent_shrink_alpha per update). A measurement whose box is narrower by d on an axis saw
@@ -119,9 +104,9 @@ struct TrackerParams {
   // --- track management ---
   double track_timeout_s = 1.0;           // remove a track with no measurement for this long (T)
   double merge_gate = 9.49;               // chi2(4) on [p v] difference with P_i + P_j: merge below
-  double merge_starved_s = 0.1;           // GNN: merge only if one of the pair got no measurement for
+  double merge_starved_s = 0.1;           // merge only if one of the pair got no measurement for
                                           //   this long (a duplicate starves; two crossing targets
-                                          //   both keep theirs). 0: distance alone decides (PDA always)
+                                          //   both keep theirs). 0: distance alone decides
   double good_inlier_ratio = 0.75;        // window scans with an inlier / window scans alive
   double keep_inlier_ratio = 0.35;        // an ID'd track stays reported good above this ratio
   double good_max_coast_s = 0.15;         // a track without a measurement for longer is not reported

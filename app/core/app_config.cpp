@@ -236,10 +236,7 @@ void read_tracker(Section s, algo::mtt::TrackerParams& t) {
   s.num("good_min_age_s", t.good_min_age_s, 0, 60);
   s.num("keep_inlier_ratio", t.keep_inlier_ratio, 0, 1);
   s.num("good_max_coast_s", t.good_max_coast_s, 0, 60);
-  s.num("maneuver_nis_alpha", t.maneuver_nis_alpha, 0, 0.999);
   s.num("maneuver_max_q_scale", t.maneuver_max_q_scale, 1, 1e6);
-  if (int i = s.choice("association", {"gnn", "pda"}); i >= 0) t.association = static_cast<algo::mtt::Association>(i);
-  if (int i = s.choice("model", {"constant_velocity", "constant_acceleration"}); i >= 0) t.model = static_cast<algo::mtt::MotionModel>(i);
   std::uint64_t seed = t.seed;
   s.num("seed", seed, 0, 9.0e15);
   t.seed = seed;

@@ -181,9 +181,7 @@ tracker:
   window_scans: 15
   max_tracks: 10
   process_noise: 0.005
-  # NIS-adaptive process noise for turning targets: EWMA weight of the past NIS (0: off) and
-  # the largest q scale
-  maneuver_nis_alpha: 0.0
+  # NIS-adaptive process noise for turning targets: the largest q scale
   maneuver_max_q_scale: 100
   ransac_iterations: 40
   min_init_score: 7
@@ -207,10 +205,6 @@ tracker:
   keep_inlier_ratio: 0.35
   good_min_age_s: 0.2
   good_max_coast_s: 0.15
-  # gnn | pda
-  association: gnn
-  # constant_velocity | constant_acceleration
-  model: constant_velocity
 stationary:
   # A followed target that stops gives no moving-feature measurement; it is held where its own
   # KLT features (noted while it moved, by ID) still are: at least min_members of them and

@@ -100,7 +100,6 @@ control:
 selection:
   policy: user
 tracker:
-  association: pda
   init_cov_scale: 3.0
   partial_var_scale: 0.25
   extent_shrink_alpha: 0.05
@@ -123,7 +122,6 @@ mount:
   REQUIRE(cfg.control.output == algo::OutputMode::kVelocity);
   REQUIRE(cfg.auto_engage);
   REQUIRE(cfg.select.policy == algo::SelectPolicy::kUserId);
-  REQUIRE(cfg.tracker.association == algo::mtt::Association::kProbabilisticData);
   REQUIRE(cfg.frontend.seg.mode == algo::MotionSegMode::kPaperTwoTest);
   REQUIRE(cfg.tracker.init_cov_scale == 3.0);
   REQUIRE(cfg.control.position.fd_meas_vel_tau_s == 0.2f);

@@ -112,7 +112,7 @@ TEST_CASE("Kalman CV predict/update: one step against hand-derived values", "[mt
   x << 0.1, 0.2, 0.5, -0.3, 0, 0;
   Mat6 P = Mat6::Zero();
   P.diagonal() << 1e-4, 1e-4, 1e-2, 1e-2, 0, 0;
-  kf_predict(x, P, 0.1, MotionModel::kConstantVelocity, 0.5);
+  kf_predict(x, P, 0.1, 0.5);
   // x- = [0.1 + 0.05, 0.2 - 0.03, 0.5, -0.3]
   CHECK(x(0) == Approx(0.15).margin(1e-15));
   CHECK(x(1) == Approx(0.17).margin(1e-15));
@@ -189,19 +189,6 @@ TEST_CASE("Kalman velocity update: one step against hand-derived values", "[mtt]
   CHECK_FALSE(kf_update_velocity(x, P, Vec2(0.4, -0.3), -Mat2::Identity()));
   CHECK(x == x0);
   CHECK(P == P0);
-}
-
-TEST_CASE("Kalman CA predict: F and Q of the white-noise-jerk model", "[mtt][components]") {
-  Vec6 x;
-  x << 0, 0, 1, 0, 2, 0;
-  Mat6 P = Mat6::Zero();
-  kf_predict(x, P, 0.5, MotionModel::kConstantAcceleration, 1.0);
-  CHECK(x(0) == Approx(1.0 * 0.5 + 0.5 * 2 * 0.25));  // p + v dt + a dt^2 / 2 = 0.75
-  CHECK(x(2) == Approx(2.0));                          // v + a dt
-  CHECK(P(0, 0) == Approx(std::pow(0.5, 5) / 20));
-  CHECK(P(2, 2) == Approx(std::pow(0.5, 3) / 3));
-  CHECK(P(4, 4) == Approx(0.5));
-  CHECK(P(0, 4) == Approx(std::pow(0.5, 3) / 6));
 }
 
 TEST_CASE("measurement window: eviction status, expiry by age, free measurements stay until they expire", "[mtt][components]") {
@@ -310,12 +297,12 @@ TEST_CASE("WLS trajectory fit recovers a constant-velocity line exactly", "[mtt]
     W[i] = Mat2::Identity() * (1e4 * (i + 1));
   }
   Vec6 th;
-  REQUIRE(fit_trajectory(tau, z, W, 4, MotionModel::kConstantVelocity, th));
+  REQUIRE(fit_trajectory(tau, z, W, 4, th));
   CHECK(th(0) == Approx(0.1).margin(1e-9));
   CHECK(th(1) == Approx(-0.2).margin(1e-9));
   CHECK(th(2) == Approx(0.3).margin(1e-9));
   CHECK(th(3) == Approx(0.05).margin(1e-9));
-  CHECK_FALSE(fit_trajectory(tau, z, W, 1, MotionModel::kConstantVelocity, th));  // under-determined
+  CHECK_FALSE(fit_trajectory(tau, z, W, 1, th));  // under-determined
 }
 
 TEST_CASE("tracker reports the associated measurement's own velocity only on the scan it came in", "[mtt][components]") {

@@ -172,7 +172,7 @@ TEST_CASE("E: transformed velocity and [p v] covariance match Monte-Carlo within
     xs.head<4>() = x;
     Mat6 Ps = Mat6::Zero();
     Ps.topLeftCorner<4, 4>() = P;
-    REQUIRE(transform_state(m.H, false, xs, Ps));
+    REQUIRE(transform_state(m.H, xs, Ps));
     CHECK(xs.tail<2>().isZero(0));  // CV: acceleration stays exactly zero
     CHECK(Ps.bottomRows<2>().isZero(0));
     const Eigen::Matrix4d Pc = Ps.topLeftCorner<4, 4>();

@@ -360,19 +360,9 @@ TEST_CASE("scan at capacity, time going backwards, bank full, clamped params: st
 
 TEST_CASE("1000 scans with the allocation guard armed: zero allocations", "[mtt][degenerate][alloc]") {
   REQUIRE(kestrel::test::alloc_guard_active());
-  // Moving camera, 5 targets, clutter, an invalid frame every 97 scans, a NaN every 50; for the
-  // default (GNN, CV), PDA and the constant-acceleration model.
+  // Moving camera, 5 targets, clutter, an invalid frame every 97 scans, a NaN every 50.
   TrackerParams p;
   const char* name = "GNN CV";
-  SECTION("GNN CV") {}
-  SECTION("PDA CV") {
-    p.association = Association::kProbabilisticData;
-    name = "PDA CV";
-  }
-  SECTION("GNN CA") {
-    p.model = MotionModel::kConstantAcceleration;
-    name = "GNN CA";
-  }
   auto sc = std::make_unique<Scene>(5, 20, 21, true);
   auto tr = make_tracker(p);
   auto scan = std::make_unique<MeasurementScan>();
