@@ -60,14 +60,12 @@ bool params_valid(const FollowParams& p) {
   return pp.k1 > 0 && pp.k2 > 0 && std::isfinite(pp.k1) && std::isfinite(pp.k2) &&
                   pp.eps_d_v.allFinite() && pp.accel_max_mps2 > 0 && pp.vel_max_mps > 0 &&
                   pp.height_min_m > 0 && pp.closing_speed_max_mps > 0 && pp.autopilot_vel_tau_s >= 0 && pp.eps_v_max > 0 && p.heading.yaw_rate_max_rps > 0 &&
-                  p.heading.k_yaw > 0 && pp.eps_d_rotation_ff >= 0 && pp.eps_d_rotation_ff <= 1 && p.heading.los_weight >= 0 && p.heading.los_weight <= 1 && p.heading.vel_tau_s >= 0 && p.height.accel.out_max > 0 &&
+                  p.heading.k_yaw > 0 && pp.eps_d_rotation_ff >= 0 && pp.eps_d_rotation_ff <= 1 && p.heading.vel_tau_s >= 0 && p.height.accel.out_max > 0 &&
                   p.height.vel.out_max > 0 && p.attitude_max_age_s > 0 && p.height_max_age_s > 0 &&
                   p.target_max_age_s > 0 && p.dt_max_s > 0 && p.lost_timeout_s >= 0 && p.lost_continue_s >= 0 && std::isfinite(p.lost_continue_s) && p.lost_continue_after_s >= 0 && p.lost_continue_decay_s >= 0 && p.lost_continue_tau_s >= 0 && std::isfinite(p.lost_continue_tau_s) && p.lost_continue_tol_mps > 0 && p.coast_s >= 0 && std::isfinite(p.coast_s) &&
                   p.acquire_timeout_s >= 0 && pp.fd_tau_s > 0 && pp.fd_omega_rps > 0 && pp.fd_zeta > 0 &&
                   std::isfinite(pp.fd_omega_rps) && std::isfinite(pp.fd_zeta) &&
-                  std::isfinite(pp.fd_meas_vel_tau_s) && pp.fd_meas_vel_tau_s >= 0 &&
-                  (!p.view.keep_in_view || (p.view.margin >= 0 && std::isfinite(p.view.y_top) &&
-                                            p.view.y_top < 0 && p.view.y_top + p.view.margin < 0));
+                  std::isfinite(pp.fd_meas_vel_tau_s) && pp.fd_meas_vel_tau_s >= 0;
 }
 }  // namespace
 
@@ -260,7 +258,7 @@ const Setpoint& FollowController::step(const TargetInput& target, const Attitude
               VirtualFrameStatus::kOk ||
           !(eps_v.norm() <= p_.position.eps_v_max)) {
         fault = SetpointReason::kTargetBelowHorizon;
-      } else if (p_.position.compensate_yaw_rate) {
+      } else {
         // Rate in a non-yawing frame: eps_dot^v + psi_dot e3 x eps^v.
         eps_dot_v += geo_.yaw_rate_rps * Eigen::Vector2f(-eps_v.y(), eps_v.x());
       }
@@ -277,7 +275,7 @@ const Setpoint& FollowController::step(const TargetInput& target, const Attitude
     const Eigen::Vector3f rel3 = h * (geo_.r_nv * Eigen::Vector3f(eps_v.x(), eps_v.y(), 1.0f));
     const Eigen::Vector2f rel = rel3.head<2>();
     const bool same = fd_have_ && fd_id_ == tr->id && t_ns > fd_t_ && age_s(t_ns, fd_t_) <= p_.dt_max_s;
-    const bool hold_fd = p_.position.fd_hold_coasting && coasting && fd_vt_ok_ && fd_have_ && fd_id_ == tr->id;
+    const bool hold_fd = coasting && fd_vt_ok_ && fd_have_ && fd_id_ == tr->id;
     bool ab_step = false;
     if (hold_fd) {
       // A coasting track is a prediction, not a measurement: its position drifts with the
@@ -346,7 +344,7 @@ const Setpoint& FollowController::step(const TargetInput& target, const Attitude
     const Eigen::Vector2f dv = fd_vt_ok_ ? Eigen::Vector2f(fd_vt_ - vc.head<2>()) : Eigen::Vector2f::Zero();
     const Eigen::Vector3f dv_v = geo_.r_nv.transpose() * Eigen::Vector3f(dv.x(), dv.y(), 0.0f);
     eps_dot_v = dv_v.head<2>() / h;
-    if (ab_step && p_.position.fd_filter_position && fd_rel_f_.allFinite()) {
+    if (ab_step && fd_rel_f_.allFinite()) {
       // The inverse of rel = h R_n^v (eps^v, 1) (R_n^v turns about the vertical only).
       const Eigen::Vector3f ef = geo_.r_nv.transpose() * Eigen::Vector3f(fd_rel_f_.x(), fd_rel_f_.y(), h);
       eps_v = ef.head<2>() / h;
@@ -410,14 +408,12 @@ const Setpoint& FollowController::step(const TargetInput& target, const Attitude
   st_.lambda = lambda;
   st_.eps_err = eps_v - p_.position.eps_d_v;
 
-  // eps_dot_v is already the rate in a non-yawing frame (finite_diff, or the compensation above).
-  const bool rate_non_yawing =
-      p_.position.rate_source == LosRateSource::kFiniteDiff || p_.position.compensate_yaw_rate;
+  // eps_dot_v is the rate in a non-yawing frame (finite_diff, or the compensation above).
   PositionOutput po;
   Eigen::Vector2f rate_err = eps_dot_v;
   Eigen::Vector2f a_ff = Eigen::Vector2f::Zero();
   const float ff = p_.position.eps_d_rotation_ff;
-  if (ff > 0.0f && rate_non_yawing) {
+  if (ff > 0.0f) {
     // Rotating eps_d feedforward (follow_params.h): in the non-yawing frame the desired point
     // moves at psi_dot e3 x eps_d (same convention as the yaw-rate compensation above), so the
     // error rate is eps_dot_nr - psi_dot e3 x eps_d; that term is scaled by ff.
@@ -429,32 +425,22 @@ const Setpoint& FollowController::step(const TargetInput& target, const Attitude
     rate_err -= (ff * w) * Eigen::Vector2f(-ed.y(), ed.x());
     a_ff = (h * w * w) * ed;  // centripetal part: exact, not scaled
   }
-  // Keep-in-view limit on the measured line of sight (not the filtered eps^v the law may use);
-  // off (view.keep_in_view false) it scales by 1.
-  const ViewLimiter view(p_.view, geo_.r_nv * (geo_.r_vc * Eigen::Vector3f(eps_c.x(), eps_c.y(), 1.0f)), geo_.yaw_rad,
-                         p_.mount_r_cb);
-  pos_.step(eps_v, rate_err, lambda, geo_.r_nv, vmeas, dt, po, a_ff, &view);
+  pos_.step(eps_v, rate_err, lambda, geo_.r_nv, vmeas, dt, po, a_ff);
   st_.accel_saturated = po.accel_saturated;
   st_.vel_limited = po.vel_limited;
-  st_.view_limited = po.view_limited;
-  if (po.view_limited) ++st_.view_limited_cycles;
 
   // Target ground velocity (heading law input): v_t = v_c + R_n^v h (eps_dot^v + psi_dot e3 x eps^v).
-  Eigen::Vector2f rate_nr = eps_dot_v;  // LOS rate in a non-yawing frame
-  if (!rate_non_yawing) rate_nr += geo_.yaw_rate_rps * Eigen::Vector2f(-eps_v.y(), eps_v.x());
+  const Eigen::Vector2f& rate_nr = eps_dot_v;  // LOS rate in a non-yawing frame
   Eigen::Vector3f vt = vc + geo_.r_nv * (h * Eigen::Vector3f(rate_nr.x(), rate_nr.y(), 0.0f));
   if (p_.position.rate_source == LosRateSource::kFiniteDiff && p_.position.fd_filter == FdFilter::kAlphaBeta &&
       fd_vt_ok_ && fd_vt_lp_.allFinite())
     vt.head<2>() = fd_vt_lp_;  // the heading law keeps the low-pass estimate (follow_params.h)
   vt.z() = 0.0f;
   HeadingOutput ho;
-  const Eigen::Vector3f los_n = geo_.r_nv * Eigen::Vector3f(eps_v.x(), eps_v.y(), 1.0f);
-  const float bearing = los_n.head<2>().norm() > 1e-3f ? std::atan2(los_n.y(), los_n.x())
-                                                        : std::numeric_limits<float>::quiet_NaN();
   if (coasting && p_.heading.hold_coasting)
     head_.hold(geo_.yaw_rad, ho);  // heading held on a coasting target (follow_params.h)
   else
-    head_.step(vt, geo_.yaw_rad, dt, ho, bearing);
+    head_.step(vt, geo_.yaw_rad, dt, ho);
   st_.yaw_desired_rad = ho.yaw_desired_rad;
   yaw_rate_ff_ = std::isfinite(ho.yaw_rate_sp_rps) ? ho.yaw_rate_sp_rps : 0.0f;
   st_.course_valid = ho.course_valid;
@@ -480,8 +466,8 @@ const Setpoint& FollowController::step(const TargetInput& target, const Attitude
   }
   s.yaw_rate_rps = ho.yaw_rate_sp_rps;
   s.yaw_rad = ho.yaw_sp_rad;
-  s.yaw_rate_valid = p_.yaw_output != YawOutput::kYaw;
-  s.yaw_valid = p_.yaw_output != YawOutput::kYawRate;
+  s.yaw_rate_valid = true;  // the heading law's output; yaw_rad is informative only
+  s.yaw_valid = false;
   if (!finite_and_bounded(s)) {
     enter(FollowState::kLost, t_ns);
     return hold(SetpointReason::kNonFiniteOutput, t_ns);

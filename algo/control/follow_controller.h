@@ -58,8 +58,6 @@ struct FollowStatus {
   Eigen::Vector2f v_target_ned = Eigen::Vector2f::Zero();
   bool accel_saturated = false;
   bool vel_limited = false;
-  bool view_limited = false;          // the keep-in-view limit scaled the acceleration this cycle
-  std::uint32_t view_limited_cycles = 0;
   HeightSampleStatus height_sample = HeightSampleStatus::kInvalid;
   bool coasting = false;            // following a coasting (predicted, not good) target
   float coast_age_s = 0;            // age of its last measurement

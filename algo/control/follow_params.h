@@ -14,13 +14,11 @@
 
 #include <Eigen/Core>
 
-#include "algo/control/view_limit.h"
 #include "algo/control/virtual_frame.h"
 
 namespace kestrel::algo {
 
 enum class OutputMode : std::uint8_t { kAccel = 0, kVelocity };  // follow-mode setpoint kind
-enum class YawOutput : std::uint8_t { kYawRate = 0, kYaw, kBoth };
 
 // Where the kFiniteDiff target-velocity observer starts (PositionParams::fd_seed).
 enum class FdSeed : std::uint8_t { kDifference, kTrack, kVehicle, kMeasurement };
@@ -53,6 +51,9 @@ struct PositionParams {
   float height_min_m = 1.0f;    // below this height the position law holds (lambda = 1/h)
   float eps_v_max = 4.0f;       // |eps^v| above this (target near the horizon): hold
   float min_depth = 0.05f;      // smallest accepted e3' R_c^v eps^c in eq. (13)
+  // kFiniteDiff: a coasting track's position is a prediction (it drifts with the vehicle's own
+  // rotation): the observer holds its estimate while the followed track coasts and resumes on
+  // the next measured position.
   LosRateSource rate_source = LosRateSource::kFiniteDiff;
   float fd_tau_s = 0.5f;        // kFiniteDiff, kLowPass: low-pass time constant of the target velocity
   // kFiniteDiff: the observer's filter. kLowPass: a first-order low-pass (fd_tau_s) of the
@@ -64,13 +65,12 @@ struct PositionParams {
   // off the position noise as 1/f; a target accelerating at a is followed with a velocity lag of
   // 2 zeta a / w. The heading law is given the low-pass estimate (fd_tau_s), updated beside it:
   // the yaw error was smaller with it in the closed-loop suite.
+  // kAlphaBeta: eqs. (15)-(19) use the filtered relative position (as eps^v) instead of the
+  // measured one; the k1 k2 term then no longer passes the centroid noise straight to the
+  // setpoint. The filter follows a constant relative velocity without lag.
   FdFilter fd_filter = FdFilter::kAlphaBeta;
   float fd_omega_rps = 3.0f;
   float fd_zeta = 0.7f;
-  // kAlphaBeta: true: eqs. (15)-(19) use the filtered relative position (as eps^v) instead of
-  // the measured one; the k1 k2 term then no longer passes the centroid noise straight to the
-  // setpoint. The filter follows a constant relative velocity without lag.
-  bool fd_filter_position = true;
   // kFiniteDiff: where the observer starts when following starts (engage, re-acquisition, new
   // track). kDifference: the first one-frame difference of the relative position (its noise is
   // the centroid noise times the frame rate: a phantom target velocity at engage). kTrack: the
@@ -81,10 +81,6 @@ struct PositionParams {
   // that starts from rest has a velocity fitted to a few frames of a centroid that moves with its
   // membership, which can point backwards.
   FdSeed fd_seed = FdSeed::kMeasurement;
-  // kFiniteDiff: a coasting track's position is a prediction (it drifts with the vehicle's own
-  // rotation). true: the observer holds its estimate while the followed track coasts and
-  // resumes on the next measured position; false: coasted positions are differentiated.
-  bool fd_hold_coasting = true;
   float fd_seed_max_mps = 15.0f;  // a larger seed (a bad track velocity) is not used
   // kFiniteDiff: the target's velocity as its measurement measured it (TrackReport::meas_vel:
   // the mean homography-compensated flow of the cluster's features, ground-relative), mapped to
@@ -95,15 +91,14 @@ struct PositionParams {
   // displacements. 0: off. Values above fd_seed_max_mps are ignored.
   float fd_meas_vel_tau_s = 0.1f;
   // Theorem 2 assumes a non-rotating virtual frame, but it turns with the vehicle's yaw; eq. (14)
-  // then contains the apparent LOS motion -psi_dot e3 x eps^v. true: use
-  // eps_dot^v + psi_dot e3 x eps^v (the rate in a non-yawing frame) in eq. (15); false: eq. (14)
-  // as printed. The yaw-induced offset is then corrected through the k1 k2 term instead of
-  // being chased as a (large, 1/lambda-amplified) rate.
-  bool compensate_yaw_rate = true;
+  // then contains the apparent LOS motion -psi_dot e3 x eps^v. eq. (15) is given
+  // eps_dot^v + psi_dot e3 x eps^v (the rate in a non-yawing frame; kFiniteDiff's is one by
+  // construction): the yaw-induced offset is corrected through the k1 k2 term instead of being
+  // chased as a (large, 1/lambda-amplified) rate.
   // Beyond the paper: eps_d^v is fixed in the virtual frame, which turns with the vehicle, so
   // while the heading law yaws the vehicle the desired relative position circles the target.
-  // With a non-yawing LOS rate (finite_diff, or compensate_yaw_rate) eq. (15) sees the desired
-  // point's motion as an error and lags it: the target drifts off the centre at every turn.
+  // With the non-yawing LOS rate eq. (15) sees the desired point's motion as an error and lags
+  // it: the target drifts off the centre at every turn.
   // Feedforward of the rotating eps_d: the error rate is eps_dot - f psi_dot e3 x eps_d, and
   // the desired point's centripetal acceleration a_ff^v = h psi_dot^2 eps_d is added (not
   // scaled; psi_ddot neglected), f = eps_d_rotation_ff in [0, 1], 0 disables both. f = 1 is the
@@ -119,16 +114,6 @@ struct HeadingParams {
   float k_yaw = 0.8f;            // 1/s, yaw-rate command per rad of yaw error
   float yaw_rate_max_rps = 0.3f; // |yaw rate| limit (also the slew rate of the yaw setpoint)
   float vel_tau_s = 0.3f;        // low-pass time constant of the target ground-velocity estimate
-  // Beyond the paper: weight of the line-of-sight bearing (vehicle -> target, horizontal) in
-  // the desired yaw, psi_d = psi_course + los_weight wrap(psi_bearing - psi_course). 0: eqs.
-  // 16-19 as printed (align with the target's course); 1: point the camera at the target
-  // (keeps it in the horizontal field of view through turns, where the course jumps by 90 deg
-  // while the bearing turns smoothly). In [0, 1]. Only the part of wrap(psi_bearing -
-  // psi_course) beyond +-los_deadband_rad counts: inside it (following from behind, straight
-  // road) the paper's course alignment alone acts; with los_weight 1 the camera axis then
-  // stays within los_deadband_rad of the target's bearing (field-of-view keeping).
-  float los_weight = 0.0f;
-  float los_deadband_rad = 0.0f;
   // While the followed target is coasting (FollowParams::coast_s), hold the heading (yaw rate
   // 0) instead of steering on a course estimate the last, thinning measurements may have bent.
   bool hold_coasting = true;
@@ -162,12 +147,8 @@ struct FollowParams {
   PositionParams position;
   HeadingParams heading;
   HeightParams height;
-  // Keep-in-view limit on the horizontal acceleration (view_limit.h); the image rectangle is
-  // set by the application from the calibration.
-  ViewParams view;
   Eigen::Matrix3f mount_r_cb = camera_mount_pitched_down(0.78539816f);  // body -> camera
-  OutputMode output = OutputMode::kAccel;
-  YawOutput yaw_output = YawOutput::kYawRate;
+  OutputMode output = OutputMode::kAccel;  // the heading goes out as a yaw rate
   float acquire_timeout_s = 10.0f;   // acquire -> hold
   float lost_timeout_s = 6.0f;       // lost -> hold
   // Beyond the paper: for the first lost_continue_s of `lost` caused by the target alone (no

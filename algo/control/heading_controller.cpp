@@ -34,8 +34,7 @@ void HeadingController::reset(float yaw_now_rad) {
   yaw_sp_ = yaw_d_;
 }
 
-void HeadingController::step(const Eigen::Vector3f& v_raw, float yaw_now, float dt_s, HeadingOutput& out,
-                             float bearing_rad) {
+void HeadingController::step(const Eigen::Vector3f& v_raw, float yaw_now, float dt_s, HeadingOutput& out) {
   if (v_raw.allFinite()) {
     if (!have_v_) {
       v_f_ = v_raw.head<2>();
@@ -53,13 +52,6 @@ void HeadingController::step(const Eigen::Vector3f& v_raw, float yaw_now, float 
       yaw_course_ = std::atan2(r_d(1, 0), r_d(0, 0));
   }
   yaw_d_ = yaw_course_;
-  const float w = std::fmax(0.0f, std::fmin(1.0f, p_.los_weight));
-  if (w > 0.0f && std::isfinite(bearing_rad)) {
-    const float e = wrap_pi(bearing_rad - yaw_course_);
-    const float db = std::fmax(0.0f, p_.los_deadband_rad);
-    const float ex = std::fabs(e) > db ? std::copysign(std::fabs(e) - db, e) : 0.0f;
-    yaw_d_ = wrap_pi(yaw_course_ + w * ex);
-  }
   const float err = wrap_pi(yaw_d_ - yaw_now);
   const float rmax = p_.yaw_rate_max_rps;
   out.yaw_rate_sp_rps = std::fmax(-rmax, std::fmin(rmax, p_.k_yaw * err));

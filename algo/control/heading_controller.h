@@ -9,7 +9,6 @@
 // estimated from vision as v_t^n = v_c^n + R_n^v (h eps_dot^v + psi_dot h e3 x eps^v) (the last
 // term undoes the rotation of the virtual frame with yaw), low-passed. No allocation.
 #pragma once
-#include <limits>
 
 #include <Eigen/Core>
 
@@ -36,10 +35,7 @@ class HeadingController {
   void set_params(const HeadingParams& p) { p_ = p; }
   void reset(float yaw_now_rad);
   // v_target_raw_ned: unfiltered target ground velocity (z ignored).
-  // bearing_rad: horizontal direction vehicle -> target (NED, rad), NaN if unknown; used with
-  // HeadingParams::los_weight > 0.
-  void step(const Eigen::Vector3f& v_target_raw_ned, float yaw_now_rad, float dt_s, HeadingOutput& out,
-            float bearing_rad = std::numeric_limits<float>::quiet_NaN());
+  void step(const Eigen::Vector3f& v_target_raw_ned, float yaw_now_rad, float dt_s, HeadingOutput& out);
   // Heading held (HeadingParams::hold_coasting): yaw rate 0, yaw setpoint the current yaw, the
   // last desired yaw, course flag and filtered target velocity reported unchanged.
   void hold(float yaw_now_rad, HeadingOutput& out) const;

@@ -42,7 +42,7 @@ void PositionController::reset(const Eigen::Vector3f& v0_ned) {
 void PositionController::step(const Eigen::Vector2f& eps_v, const Eigen::Vector2f& eps_dot_v,
                               float lambda, const Eigen::Matrix3f& r_nv,
                               const Eigen::Vector3f* vel_meas_ned, float dt_s, PositionOutput& out,
-                              const Eigen::Vector2f& a_ff_v, const ViewLimiter* view) {
+                              const Eigen::Vector2f& a_ff_v) {
   out.a_v = position_law_limited(eps_v, eps_dot_v, p_.eps_d_v, lambda, p_.k1, p_.k2, p_.closing_speed_max_mps);
   if (a_ff_v.allFinite()) out.a_v += a_ff_v;
   const Eigen::Vector3f a_n = r_nv * Eigen::Vector3f(out.a_v.x(), out.a_v.y(), 0.0f);
@@ -63,14 +63,6 @@ void PositionController::step(const Eigen::Vector2f& eps_v, const Eigen::Vector2
     out.vel_limited = true;
   }
   out.accel_saturated = sat;
-  out.view_limited = false;
-  if (view != nullptr) {
-    const float k = view->scale(a);
-    if (k < 1.0f) {
-      a *= k;
-      out.view_limited = true;
-    }
-  }
   out.accel_ned = Eigen::Vector3f(a.x(), a.y(), 0.0f);
   // Integrated velocity setpoint.
   bool c = false;

@@ -20,7 +20,6 @@
 #include <Eigen/Core>
 
 #include "algo/control/follow_params.h"
-#include "algo/control/view_limit.h"
 
 namespace kestrel::algo {
 
@@ -30,7 +29,6 @@ struct PositionOutput {
   Eigen::Vector3f vel_ned = Eigen::Vector3f::Zero();    // velocity setpoint, z = 0
   bool accel_saturated = false;
   bool vel_limited = false;
-  bool view_limited = false;  // the keep-in-view limit scaled the acceleration down
 };
 
 // eq. (15) alone (x, y components in the virtual frame), no saturation.
@@ -49,12 +47,9 @@ class PositionController {
   void reset(const Eigen::Vector3f& v0_ned);
   // One step. vel_meas_ned: nullptr if the vehicle's velocity is unknown. dt_s >= 0.
   // a_ff_v: feedforward acceleration (virtual frame) added to eq. (15) before saturation.
-  // view: if given, the saturated acceleration is scaled by view->scale() (keep-in-view limit)
-  // before the integrated and the velocity setpoints are formed from it.
   void step(const Eigen::Vector2f& eps_v, const Eigen::Vector2f& eps_dot_v, float lambda,
             const Eigen::Matrix3f& r_nv, const Eigen::Vector3f* vel_meas_ned, float dt_s,
-            PositionOutput& out, const Eigen::Vector2f& a_ff_v = Eigen::Vector2f::Zero(),
-            const ViewLimiter* view = nullptr);
+            PositionOutput& out, const Eigen::Vector2f& a_ff_v = Eigen::Vector2f::Zero());
   const Eigen::Vector3f& velocity_estimate() const { return v_int_; }
 
  private:

@@ -183,14 +183,10 @@ void read_control(Section s, algo::FollowParams& p, bool& auto_engage) {
   s.num("closing_speed_max_mps", p.position.closing_speed_max_mps, 0.1, 30);
   s.num("eps_d_rotation_ff", p.position.eps_d_rotation_ff, 0, 1);
   s.num("fd_tau_s", p.position.fd_tau_s, 0.01, 5);
-  s.flag("fd_hold_coasting", p.position.fd_hold_coasting);
   if (int i = s.choice("fd_filter", {"lowpass", "alpha_beta"}); i >= 0) p.position.fd_filter = static_cast<algo::FdFilter>(i);
   s.num("fd_omega_rps", p.position.fd_omega_rps, 0.1, 20);
   s.num("fd_zeta", p.position.fd_zeta, 0.1, 3);
   s.num("fd_meas_vel_tau_s", p.position.fd_meas_vel_tau_s, 0, 10);
-  s.flag("fd_filter_position", p.position.fd_filter_position);
-  s.flag("keep_in_view", p.view.keep_in_view);
-  s.num("view_margin", p.view.margin, 0, 0.5);
   if (int i = s.choice("fd_seed", {"difference", "track", "vehicle", "measurement"}); i >= 0) p.position.fd_seed = static_cast<algo::FdSeed>(i);
   s.flag("range_tilt_compensate", p.height.tilt_compensate);
   s.num("height_min_m", p.position.height_min_m, 0.1, 100);
@@ -198,8 +194,6 @@ void read_control(Section s, algo::FollowParams& p, bool& auto_engage) {
   s.num("range_max_m", p.height.range_max_m, 1, 500);
   s.num("yaw_rate_max_rps", p.heading.yaw_rate_max_rps, 0.05, 6);
   s.num("k_yaw", p.heading.k_yaw, 0.05, 20);
-  s.num("yaw_los_weight", p.heading.los_weight, 0, 1);
-  s.num("yaw_los_deadband_rad", p.heading.los_deadband_rad, 0, 3.14);
   s.flag("yaw_hold_coasting", p.heading.hold_coasting);
   s.num("lost_continue_s", p.lost_continue_s, 0, 30);
   s.num("lost_continue_after_s", p.lost_continue_after_s, 0, 60);
@@ -435,8 +429,6 @@ void check_cross_fields(const AppConfig& cfg, std::vector<std::string>& errors) 
     err("control.height_sp_m", "must be below control.range_max_m (the rangefinder could not see the ground)");
   if (c.heading.speed_on_mps < c.heading.speed_off_mps)
     err("control.heading_speed_on_mps", "must be at least control.heading_speed_off_mps (hysteresis)");
-  if (c.view.keep_in_view && !(c.view.margin < 0.5f))
-    err("control.view_margin", "must leave part of the image (below 0.5) when control.keep_in_view is on");
   const auto& t = cfg.tracker;
   if (t.min_init_score > t.window_scans)
     err("tracker.min_init_score", "must not exceed tracker.window_scans (" + std::to_string(t.window_scans) + ")");

@@ -98,23 +98,6 @@ constexpr std::array<rt::TaskSpec, Application::kTaskCount> kTable{{
 
 bool finite(const Eigen::Vector3f& v) { return v.allFinite(); }
 
-// The keep-in-view top edge (algo/control/view_limit.h): the lowest undistorted normalized y of
-// the image's top border, from 33 points along it.
-bool view_top(const algo::CameraIntrinsics& k, algo::ViewParams& v) {
-  algo::CameraModel cam;
-  if (cam.init(k) != algo::CameraStatus::kOk) return false;
-  constexpr int kN = 32;
-  float y_top = -1e9f;
-  for (int i = 0; i <= kN; ++i) {
-    Eigen::Vector2d n;
-    if (cam.unproject({(k.width - 1.0) * i / kN, 0.0}, n) != algo::CameraStatus::kOk) return false;
-    y_top = std::max(y_top, static_cast<float>(n.y()));
-  }
-  if (!(y_top < 0.0f)) return false;
-  v.y_top = y_top;
-  return true;
-}
-
 std::unique_ptr<AppRecorder> make_recorder(const AppConfig& c) {
   if (!c.recorder.enabled) return nullptr;
   auto r = std::make_unique<AppRecorder>(c.recorder);
@@ -192,13 +175,8 @@ bool Application::init(std::string& err) {
     params_.apply(fp);
   }
   gcs_.set_param_server(&param_server_);
-  if (fp.view.keep_in_view && !view_top(k, fp.view)) {
-    err = "control.keep_in_view: the calibration gives no usable top image edge (principal point above the image?)";
-    return false;
-  }
   if (follow_.init(fp) != algo::ControlStatus::kOk) {
-    err = "control: parameters rejected (gains must be positive, limits positive and finite; "
-          "control.view_margin must leave part of the image)";
+    err = "control: parameters rejected (gains must be positive, limits positive and finite)";
     return false;
   }
   bgr_.create(k.height, k.width, CV_8UC3);

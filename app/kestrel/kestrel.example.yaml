@@ -89,14 +89,6 @@ control:
   accel_max_mps2: 3.0
   vel_max_mps: 8.0
   closing_speed_max_mps: 3.0
-  # beyond the paper: scale the horizontal acceleration down so that the tilt it takes does not
-  # lift the target above the image's top edge minus view_margin (normalized; the edge comes
-  # from the calibration). A body-fixed camera pitches with the vehicle: chasing a target that
-  # accelerates away pitches it out of the top of the image (algo/control/view_limit.h). Only
-  # the top edge: braking is never limited. Off by default; kestrel-sim fast with a 45-deg
-  # camera kept the car in view 13.6 s instead of 4 s, but could not keep up either way
-  keep_in_view: false
-  view_margin: 0.1
   # beyond the paper: feedforward (0..1) of the desired line of sight turning with the
   # vehicle's yaw (algo/control/follow_params.h); 0: eq. (15) as printed
   eps_d_rotation_ff: 0.85
@@ -107,20 +99,15 @@ control:
   # one-frame difference: ~7 m/s of noise at 15 m, 30 Hz) | measurement (the measurement's own
   # flow velocity, see fd_meas_vel_tau_s; track when it has none)
   fd_seed: measurement
-  # finite_diff only: hold the estimate while the followed track coasts (a prediction is not
-  # a measurement)
-  fd_hold_coasting: true
   # finite_diff only: the observer's filter. lowpass: first-order low-pass of the one-frame
   # difference (fd_tau_s). alpha_beta: second-order filter of the relative position, natural
   # frequency fd_omega_rps, damping fd_zeta; its velocity estimate rolls the centroid noise
-  # off (tests/control: 2.6x smaller frame-to-frame setpoint steps, 6.7x with fd_filter_position),
+  # off (tests/control: 2.6x smaller frame-to-frame setpoint steps, 6.7x with the filtered position),
   # and a target accelerating at a is followed with a velocity lag of 2 zeta a / omega. The
   # heading law keeps the low-pass estimate (fd_tau_s) in both modes.
   fd_filter: alpha_beta
   fd_omega_rps: 3.0
   fd_zeta: 0.7
-  # alpha_beta only: the position law uses the filtered relative position as eps^v
-  fd_filter_position: true
   # finite_diff only: the measurement's own velocity (the clusters' mean compensated flow,
   # mapped to the ground) corrects the observer by dt / (tau + dt) per frame, s; 0: off
   fd_meas_vel_tau_s: 0.1
@@ -133,10 +120,6 @@ control:
   range_tilt_compensate: true
   yaw_rate_max_rps: 0.3
   k_yaw: 0.8
-  # beyond the paper: weight (0..1) of the bearing to the target in the desired yaw (0: align
-  # with the target's course, eqs. 16-19), counted beyond a deadband (rad)
-  yaw_los_weight: 0.0
-  yaw_los_deadband_rad: 0.0
   # align heading with the target's course above this speed
   heading_speed_on_mps: 0.7
   heading_speed_off_mps: 0.5

@@ -282,7 +282,6 @@ TEST_CASE("cross-field rules and duplicate sections are errors that name the key
   const Case cases[] = {
       {"frontend:\n  lk_window: 12\n", "frontend.lk_window"},
       {"frontend:\n  pyramid_levels: 6\n  lk_window: 31\n", "frontend.pyramid_levels"},
-      {"control:\n  keep_in_view: true\n  view_margin: 0.5\n", "control.view_margin"},
       {"rangefinder:\n  baud: 12345\n", "rangefinder.baud"},
       {"control:\n  height_min_m: 12\n  height_sp_m: 10\n", "control.height_min_m"},
       {"tracker:\n  window_scans: 10\n  min_init_score: 12\n", "tracker.min_init_score"},

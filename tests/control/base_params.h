@@ -14,7 +14,6 @@ inline algo::FollowParams base_params() {
   p.position.fd_tau_s = 0.3f;
   p.position.fd_filter = algo::FdFilter::kLowPass;
   p.position.fd_omega_rps = 2.0f;
-  p.position.fd_filter_position = false;
   p.position.fd_seed = algo::FdSeed::kTrack;
   p.position.fd_meas_vel_tau_s = 0.0f;
   p.position.eps_d_rotation_ff = 0.5f;

@@ -235,10 +235,9 @@ TEST_CASE("finite-difference observer seeded from the measurement's own velocity
 }
 
 TEST_CASE("finite-difference observer holds its estimate while the followed track coasts") {
-  for (const bool hold : {true, false}) {
+  {
     FollowParams p = base_params();
     p.position.rate_source = LosRateSource::kFiniteDiff;
-    p.position.fd_hold_coasting = hold;
     FollowController c;
     REQUIRE(c.init(p) == ControlStatus::kOk);
     FollowSim sim;
@@ -260,11 +259,8 @@ TEST_CASE("finite-difference observer holds its estimate while the followed trac
       REQUIRE(c.status().coasting);
       worst = std::fmax(worst, (c.status().eps_dot_v - before).norm());
     }
-    INFO("hold " << hold << ": largest change of eps_dot^v while coasting " << worst);
-    if (hold)
-      CHECK(worst < 0.03f);  // only the vehicle's own velocity change
-    else
-      CHECK(worst > 0.1f);
+    INFO("largest change of eps_dot^v while coasting " << worst);
+    CHECK(worst < 0.03f);  // only the vehicle's own velocity change
   }
 }
 
@@ -276,13 +272,12 @@ TEST_CASE("alpha-beta observer: smaller setpoint steps on a noisy centroid, same
   struct Run {
     float step_rms = 0, mean_err = 0, vel_err_after_step = 0;
   };
-  auto run = [](FdFilter f, bool filter_position) {
+  auto run = [](FdFilter f) {
     FollowParams p = base_params();
     p.position.rate_source = LosRateSource::kFiniteDiff;
     p.position.fd_tau_s = 0.5f;
     p.position.fd_filter = f;
     p.position.fd_omega_rps = 2.0f;
-    p.position.fd_filter_position = filter_position;
     FollowController c;
     REQUIRE(c.init(p) == ControlStatus::kOk);
     FollowSim sim;
@@ -319,16 +314,16 @@ TEST_CASE("alpha-beta observer: smaller setpoint steps on a noisy centroid, same
     r.vel_err_after_step = (dv_sum / static_cast<float>(n_dv)).norm();
     return r;
   };
-  const Run lp = run(FdFilter::kLowPass, false);
-  const Run ab = run(FdFilter::kAlphaBeta, false);
-  const Run abp = run(FdFilter::kAlphaBeta, true);
+  // The alpha-beta filter's velocity and its filtered position both roll the noise off (the
+  // position law is given the filtered relative position): together at least 4x smaller steps.
+  const Run lp = run(FdFilter::kLowPass);
+  const Run ab = run(FdFilter::kAlphaBeta);
   INFO("per-frame setpoint step RMS (m/s^2): low-pass " << lp.step_rms << ", alpha-beta " << ab.step_rms
-       << ", alpha-beta + position " << abp.step_rms << "; mean error " << lp.mean_err << " / " << ab.mean_err
-       << " / " << abp.mean_err << "; mean relative-velocity error 8-10 s after the step " << lp.vel_err_after_step << " / "
-       << ab.vel_err_after_step << " / " << abp.vel_err_after_step);
-  CHECK(ab.step_rms < 0.5f * lp.step_rms);
-  CHECK(abp.step_rms < 0.5f * ab.step_rms);
-  for (const Run& r : {lp, ab, abp}) {
+       << "; mean error " << lp.mean_err << " / " << ab.mean_err
+       << "; mean relative-velocity error 8-10 s after the step " << lp.vel_err_after_step << " / "
+       << ab.vel_err_after_step);
+  CHECK(ab.step_rms < 0.25f * lp.step_rms);
+  for (const Run& r : {lp, ab}) {
     CHECK(r.mean_err < 0.01f);
     CHECK(r.vel_err_after_step < 0.2f);
   }
@@ -342,7 +337,6 @@ TEST_CASE("alpha-beta observer: the heading law is given the low-pass estimate, 
   pl.position.rate_source = pa.position.rate_source = LosRateSource::kFiniteDiff;
   pl.position.fd_tau_s = pa.position.fd_tau_s = 0.5f;
   pa.position.fd_filter = FdFilter::kAlphaBeta;
-  pa.position.fd_filter_position = true;
   FollowController cl, ca;
   REQUIRE(cl.init(pl) == ControlStatus::kOk);
   REQUIRE(ca.init(pa) == ControlStatus::kOk);
@@ -664,13 +658,6 @@ TEST_CASE("init rejects bad parameters") {
   p.position.fd_tau_s = -1.0f;
   CHECK(c.init(p) == ControlStatus::kInvalidArgument);
   p = FollowParams{};
-  p.view.keep_in_view = true;
-  CHECK(c.init(p) == ControlStatus::kOk);
-  p.view.margin = 0.6f;  // leaves no image
-  CHECK(c.init(p) == ControlStatus::kInvalidArgument);
-  p.view.margin = NAN;
-  CHECK(c.init(p) == ControlStatus::kInvalidArgument);
-  p.view.keep_in_view = false;  // off: the edge and margin are not used
   CHECK(c.init(p) == ControlStatus::kOk);
   p.position.k1 = -1.0f;  // (leaves the controller uninitialised for the check below)
   CHECK(c.init(p) == ControlStatus::kInvalidArgument);
@@ -681,19 +668,14 @@ TEST_CASE("init rejects bad parameters") {
 }
 
 TEST_CASE("allocation guard: 10 000 control steps allocate nothing") {
-  // mode 2: every option beyond the paper on (kestrel-sim's set, plus keep-in-view and the LOS
-  // bearing in the heading law), so that their paths run under the guard too.
+  // mode 2: every option beyond the paper on, so that their paths run under the guard too.
   for (int mode = 0; mode < 3; ++mode) {
     FollowParams p = base_params();
     p.output = mode == 1 ? OutputMode::kVelocity : OutputMode::kAccel;
     p.position.rate_source = mode ? LosRateSource::kFiniteDiff : LosRateSource::kTrack;
     if (mode == 2) {
       p.position.fd_filter = FdFilter::kAlphaBeta;
-      p.position.fd_filter_position = true;
-      p.view.keep_in_view = true;
-      p.view.y_top = -0.3f;  // close enough above the target that the limit binds at times
       p.heading.hold_coasting = true;
-      p.heading.los_weight = 0.5f;
       p.lost_continue_s = 3.0f;
       p.lost_continue_after_s = 4.0f;
       p.lost_continue_decay_s = 6.0f;
@@ -705,24 +687,20 @@ TEST_CASE("allocation guard: 10 000 control steps allocate nothing") {
     sim.place_target(p.position.eps_d_v + Eigen::Vector2f(0.2f, 0.1f));
     sim.vt = Eigen::Vector3f(1.5f, 0.5f, 0);
     c.engage(sim.t_ns);
-    int follows = 0, continued = 0, view_limited = 0;
+    int follows = 0, continued = 0;
     kestrel::test::AllocGuard g;
     for (int i = 0; i < 10000; ++i) {
       const bool see = (i % 500) < 450;  // lose the target now and then
       const Setpoint& s = cycle(c, sim, true, see);
       if (s.mode != SetpointMode::kHold) ++follows;
       if (s.reason == SetpointReason::kTargetLost && s.mode == SetpointMode::kVelocity) ++continued;
-      if (c.status().view_limited) ++view_limited;
       if (c.state() == FollowState::kHold) c.engage(sim.t_ns);
     }
     const auto n = g.count();
     g.disarm();
     CHECK(n == 0u);
     CHECK(follows > 8000);
-    if (mode == 2) {  // the ride-through and the view limit's bisection ran under the guard
-      CHECK(continued > 0);
-      CHECK(view_limited > 0);
-    }
+    if (mode == 2) CHECK(continued > 0);  // the ride-through ran under the guard
   }
 }
 
@@ -835,42 +813,6 @@ TEST_CASE("coasting: failsafes still hold in the same cycle; coast_s 0 = lost at
   FollowParams pn = base_params();
   pn.coast_s = -1.0f;
   CHECK(FollowController().init(pn) == ControlStatus::kInvalidArgument);
-}
-
-TEST_CASE("heading: line-of-sight weight blends the target's bearing into psi_d (0: eqs. 16-19 only)") {
-  HeadingParams hp;
-  HeadingController h;
-  HeadingOutput o;
-  const Eigen::Vector3f v_north(3, 0, 0);  // course 0
-  const float bearing = 0.8f;              // target 0.8 rad to the right of the course
-  auto desired = [&](float w, float db) {
-    hp.los_weight = w;
-    hp.los_deadband_rad = db;
-    h.set_params(hp);
-    h.reset(0.0f);
-    for (int i = 0; i < 30; ++i) h.step(v_north, 0.0f, kDt, o, bearing);
-    return o.yaw_desired_rad;
-  };
-  CHECK(desired(0.0f, 0.0f) == Approx(0.0f).margin(1e-5));   // the paper's course alignment
-  CHECK(desired(1.0f, 0.0f) == Approx(bearing));              // look at the target
-  CHECK(desired(0.5f, 0.0f) == Approx(0.5f * bearing));
-  CHECK(desired(1.0f, 0.3f) == Approx(bearing - 0.3f));       // camera axis within 0.3 rad of it
-  CHECK(desired(1.0f, 1.0f) == Approx(0.0f).margin(1e-5));    // inside the deadband: course only
-  // Across the +-pi wrap: course pi - 0.1, bearing -pi + 0.1 (0.2 rad apart), weight 0.5.
-  hp.los_weight = 0.5f;
-  hp.los_deadband_rad = 0.0f;
-  h.set_params(hp);
-  h.reset(3.0f);
-  const Eigen::Vector3f v_back(std::cos(3.04159f), std::sin(3.04159f), 0.0f);
-  for (int i = 0; i < 30; ++i) h.step(3.0f * v_back, 3.0f, kDt, o, -3.04159f);
-  CHECK(std::fabs(wrap_pi(o.yaw_desired_rad - 3.14159f)) < 1e-3f);
-  // A NaN bearing is ignored.
-  h.reset(0.0f);
-  for (int i = 0; i < 30; ++i) h.step(v_north, 0.0f, kDt, o, std::numeric_limits<float>::quiet_NaN());
-  CHECK(o.yaw_desired_rad == Approx(0.0f).margin(1e-5));
-  FollowParams bad = base_params();
-  bad.heading.los_weight = 1.5f;
-  CHECK(FollowController().init(bad) == ControlStatus::kInvalidArgument);
 }
 
 TEST_CASE("rotating eps_d feedforward: the LOS error through a 90-deg turn shrinks with eps_d_rotation_ff") {
@@ -1073,7 +1015,6 @@ TEST_CASE("observer: the measurement's own velocity corrects it, a turn is picke
     p.position.rate_source = LosRateSource::kFiniteDiff;
     p.position.fd_filter = FdFilter::kAlphaBeta;
     p.position.fd_omega_rps = 2.0f;
-    p.position.fd_filter_position = true;
     p.position.fd_meas_vel_tau_s = tau;
     FollowController c;
     REQUIRE(c.init(p) == ControlStatus::kOk);
