@@ -36,7 +36,7 @@ struct FrameMotion {
   std::int64_t dt_ns = 0;                           // t_k - t_{k-1}
 };
 
-// One target measurement: a cluster of moving features (or a difference blob).
+// One target measurement: a cluster of moving features (or the designated target's template match).
 struct Measurement {
   Eigen::Vector2f pos = Eigen::Vector2f::Zero();   // centroid
   Eigen::Vector2f vel = Eigen::Vector2f::Zero();   // apparent velocity, H-compensated, per second

@@ -351,7 +351,7 @@ TEST_CASE("tracker reports the associated measurement's own velocity only on the
   REQUIRE(out.tracks.size() == 1);
   CHECK_FALSE(out.tracks[0].meas_vel_valid);
   CHECK(out.tracks[0].meas_vel.isZero());
-  // A measurement from a source without a velocity (image difference).
+  // A measurement from a source without a velocity (the designated target's template match).
   s = scan_at(k, true, false);
   fm.t_ns = s.t_ns;
   (void)trk.step(s, fm, out);
