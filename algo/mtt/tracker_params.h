@@ -47,30 +47,18 @@ constexpr const char* to_string(Status s) {
   return "?";
 }
 
-enum class MotionModel : std::uint8_t {
-  kConstantVelocity = 0,   // state [p v], white-noise acceleration
-  kConstantAcceleration,   // state [p v a], white-noise jerk
-};
-
-enum class Association : std::uint8_t {
-  kGlobalNearestNeighbor = 0,  // optimal gated assignment (Hungarian), one measurement per track
-  kProbabilisticData,          // PDA: every gated measurement weighted by its association probability
-};
-
 struct TrackerParams {
   // --- measurement window ---
   std::size_t window_scans = 15;     // N: scans kept for initialization (<= kMaxWindowScans)
 
-  // --- track bank and models ---
+  // --- track bank and model (constant velocity) ---
   std::size_t max_tracks = 10;       // M: bank size (<= kMaxBank)
-  MotionModel model = MotionModel::kConstantVelocity;
-  Association association = Association::kGlobalNearestNeighbor;
-  double process_noise = 0.005;        // q: spectral density of the white-noise acceleration (CV,
-                                     //   (1/s^2)^2*s) or jerk (CA); normalized units
-  double maneuver_nis_alpha = 0.0;   // adaptive process noise: EWMA weight of the past normalized
-                                     //   innovation squared (NIS, expected 2) of each track ...
-  double maneuver_max_q_scale = 100; // ... and q is scaled by clamp((NIS_avg / 2)^2, 1, this):
-                                     //   low q keeps crossing targets apart, a turn raises it (1: off)
+  double process_noise = 0.005;      // q: spectral density of the white-noise acceleration,
+                                     //   (1/s^2)^2*s, normalized units
+  double maneuver_max_q_scale = 100; // adaptive process noise: a track's q is scaled by
+                                     //   clamp((NIS / 2)^2, 1, this), NIS its last update's
+                                     //   normalized innovation squared (expected 2): low q keeps
+                                     //   crossing targets apart, a turn raises it (1: off)
   double meas_var_floor = 1e-6;      // added to every measurement covariance diagonal
 
   // --- RANSAC initialization ---
@@ -84,12 +72,9 @@ struct TrackerParams {
   double max_speed = 0.5;                 // fastest plausible target, normalized units per second
   std::uint64_t seed = 0x6b657374726c31ull;  // PRNG seed (PCG32); same seed + inputs -> same tracks
   double init_vel_var = 0.04;             // velocity variance at the first inlier of a new track
-  double init_acc_var = 0.25;             // acceleration variance (CA model)
 
   // --- association and update ---
   double gate = 11.8;                     // chi2(2) association gate on nu' S^-1 nu (99.7 %)
-  double pda_detection_prob = 0.9;        // P_D for PDA
-  double pda_clutter_density = 10.0;      // lambda: false measurements per unit normalized area (PDA)
   // Partial measurements: each track keeps a slowly shrinking estimate of its target's extent
   // (box width and height: a larger box is taken at once, a smaller one with weight
   // extent_shrink_alpha per update). A measurement whose box is narrower by d on an axis saw
@@ -116,9 +101,9 @@ struct TrackerParams {
   // --- track management ---
   double track_timeout_s = 1.0;           // remove a track with no measurement for this long (T)
   double merge_gate = 9.49;               // chi2(4) on [p v] difference with P_i + P_j: merge below
-  double merge_starved_s = 0.1;           // GNN: merge only if one of the pair got no measurement for
+  double merge_starved_s = 0.1;           // merge only if one of the pair got no measurement for
                                           //   this long (a duplicate starves; two crossing targets
-                                          //   both keep theirs). 0: distance alone decides (PDA always)
+                                          //   both keep theirs). 0: distance alone decides
   double good_inlier_ratio = 0.75;        // window scans with an inlier / window scans alive
   double keep_inlier_ratio = 0.35;        // an ID'd track stays reported good above this ratio
   double good_max_coast_s = 0.15;         // a track without a measurement for longer is not reported
@@ -135,8 +120,6 @@ struct TrackerParams {
 
 // Event counters since construction (never reset by step()).
 // The YAML keys of section `tracker` (rtos_shim/containers/param_table.h).
-inline constexpr const char* kAssociationNames[] = {"gnn", "pda", nullptr};
-inline constexpr const char* kMotionModelNames[] = {"constant_velocity", "constant_acceleration", nullptr};
 
 inline constexpr rt::ParamDef kTrackerParamTable[] = {
     rt::param<TrackerParams>("window_scans", [](TrackerParams& p) -> auto& { return p.window_scans; }, 2, kMaxWindowScans, "",
@@ -145,10 +128,8 @@ inline constexpr rt::ParamDef kTrackerParamTable[] = {
         "M: track bank size"),
     rt::param<TrackerParams>("process_noise", [](TrackerParams& p) -> auto& { return p.process_noise; }, 1e-6, 100, "1/s^3",
         "q: spectral density of the white-noise acceleration, normalized image units"),
-    rt::param<TrackerParams>("maneuver_nis_alpha", [](TrackerParams& p) -> auto& { return p.maneuver_nis_alpha; }, 0, 0.999, "",
-        "NIS-adaptive process noise for turning targets: EWMA weight of the past NIS; 0: off"),
     rt::param<TrackerParams>("maneuver_max_q_scale", [](TrackerParams& p) -> auto& { return p.maneuver_max_q_scale; }, 1, 1e6, "",
-        "... the largest process-noise scale"),
+        "adaptive process noise (turning targets): a track's q is scaled by clamp((NIS / 2)^2, 1, this), NIS its last update's"),
     rt::param<TrackerParams>("ransac_iterations", [](TrackerParams& p) -> auto& { return p.ransac_iterations; }, 1, 1000, "",
         "hypotheses per initialisation attempt"),
     rt::param<TrackerParams>("min_init_score", [](TrackerParams& p) -> auto& { return p.min_init_score; }, 2, kMaxWindowScans, "",
@@ -179,10 +160,6 @@ inline constexpr rt::ParamDef kTrackerParamTable[] = {
         "a track is good only after this lifetime"),
     rt::param<TrackerParams>("good_max_coast_s", [](TrackerParams& p) -> auto& { return p.good_max_coast_s; }, 0, 60, "s",
         "a track without a measurement for longer is not good"),
-    rt::choice<TrackerParams>("association", [](TrackerParams& p) -> auto& { return p.association; }, kAssociationNames,
-        "gnn (optimal gated assignment) | pda (probabilistic data association)"),
-    rt::choice<TrackerParams>("model", [](TrackerParams& p) -> auto& { return p.model; }, kMotionModelNames,
-        "constant_velocity | constant_acceleration"),
 };
 
 

@@ -358,8 +358,6 @@ void check_cross_fields(const AppConfig& cfg, std::vector<std::string>& errors) 
     err("control.height_sp_m", "must be below control.range_max_m (the rangefinder could not see the ground)");
   if (c.heading.speed_on_mps < c.heading.speed_off_mps)
     err("control.heading_speed_on_mps", "must be at least control.heading_speed_off_mps (hysteresis)");
-  if (c.view.keep_in_view && !(c.view.margin < 0.5f))
-    err("control.view_margin", "must leave part of the image (below 0.5) when control.keep_in_view is on");
   const auto& t = cfg.tracker;
   if (t.min_init_score > t.window_scans)
     err("tracker.min_init_score", "must not exceed tracker.window_scans (" + std::to_string(t.window_scans) + ")");

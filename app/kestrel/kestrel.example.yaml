@@ -112,11 +112,6 @@ control:
   # limit of the closing-speed demand h k1 k2/(k1+k2) |eps - eps_d| (no overshoot when saturated)
   # [m/s, 0.1 .. 30]
   closing_speed_max_mps: 3.0
-  # scale the acceleration down so that the tilt it takes keeps the target below the image's top
-  # edge minus view_margin (algo/control/view_limit.h)
-  keep_in_view: false
-  # keep_in_view: margin below the top edge, normalized image units [0 .. 0.5]
-  view_margin: 0.1
   # feedforward of the desired line of sight turning with the vehicle's yaw (0: eq. (15) as printed,
   # 1: exact) [0 .. 1]
   eps_d_rotation_ff: 0.85
@@ -127,9 +122,6 @@ control:
   # tracker's velocity) | vehicle (zero relative velocity) | measurement (the measurement's own flow
   # velocity, else track)
   fd_seed: measurement
-  # finite_diff: hold the estimate while the followed track coasts (a prediction is not a
-  # measurement)
-  fd_hold_coasting: true
   # finite_diff: the observer: lowpass (first-order low-pass of the one-frame difference) |
   # alpha_beta (second-order filter of the relative position)
   fd_filter: alpha_beta
@@ -138,8 +130,6 @@ control:
   fd_omega_rps: 3.0
   # alpha_beta: damping [0.1 .. 3]
   fd_zeta: 0.7
-  # alpha_beta: the position law uses the filtered relative position as eps^v
-  fd_filter_position: true
   # finite_diff: the measurement's own velocity (its features' mean compensated flow) corrects the
   # observer by dt / (tau + dt) per frame; 0: off [s, 0 .. 10]
   fd_meas_vel_tau_s: 0.1
@@ -156,11 +146,6 @@ control:
   yaw_rate_max_rps: 0.3
   # yaw-rate command per rad of heading error (eqs. 16-19) [1/s, 0.05 .. 20]
   k_yaw: 0.8
-  # weight of the bearing to the target in the desired yaw beyond yaw_los_deadband_rad (0: the
-  # target's course, eqs. 16-19) [0 .. 1]
-  yaw_los_weight: 0.0
-  # yaw_los_weight: bearing offsets inside this do not count [rad, 0 .. 3.14]
-  yaw_los_deadband_rad: 0.0
   # hold the heading (yaw rate 0) while the followed target coasts
   yaw_hold_coasting: true
   # align the heading with the target's course above this ground speed [m/s, 0 .. 20]
@@ -221,9 +206,8 @@ tracker:
   # q: spectral density of the white-noise acceleration, normalized image units [1/s^3, 1e-06 ..
   # 100]
   process_noise: 0.005
-  # NIS-adaptive process noise for turning targets: EWMA weight of the past NIS; 0: off [0 .. 0.999]
-  maneuver_nis_alpha: 0.0
-  # ... the largest process-noise scale [1 .. 1000000]
+  # adaptive process noise (turning targets): a track's q is scaled by clamp((NIS / 2)^2, 1, this),
+  # NIS its last update's [1 .. 1000000]
   maneuver_max_q_scale: 100.0
   # hypotheses per initialisation attempt [1 .. 1000]
   ransac_iterations: 40
@@ -258,10 +242,6 @@ tracker:
   good_min_age_s: 0.2
   # a track without a measurement for longer is not good [s, 0 .. 60]
   good_max_coast_s: 0.15
-  # gnn (optimal gated assignment) | pda (probabilistic data association)
-  association: gnn
-  # constant_velocity | constant_acceleration
-  model: constant_velocity
 
 # KLT features, homography and essential matrix, moving/static segmentation, measurements
 # (algo/frontend)
@@ -299,8 +279,6 @@ frontend:
   homography_threshold_px: 1.5
   # parallax: tallest static structure expected [m, 0 .. 500]
   max_structure_height_m: 15.0
-  # clusters (of moving features) | difference (homography-compensated image differencing)
-  measurements: clusters
   # link distance between moving features of one target [px, 1 .. 500]
   cluster_radius_px: 30.0
   # moving features up to this far apart join one target when their compensated flows agree within
@@ -315,17 +293,6 @@ frontend:
   min_cluster_size: 3
   # estimate the essential matrix (the paper's epipolar test; the parallax classifier's rotation)
   use_essential: true
-  # parallax: accumulate each feature's parallax over frames (slow movers along epipolar lines)
-  multi_view: false
-  # multi_view: accumulated distance beyond the static interval, in sigmas, that makes a feature
-  # moving [0.5 .. 20]
-  multi_view_sigmas: 3.0
-  # check the homography against the one attitude, height and velocity predict
-  ground_check: false
-  # ground_check: agreement threshold [px, 0.1 .. 100]
-  ground_check_px: 3.0
-  # ground_check: fraction of the homography's inliers the prediction must explain [0 .. 1]
-  ground_check_min_agree: 0.5
 
 # a followed target that stops (algo/stationary)
 stationary:
