@@ -26,6 +26,9 @@
 //                tasks see the same times as the live run, real-time (POSIX clock) or virtual;
 //                the input records logged between two reads are applied before the app sees
 //                the second value. (The decorators stamp with the unrecorded clock.)
+//   kAppRequest  an engage/disengage request made through Application::engage()/disengage()
+//                (from outside the task table), when the fcu_rx task takes it: u8 kAppRequest*
+//                (an input: the replay makes the same request, the task takes it at the same read)
 #pragma once
 #include <cstddef>
 #include <cstdint>
@@ -52,7 +55,9 @@ enum class AppRecordType : std::uint16_t {
   kAppSetpoint = 0x102,
   kAppClock = 0x103,
   kAppRecorderDrops = 0x104,  // u64 records dropped so far (ring full), logged when it grows
+  kAppRequest = 0x105,        // u8: an external engage/disengage request taken by the fcu_rx task
 };
+enum : std::uint8_t { kAppRequestNone = 0, kAppRequestEngage = 1, kAppRequestDisengage = 2 };
 constexpr std::uint16_t to_u16(AppRecordType t) { return static_cast<std::uint16_t>(t); }
 
 // HAL devices bound in the recorded run (the replay binds the same replay fakes).

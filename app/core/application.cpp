@@ -215,6 +215,9 @@ bool Application::init(std::string& err) {
     recorder_->log_output(to_u16(AppRecordType::kAppConfig), t0, c.data(), n);
     recorder_->set_file_preamble(to_u16(AppRecordType::kAppConfig), t0, c.data(), n);  // every later file too
   }
+  // The periodic messages run from t0 (recorded), not from the construction (not recorded).
+  fcu_.start_schedule(t0);
+  gcs_.start_schedule(t0);
   exec_.start(t0);
   initialized_ = true;
   return true;
@@ -229,8 +232,8 @@ void Application::emit(AppRecordType type, std::int64_t t_ns, std::size_t n) {
   if (hal_.on_output) hal_.on_output(hal_.output_ctx, to_u16(type), t_ns, out_buf_.data(), n);
 }
 
-void Application::engage(std::int64_t t_ns) { follow_.engage(t_ns); }
-void Application::disengage(std::int64_t t_ns) { follow_.disengage(t_ns); }
+void Application::engage(std::int64_t) { request_.store(kAppRequestEngage, std::memory_order_release); }
+void Application::disengage(std::int64_t) { request_.store(kAppRequestDisengage, std::memory_order_release); }
 
 // --- tasks ---------------------------------------------------------------------------------
 
@@ -286,6 +289,13 @@ void Application::task_recorder(void* self, const rt::TaskTick&) {
 }
 
 void Application::handle_commands(std::int64_t now) {
+  // An engage()/disengage() request is an input like a ground command: logged when taken.
+  const std::uint8_t req = request_.exchange(kAppRequestNone, std::memory_order_acq_rel);
+  if (req != kAppRequestNone) {
+    if (recorder_) recorder_->log_output(to_u16(AppRecordType::kAppRequest), now, &req, 1);
+    if (req == kAppRequestEngage) follow_.engage(now);
+    else follow_.disengage(now);
+  }
   hal::mavlink::GroundCommand c;
   while (fcu_.pop_command(c)) {
     ++counters_.commands;

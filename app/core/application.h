@@ -21,6 +21,7 @@
 // disengages following (reported); dry_run never sends a setpoint.
 #pragma once
 #include <array>
+#include <atomic>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -112,8 +113,12 @@ class Application {
   static constexpr std::size_t kTaskCount = 6;
   static const std::array<rt::TaskSpec, kTaskCount>& task_table();
 
-  void engage(std::int64_t t_ns);     // start following (as the ground command does)
-  void disengage(std::int64_t t_ns);  // stop following
+  // Start / stop following, as the ground command does. A request from outside the task table
+  // (any thread): the next fcu_rx run takes it at its own clock read and logs it as an input
+  // (kAppRequest), so that a replay makes it at the same point. The last request before that
+  // run wins. t_ns is not used (the task's time is).
+  void engage(std::int64_t t_ns);
+  void disengage(std::int64_t t_ns);
 
   // Observation (sim reports, replay outputs, annotated video).
   const VisionOutput& vision() const { return vision_.output(); }
@@ -170,6 +175,7 @@ class Application {
   cv::Mat bgr_;  // appearance frame for re-identification (allocated at init)
   algo::FrontendDebug debug_;
   algo::SelectCommand pending_select_{};
+  std::atomic<std::uint8_t> request_{kAppRequestNone};  // engage()/disengage(), taken by fcu_rx
   rt::Executive exec_;
   AppCounters counters_;
   AppCounters reported_;  // counters at the last health report

@@ -92,6 +92,14 @@ void on_output(void* ctx, std::uint16_t type, std::int64_t t_ns, const std::uint
   }
 }
 
+// App-level inputs of the live run, made again at the read they were logged after.
+void on_app_record(void* ctx, const fl::RecordView& v) {
+  auto& app = *static_cast<Application*>(ctx);
+  if (v.type != to_u16(AppRecordType::kAppRequest) || v.len != 1) return;
+  if (v.payload[0] == kAppRequestEngage) app.engage(v.t_ns);
+  else if (v.payload[0] == kAppRequestDisengage) app.disengage(v.t_ns);
+}
+
 bool mkdirs(const std::string& p) {  // host-side output folders (not the loop)
   std::error_code ec;
   std::filesystem::create_directories(p, ec);
@@ -206,6 +214,7 @@ int run_log_replay(const LogReplayOptions& o, LogReplayResult& r, std::string& e
   h.output_ctx = &sink;
   auto app = std::make_unique<Application>(rc.cfg, h);
   sink.app = app.get();
+  hal->set_app_record_hook(&on_app_record, app.get());
   clock.arm();
   if (!app->init(err)) {
     std::fclose(sink.setpoints);

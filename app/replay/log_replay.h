@@ -10,7 +10,8 @@
 // returns them in order, so the executive runs and skips the same frames and the tasks see the
 // same times as on the board or in the sim; with the same build and undecimated frames the
 // outputs are bit-identical. Inputs are applied between the clock reads they were logged
-// between. A log without clock reads falls back to time quantized to minor frames (exact only
+// between: the devices' records and the app's own inputs (kAppRequest: engage()/disengage()
+// requests, made again on the replayed Application). A log without clock reads falls back to time quantized to minor frames (exact only
 // for virtual-time recordings). Any difference is reported as the first differing output.
 // Outputs in out_dir (deterministic: two replays of one log are byte-identical):
 //   setpoints.csv  one line per control step (t_ns, state, mode, reason, target, accel, vel, yaw)

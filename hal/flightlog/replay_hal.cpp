@@ -230,6 +230,7 @@ void ReplayHal::apply(const RecordView& v) {
       fcu_.accept_.push_back(v.len);
       break;
     default:
+      if (v.type >= to_u16(RecordType::kAppFirst) && app_hook_ != nullptr) app_hook_(app_hook_ctx_, v);
       if (v.type >= to_u16(RecordType::kAppFirst))
         outputs_.push_back(RecordedOutput{v.type, v.t_ns, std::vector<std::uint8_t>(v.payload, v.payload + v.len)});
       break;

@@ -147,6 +147,12 @@ class ReplayHal {
   const std::vector<std::uint8_t>& recorded_fcu_tx() const { return fcu_tx_; }
   // First kSessionInfo payload (as text), if any.
   const std::string& session_info() const { return session_info_; }
+  // Called with every app record (type >= kAppFirst) when it is applied: app-level inputs (a
+  // request the live app took between two clock reads) are made again through it.
+  void set_app_record_hook(void (*fn)(void* ctx, const RecordView& v), void* ctx) {
+    app_hook_ = fn;
+    app_hook_ctx_ = ctx;
+  }
 
   std::uint64_t frames() const { return frames_; }
   std::uint64_t frames_missing() const { return frames_missing_; }
@@ -167,6 +173,8 @@ class ReplayHal {
   std::vector<RecordedOutput> outputs_;
   std::vector<std::uint8_t> fcu_tx_;
   std::string session_info_;
+  void (*app_hook_)(void*, const RecordView&) = nullptr;
+  void* app_hook_ctx_ = nullptr;
   std::uint64_t frames_ = 0, frames_missing_ = 0, bad_payloads_ = 0;
 };
 

@@ -220,6 +220,10 @@ class FcuProtocol {
   FcuProtocol(FcuLink& link, const rt::Clock& clock, const FcuConfig& cfg,
               TlogWriter* tlog = nullptr);
 
+  // The heartbeat is due from t_ns on (default: the time of construction). An application that
+  // is recorded passes its start time (a logged clock read): a replay then sends its heartbeats
+  // in the same cycles, however long the live construction took.
+  void start_schedule(std::int64_t t_ns) { next_hb_ns_ = t_ns; }
   void poll_rx();  // drain the link, parse, update telemetry, answer commands
   void step_tx();  // heartbeat when due, stream requests, FCU-loss bookkeeping, flush tx
 

@@ -56,6 +56,8 @@ class GcsProtocol final : public FcuObserver {
   GcsProtocol& operator=(const GcsProtocol&) = delete;
 
   void set_param_server(ParamServer* p) { params_ = p; }
+  // The camera heartbeat is due from t_ns on (default: construction; see FcuProtocol's).
+  void start_schedule(std::int64_t t_ns) { next_hb_ns_ = t_ns; }
   void poll_rx();  // the UDP link: read, parse, handle (bounded)
   void step_tx();  // camera HEARTBEAT, tracking status and parameter list when due
   // Sends the frames queued for the UDP link as datagrams of whole frames (<= kDatagram bytes).

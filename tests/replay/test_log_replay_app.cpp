@@ -4,6 +4,7 @@
 // the replay HAL; both replays must write byte-identical outputs, and their outputs (tracks,
 // selection, setpoints as app records, and every FCU byte) must equal what the live run
 // recorded. A torn log replays its intact part with a clear message; an unreadable one fails.
+#include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -12,6 +13,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <functional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -327,4 +329,110 @@ TEST_CASE("log replay: exact with the FCU link .tlog on (fcu.tlog)") {
   REQUIRE(a.outputs_match);
   REQUIRE(a.fcu_tx_match);
   REQUIRE(a.fcu_tx_replayed == a.fcu_tx_recorded);
+}
+
+// The Application on the rig fakes (320x240, .tlog on) with the recorder on, on `clock` until
+// `seconds` after init; before_init runs between construction and init(), on_frame after every
+// minor frame (time since init). Then the log is replayed.
+struct LiveAndReplay {
+  bool engaged = false;  // following at some point of the live run
+  std::uint64_t dropped = 0;
+  int rc = -1;
+  std::string err;
+  app::replay::LogReplayResult r;
+};
+LiveAndReplay record_and_replay(const std::string& d, rt::Clock& clock, bool auto_engage, double seconds,
+                                const std::function<void()>& before_init,
+                                const std::function<void(app::Application&, std::int64_t)>& on_frame) {
+  LiveAndReplay out;
+  test::MemoryLink link;
+  test::RigCamera camera(clock, 320, 240, /*target=*/true);
+  test::RigAutopilot ap{link};
+  test::RigRangefinder range(clock);
+  static hal::mavlink::TlogWriter tlog;
+  static int null_fd = ::open("/dev/null", O_WRONLY | O_CLOEXEC);
+  app::AppConfig cfg;
+  cfg.camera.width = 320;
+  cfg.camera.height = 240;
+  cfg.auto_engage = auto_engage;
+  cfg.recorder.enabled = true;
+  cfg.recorder.dir = d + "/log";
+  cfg.recorder.sync = false;
+  app::apply_mount(cfg);
+  app::AppHal h;
+  h.camera = &camera;
+  h.fcu_link = &link;
+  h.clock = &clock;
+  h.rangefinder = &range;
+  h.tlog = &tlog;
+  h.on_recorder = [](void*) {
+    if (tlog.size() > 0) (void)tlog.flush(null_fd);
+  };
+  {
+    auto a = std::make_unique<app::Application>(cfg, h);
+    before_init();
+    std::string err;
+    REQUIRE(a->init(err));
+    const std::int64_t t0 = clock.now_ns();
+    while (clock.now_ns() < t0 + static_cast<std::int64_t>(seconds * 1e9)) {
+      ap.step(clock.now_ns());
+      (void)a->executive().run_minor_frame();
+      on_frame(*a, clock.now_ns() - t0);
+      out.engaged = out.engaged || a->follow_status().state != algo::FollowState::kIdle;
+    }
+    REQUIRE(a->stop_recording() == hal::flightlog::LogStatus::kOk);
+    out.dropped = a->recorder()->stats().records_dropped;
+  }
+  out.rc = app::replay::run_log_replay({d + "/log", d + "/replay"}, out.r, out.err);
+  return out;
+}
+
+void require_exact(const LiveAndReplay& x) {
+  INFO(x.err << x.r.warnings << " fcu tx recorded " << x.r.fcu_tx_recorded << " replayed " << x.r.fcu_tx_replayed);
+  REQUIRE(x.rc == 0);
+  REQUIRE(x.r.exact_clock);
+  REQUIRE(x.r.outputs_recorded > 0);
+  REQUIRE(x.r.first_mismatch == -1);
+  REQUIRE(x.r.outputs_match);
+  REQUIRE(x.r.fcu_tx_match);
+  REQUIRE(x.r.fcu_tx_replayed == x.r.fcu_tx_recorded);
+}
+
+// The clock moves while the Application is constructed (on a board: buffers, camera, a loaded
+// CPU), before init() starts recording. What is scheduled from then on (the heartbeats) must
+// follow from recorded reads, or the replay sends its heartbeats in other cycles.
+TEST_CASE("log replay: exact when time passes between the Application's construction and init") {
+  rt::VirtualClock clock{1'000'000'000};
+  const LiveAndReplay x = record_and_replay(
+      tmpdir("slow_ctor"), clock, /*auto_engage=*/true, 3.0, [&] { clock.advance_ns(300'000'000); },
+      [](app::Application&, std::int64_t) {});
+  REQUIRE(x.engaged);
+  REQUIRE(x.dropped == 0);
+  require_exact(x);
+}
+
+// Real time: the loop on the POSIX clock (frames skipped or late as the host allows), following
+// engaged and stopped through Application::engage()/disengage() from outside the task table (as
+// a test, a bench or a supervisor does). The log must hold every input the loop consumed, those
+// requests included, so that its replay reproduces every output and every FCU byte. Timing only
+// changes what is recorded, never whether the replay matches: the 16 MiB ring holds the whole
+// run even if the writer thread never ran.
+TEST_CASE("log replay: a real-time (POSIX clock) run with engage/disengage requests replays exactly") {
+  rt::PosixClock clock;
+  bool engage_sent = false, disengage_sent = false;
+  const LiveAndReplay x = record_and_replay(
+      tmpdir("rt_tlog"), clock, /*auto_engage=*/false, 2.0, [] {},
+      [&](app::Application& a, std::int64_t t) {
+        if (!engage_sent && t > 8 * rt::kNsPerS / 10) {
+          a.engage(0);
+          engage_sent = true;
+        }
+        if (!disengage_sent && t > 16 * rt::kNsPerS / 10) {
+          a.disengage(0);
+          disengage_sent = true;
+        }
+      });
+  REQUIRE(x.engaged);  // the live run followed (setpoints on the wire) between the requests
+  REQUIRE(x.dropped == 0);
+  require_exact(x);
 }
