@@ -1,8 +1,11 @@
 #include "app/core/app_params.h"
 
 #include <fcntl.h>
+#include <pthread.h>
+#include <sched.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -83,16 +86,15 @@ bool TunableParams::load(const std::string& path, std::string& err) {
   return true;
 }
 
-bool TunableParams::save_if_dirty(const char* path) {
-  if (!dirty_ || path == nullptr || path[0] == '\0') return true;
-  char tmp[512];
-  if (std::snprintf(tmp, sizeof tmp, "%s.tmp", path) >= static_cast<int>(sizeof tmp)) return false;
+bool TunableParams::write_file(const std::string& path, const std::array<float, kCount>& values) {
+  if (path.empty()) return false;
+  const std::string tmp = path + ".tmp";
   char text[kCount * 48];
   std::size_t n = 0;
   for (std::size_t i = 0; i < kCount; ++i)
     n += static_cast<std::size_t>(std::snprintf(text + n, sizeof text - n, "%s %.9g\n", kDefs[i].name,
-                                                static_cast<double>(v_[i])));
-  const int fd = ::open(tmp, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+                                                static_cast<double>(values[i])));
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) return false;
   std::size_t done = 0;
   while (done < n) {
@@ -105,10 +107,66 @@ bool TunableParams::save_if_dirty(const char* path) {
   }
   const bool ok = ::fsync(fd) == 0;
   ::close(fd);
-  if (!ok || ::rename(tmp, path) != 0) return false;
-  dirty_ = false;
-  ++saves_;
+  return ok && ::rename(tmp.c_str(), path.c_str()) == 0;
+}
+
+// ------------------------------------------------------------------ ParamFileWriter -----
+
+void ParamFileWriter::start(const std::string& path, void (*hook)(void*), void* hook_ctx) {
+  stop();
+  path_ = path;
+  hook_ = hook;
+  hook_ctx_ = hook_ctx;
+  stop_ = false;
+  have_ = false;
+  th_ = std::thread([this] { run(); });
+}
+
+bool ParamFileWriter::offer(const Values& v) {
+  if (!th_.joinable()) return false;
+  std::unique_lock<std::mutex> lk(m_, std::try_to_lock);  // held only while the writer copies
+  if (!lk.owns_lock()) return false;
+  pending_ = v;
+  have_ = true;
+  lk.unlock();
+  cv_.notify_one();
   return true;
+}
+
+void ParamFileWriter::stop() {
+  if (!th_.joinable()) return;
+  {
+    std::lock_guard<std::mutex> lk(m_);
+    stop_ = true;
+  }
+  cv_.notify_one();
+  th_.join();
+}
+
+void ParamFileWriter::run() {
+  // Never the loop's real-time class (a thread inherits its creator's policy and priority).
+  sched_param sp{};
+  sp.sched_priority = 0;
+  (void)pthread_setschedparam(pthread_self(), SCHED_OTHER, &sp);
+  std::unique_lock<std::mutex> lk(m_);
+  for (;;) {
+    cv_.wait(lk, [this] { return have_ || stop_; });
+    if (!have_) return;  // stopping with nothing pending
+    const Values v = pending_;
+    have_ = false;
+    const bool stopping = stop_;
+    lk.unlock();
+    if (hook_ != nullptr) hook_(hook_ctx_);
+    const bool ok = TunableParams::write_file(path_, v);
+    (ok ? saves_ : errors_).fetch_add(1, std::memory_order_relaxed);
+    lk.lock();
+    if (!ok && !have_) {
+      pending_ = v;  // again later, unless newer values came meanwhile
+      have_ = true;
+      if (stopping || stop_) return;  // shutdown: one attempt
+      cv_.wait_for(lk, std::chrono::seconds(1), [this] { return stop_; });
+    }
+  }
 }
 
 }  // namespace kestrel::app

@@ -190,6 +190,7 @@ bool Application::init(std::string& err) {
   if (!cfg_.gcs.params_file.empty()) {
     if (!params_.load(cfg_.gcs.params_file, err)) return false;
     params_.apply(fp);
+    param_writer_.start(cfg_.gcs.params_file, hal_.on_params_write, hal_.hook_ctx);
   }
   gcs_.set_param_server(&param_server_);
   if (fp.view.keep_in_view && !view_top(k, fp.view)) {
@@ -207,7 +208,9 @@ bool Application::init(std::string& err) {
   if (recorder_) {
     // First record: what a replay needs to rebuild this run (config, intrinsics, t0, devices).
     std::vector<std::uint8_t> c(kMaxConfigRecordBytes);  // init time
-    const std::size_t n = encode_config_record(cfg_, k, t0, recorder_->hal_flags(), c.data(), c.size());
+    AppConfig recorded = cfg_;
+    params_.apply(recorded.control);  // the gains in use: the YAML's, or what params_file tuned
+    const std::size_t n = encode_config_record(recorded, k, t0, recorder_->hal_flags(), c.data(), c.size());
     if (n == 0) {
       err = "recorder: configuration record does not fit";
       return false;
@@ -284,7 +287,8 @@ void Application::task_recorder(void* self, const rt::TaskTick&) {
   auto& a = *static_cast<Application*>(self);
   if (a.recorder_) a.recorder_->handover();  // the writer thread does the file I/O
   a.gcs_.flush_udp();  // the UDP ground station's datagrams (socket calls off the FCU tasks)
-  if (!a.cfg_.gcs.params_file.empty()) (void)a.params_.save_if_dirty(a.cfg_.gcs.params_file.c_str());
+  // A tuned parameter goes to gcs.params_file through the writer thread (no file I/O here).
+  if (a.params_.dirty() && a.param_writer_.offer(a.params_.values())) a.params_.clear_dirty();
   if (a.hal_.on_recorder) a.hal_.on_recorder(a.hal_.hook_ctx);
 }
 

@@ -76,6 +76,9 @@ struct AppHal {
   // Called on the recorder's writer thread (not the loop) after every chunk it wrote (tests: a
   // slow hook stands for a slow disk). Optional.
   void (*on_recorder_write)(void* ctx) = nullptr;
+  // Called on the parameter writer's thread (not the loop) before it writes gcs.params_file
+  // (tests: a slow hook stands for a slow disk). Optional.
+  void (*on_params_write)(void* ctx) = nullptr;
   // Key outputs as app records (app_recorder.h layouts: kAppVision after every processed frame,
   // kAppSetpoint after every control step), e.g. for log replay to compare with the recording.
   // Called from the tasks with a buffer that lives for the call only. Optional.
@@ -167,6 +170,7 @@ class Application {
   hal::mavlink::GcsProtocol gcs_;
   TunableParams params_;                    // gains a GCS may tune (PARAM_SET), applied in control
   hal::mavlink::ParamServer param_server_;  // ... served by gcs_ at the camera component
+  ParamFileWriter param_writer_;            // ... and persisted off the loop (gcs.params_file)
   hal::mavlink::FcuImuSource fcu_imu_;
   hal::mavlink::FcuRangefinder fcu_range_;
   VisionPipeline vision_;

@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <functional>
 #include <memory>
 #include <string>
 #include <thread>
@@ -188,6 +189,7 @@ struct AppRigOptions {
   rt::Clock* cost_clock = nullptr;
   int slow_writer_ms = 0;  // the recorder's writer sleeps this long after every chunk (a slow disk)
   bool tlog = false;       // FCU link .tlog (fcu.tlog), flushed by the recorder task into /dev/null
+  std::function<void()> params_write;  // called on the parameter writer's thread before each write
 };
 
 // The Application in virtual time on the fakes above: run_s() steps the autopilot and the
@@ -202,6 +204,7 @@ struct AppRig {
   bool ok = false;
   std::string err;
   int slow_writer_ms = 0;
+  std::function<void()> params_write;
   hal::mavlink::TlogWriter tlog;
   int tlog_fd = -1;
   ~AppRig() {
@@ -247,6 +250,11 @@ struct AppRig {
       h.on_recorder_write = [](void* ctx) {
         std::this_thread::sleep_for(std::chrono::milliseconds(static_cast<AppRig*>(ctx)->slow_writer_ms));
       };
+      h.hook_ctx = this;
+    }
+    params_write = o.params_write;
+    if (params_write) {
+      h.on_params_write = [](void* ctx) { static_cast<AppRig*>(ctx)->params_write(); };
       h.hook_ctx = this;
     }
     app = std::make_unique<app::Application>(cfg, h);

@@ -6,9 +6,12 @@
 
 #include <unistd.h>
 
+#include <chrono>
+#include <condition_variable>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <mutex>
 #include <set>
 #include <string>
 #include <vector>
@@ -84,6 +87,8 @@ TEST_CASE("parameters: list, set (echo, retune), refusal, persisted across a res
     // The running controller has it (applied between two control steps), the other is unchanged.
     REQUIRE(r.app->follow_params().height.height_sp_m == 12.5f);
     REQUIRE(r.app->follow_params().position.vel_max_mps == vel_before);
+  }
+  {  // written by the parameter writer's thread (at the latest when the Application stops)
     std::ifstream f(path);
     REQUIRE(f.good());
     const std::string text((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
@@ -105,5 +110,46 @@ TEST_CASE("parameters: a corrupt params_file is refused at init with the line na
   test::AppRig r(o);
   REQUIRE_FALSE(r.ok);
   REQUIRE(r.err.find(":2:") != std::string::npos);
+  std::remove(path.c_str());
+}
+
+// File I/O stays off the real-time path: while writing gcs.params_file is stuck (a slow or
+// hung disk: the hook blocks the writer until released), the loop goes on; the value is on disk
+// once the write can go ahead. If the loop itself wrote the file, run_s() would not return
+// before the hook gave up (10 s) and `released` would be false there.
+TEST_CASE("parameters: a stuck params_file write does not hold the loop", "[app][param]") {
+  const std::string path = "/tmp/kestrel_params_slow_" + std::to_string(::getpid()) + ".txt";
+  std::remove(path.c_str());
+  std::mutex m;
+  std::condition_variable cv;
+  bool released = false, released_in_time = false;
+  test::AppRigOptions o;
+  o.params_file = path;
+  o.params_write = [&] {
+    std::unique_lock<std::mutex> lk(m);
+    released_in_time = cv.wait_for(lk, std::chrono::seconds(10), [&] { return released; });
+  };
+  std::uint64_t frames_during = 0;
+  {
+    test::AppRig r(o);
+    REQUIRE(r.ok);
+    r.run_s(1.0);
+    gcs_send(r.link, param_set("KST_HEIGHT_SP", 12.5f));
+    const std::uint64_t before = r.app->counters().frames;
+    r.run_s(1.0);  // recorder task runs: the value is handed over, the writer is stuck in the hook
+    frames_during = r.app->counters().frames - before;
+    REQUIRE(r.app->follow_params().height.height_sp_m == 12.5f);
+    {
+      std::lock_guard<std::mutex> lk(m);
+      released = true;
+    }
+    cv.notify_all();
+  }
+  REQUIRE(released_in_time);
+  REQUIRE(frames_during >= 25);
+  std::ifstream f(path);
+  REQUIRE(f.good());
+  const std::string text((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  REQUIRE(text.find("KST_HEIGHT_SP 12.5") != std::string::npos);
   std::remove(path.c_str());
 }

@@ -436,3 +436,32 @@ TEST_CASE("log replay: a real-time (POSIX clock) run with engage/disengage reque
   REQUIRE(x.dropped == 0);
   require_exact(x);
 }
+
+// Gains a ground station tuned in an earlier run (gcs.params_file, loaded at init over the
+// YAML) are part of the recorded configuration: the replay runs with the gains the flight used.
+TEST_CASE("log replay: exact when gcs.params_file tuned the gains") {
+  const std::string d = tmpdir("tuned");
+  {
+    std::ofstream f(d + "/params.txt");
+    f << "KST_HEIGHT_SP 12.5\nKST_K1 0.7\n";
+  }
+  test::AppRigOptions o;
+  o.record_dir = d + "/log";
+  o.params_file = d + "/params.txt";
+  {
+    test::AppRig rig(o);
+    REQUIRE(rig.ok);
+    REQUIRE(rig.app->follow_params().height.height_sp_m == 12.5f);
+    rig.run_s(2.0);
+    REQUIRE(rig.app->counters().setpoints > 0);
+    REQUIRE(rig.app->stop_recording() == hal::flightlog::LogStatus::kOk);
+  }
+  app::replay::LogReplayResult r;
+  std::string err;
+  REQUIRE(app::replay::run_log_replay({d + "/log", d + "/replay"}, r, err) == 0);
+  INFO(err << r.warnings);
+  REQUIRE(r.outputs_recorded > 0);
+  REQUIRE(r.first_mismatch == -1);
+  REQUIRE(r.outputs_match);
+  REQUIRE(r.fcu_tx_match);
+}
