@@ -3,6 +3,7 @@
 #include <pthread.h>
 #include <sched.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
@@ -42,7 +43,8 @@ void get_raw(const std::uint8_t*& p, T& v) {
 }
 
 constexpr char kConfigMagic[4] = {'K', 'C', 'F', 'G'};
-constexpr std::uint32_t kConfigVersion = 1;
+constexpr std::uint32_t kConfigVersion = 2;
+constexpr std::size_t kAllowedSlots = hal::mavlink::CommandGateConfig::kMaxAllowed;
 
 std::uint32_t fnv(std::uint32_t h, std::uint64_t v) {
   for (int i = 0; i < 8; ++i) {
@@ -54,7 +56,8 @@ std::uint32_t fnv(std::uint32_t h, std::uint64_t v) {
 
 std::size_t config_payload_bytes() {
   return 4 + 4 + 4 + 8 + 4 + sizeof(algo::CameraIntrinsics) + 4 * 4 + 3 * 8 + 3 * 8 + 4 * 4 + 4 + sizeof(algo::FollowParams) +
-         sizeof(algo::SelectParams) + 4 + sizeof(algo::mtt::TrackerParams) + sizeof(algo::FrontendParams) + sizeof(algo::StationaryParams);
+         sizeof(algo::SelectParams) + 4 + sizeof(algo::mtt::TrackerParams) + sizeof(algo::FrontendParams) + sizeof(algo::StationaryParams) +
+         sizeof(algo::target::TargetParams) + 4 * 4 + 4 * 4 + kAllowedSlots;
 }
 
 }  // namespace
@@ -78,7 +81,8 @@ std::uint32_t config_layout_fingerprint() {
     for (std::uint64_t v : std::initializer_list<std::uint64_t>{
              sizeof(algo::CameraIntrinsics), sizeof(algo::FollowParams), alignof(algo::FollowParams),
              sizeof(algo::SelectParams), sizeof(algo::mtt::TrackerParams), sizeof(algo::FrontendParams),
-             alignof(algo::FrontendParams), sizeof(algo::StationaryParams), static_cast<std::uint64_t>(kConfigVersion)})
+             alignof(algo::FrontendParams), sizeof(algo::StationaryParams), sizeof(algo::target::TargetParams),
+             static_cast<std::uint64_t>(kConfigVersion)})
       h = fnv(h, v);
     static const algo::FollowParams follow{};
     static const algo::SelectParams select{};
@@ -91,6 +95,8 @@ std::uint32_t config_layout_fingerprint() {
     h = fnv_bytes(h, frontend);
     static const algo::StationaryParams stationary{};
     h = fnv_bytes(h, stationary);
+    static const algo::target::TargetParams target{};
+    h = fnv_bytes(h, target);
     return h;
   }();
   return fp;
@@ -185,6 +191,20 @@ std::size_t encode_config_record(const AppConfig& cfg, const algo::CameraIntrins
   f.now_ns = nullptr;  // a function address means nothing in another process
   put_raw(p, f);
   put_raw(p, cfg.stationary);
+  // Version 2: the other keys the loop's outputs depend on (the signing key is not logged: a
+  // signed run's outgoing signatures cannot be replayed).
+  put_raw(p, cfg.target);
+  put<std::int32_t>(p, static_cast<std::int32_t>(cfg.fcu.on_stop_mode));
+  put<std::int32_t>(p, cfg.fcu.time_sync ? 1 : 0);
+  put<std::int32_t>(p, cfg.gcs.camera_component_id);
+  put<std::int32_t>(p, cfg.gcs.allow_broadcast ? 1 : 0);
+  const std::size_t n_allowed = std::min(cfg.gcs.allowed_sysids.size(), kAllowedSlots);
+  put<std::int32_t>(p, static_cast<std::int32_t>(n_allowed));
+  put<std::int32_t>(p, cfg.gcs.key.set ? 1 : 0);
+  put<std::int32_t>(p, cfg.gcs.require_signing ? 1 : 0);
+  put<std::int32_t>(p, cfg.gcs.signing_link_id);
+  for (std::size_t i = 0; i < kAllowedSlots; ++i)
+    put<std::uint8_t>(p, i < n_allowed ? static_cast<std::uint8_t>(cfg.gcs.allowed_sysids[i]) : 0);
   return static_cast<std::size_t>(p - out);
 }
 
@@ -230,6 +250,20 @@ bool decode_config_record(const std::uint8_t* in, std::size_t n, RecordedConfig&
   get_raw(p, c.tracker);
   get_raw(p, c.frontend);
   get_raw(p, c.stationary);
+  get_raw(p, c.target);
+  c.fcu.on_stop_mode = static_cast<hal::mavlink::StopMode>(get<std::int32_t>(p));
+  c.fcu.time_sync = get<std::int32_t>(p) != 0;
+  c.gcs.camera_component_id = get<std::int32_t>(p);
+  c.gcs.allow_broadcast = get<std::int32_t>(p) != 0;
+  const auto n_allowed = static_cast<std::size_t>(get<std::int32_t>(p));
+  out.signed_link = get<std::int32_t>(p) != 0;
+  c.gcs.require_signing = get<std::int32_t>(p) != 0;
+  c.gcs.signing_link_id = get<std::int32_t>(p);
+  c.gcs.allowed_sysids.clear();
+  for (std::size_t i = 0; i < kAllowedSlots; ++i) {
+    const std::uint8_t id = get<std::uint8_t>(p);
+    if (i < n_allowed) c.gcs.allowed_sysids.push_back(id);
+  }
   c.frontend.now_ns = nullptr;
   c.recorder.enabled = false;
   return true;

@@ -13,8 +13,9 @@
 //
 // App record layouts (type >= kAppFirst; little-endian, fixed order, written by encode_*):
 //   kAppConfig   once at init: "KCFG", layout fingerprint, t0 of the executive, which HAL
-//                devices were bound, the resolved camera intrinsics and the POD parts of the
-//                AppConfig (same build: a replay rebuilds the exact configuration from it)
+//                devices were bound, the resolved camera intrinsics and every AppConfig key the
+//                loop's outputs depend on (same build: a replay rebuilds the configuration from
+//                it), with the gains params_file tuned; not the signing key (flagged only)
 //   kAppVision   after every processed frame: frame seq, frame t_ns, statuses, H valid + H,
 //                measurement count, every track (id, good, pos, vel, cov, box, ratios, ages),
 //                selection (state, status, target id, has_target)
@@ -83,6 +84,7 @@ struct RecordedConfig {
   std::int64_t t0_ns = 0;     // release of the executive's frame 0
   std::uint32_t hal_flags = 0;
   std::uint32_t layout = 0;   // fingerprint of the struct layouts of the build that wrote it
+  bool signed_link = false;   // the run signed its MAVLink (the key is not in the log)
 };
 std::size_t encode_config_record(const AppConfig& cfg, const algo::CameraIntrinsics& k, std::int64_t t0_ns,
                                  std::uint32_t hal_flags, std::uint8_t* out, std::size_t cap);

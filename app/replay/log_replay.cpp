@@ -283,6 +283,9 @@ int run_log_replay(const LogReplayOptions& o, LogReplayResult& r, std::string& e
   r.fcu_tx_match = (ncmp == 0 || std::memcmp(tx_rec.data(), tx_rep.data(), ncmp) == 0) &&
                    (damaged ? tx_rep.size() >= tx_rec.size() : tx_rep.size() == tx_rec.size());
 
+  if (rc.signed_link)
+    r.warnings += "the run signed its MAVLink (gcs.signing_key); the key is not in the log, so the replay does not "
+                  "sign and verify: FCU bytes and signed commands differ\n";
   if (shape.start_missing)
     r.warnings += "the start of the flight is missing (rotated out or lost): replayed from the first surviving "
                   "file with the recorded configuration; the outputs cannot match the recording\n";

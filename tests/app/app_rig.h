@@ -190,6 +190,7 @@ struct AppRigOptions {
   int slow_writer_ms = 0;  // the recorder's writer sleeps this long after every chunk (a slow disk)
   bool tlog = false;       // FCU link .tlog (fcu.tlog), flushed by the recorder task into /dev/null
   std::function<void()> params_write;  // called on the parameter writer's thread before each write
+  std::function<void(app::AppConfig&)> configure;  // last changes to the configuration
 };
 
 // The Application in virtual time on the fakes above: run_s() steps the autopilot and the
@@ -229,6 +230,7 @@ struct AppRig {
       cfg.recorder.max_files = o.max_files;
       cfg.recorder.frame_decimation = o.frame_decimation;
     }
+    if (o.configure) o.configure(cfg);
     app::apply_mount(cfg);
     app::AppHal h;
     h.camera = &camera;

@@ -465,3 +465,34 @@ TEST_CASE("log replay: exact when gcs.params_file tuned the gains") {
   REQUIRE(r.outputs_match);
   REQUIRE(r.fcu_tx_match);
 }
+
+// Every key the outputs depend on is in the configuration record: the designated-target
+// tracker's, the stop mode, the FCU time sync, the camera component id and who may command.
+TEST_CASE("log replay: exact with non-default target, stop-mode, time-sync, camera-id and allow-list keys") {
+  const std::string d = tmpdir("keys");
+  test::AppRigOptions o;
+  o.record_dir = d + "/log";
+  o.configure = [](app::AppConfig& c) {
+    c.target.min_score = 0.5f;
+    c.target.model.learn_rate = 0.2f;
+    c.fcu.on_stop_mode = hal::mavlink::StopMode::kPosition;
+    c.fcu.time_sync = false;
+    c.gcs.camera_component_id = 101;
+    c.gcs.allowed_sysids = {1, 42, 255};
+    c.gcs.allow_broadcast = true;
+  };
+  {
+    test::AppRig rig(o);
+    REQUIRE(rig.ok);
+    rig.run_s(2.0);
+    REQUIRE(rig.app->stop_recording() == hal::flightlog::LogStatus::kOk);
+  }
+  app::replay::LogReplayResult r;
+  std::string err;
+  REQUIRE(app::replay::run_log_replay({d + "/log", d + "/replay"}, r, err) == 0);
+  INFO(err << r.warnings << " fcu tx recorded " << r.fcu_tx_recorded << " replayed " << r.fcu_tx_replayed);
+  REQUIRE(r.outputs_recorded > 0);
+  REQUIRE(r.outputs_match);
+  REQUIRE(r.fcu_tx_match);
+  REQUIRE(r.fcu_tx_replayed == r.fcu_tx_recorded);
+}
