@@ -293,6 +293,11 @@ AppHal AppRecorder::wrap(const AppHal& hal) {
     h.fcu_link = link_.get();
     hal_flags_ |= kHalFcuLink;
   }
+  if (hal.gcs_link) {
+    gcs_link_ = std::make_unique<hal::flightlog::RecordingFcuLink>(*hal.gcs_link, rec_, clk, /*gcs=*/true);
+    h.gcs_link = gcs_link_.get();
+    hal_flags_ |= kHalGcsLink;
+  }
   if (hal.imu) {
     imu_ = std::make_unique<hal::flightlog::RecordingImu>(*hal.imu, rec_, clk);
     h.imu = imu_.get();

@@ -68,6 +68,7 @@ enum AppHalFlags : std::uint32_t {
   kHalRangefinder = 1u << 2,
   kHalCostClock = 1u << 3,  // task cost measured on a separate (unrecorded) clock
   kHalTlog = 1u << 4,       // a .tlog was written (FcuProtocol reads the loop clock to stamp it)
+  kHalGcsLink = 1u << 5,    // a ground station's link (gcs.udp)
 };
 
 constexpr std::size_t kMaxVisionRecordBytes = 128 + 116 * algo::kMaxTracks;  // fixed part + per track
@@ -158,7 +159,7 @@ class AppRecorder {
   std::size_t ring_bytes_;
   hal::flightlog::FlightRecorder rec_;
   std::unique_ptr<hal::flightlog::RecordingCamera> cam_;
-  std::unique_ptr<hal::flightlog::RecordingFcuLink> link_;
+  std::unique_ptr<hal::flightlog::RecordingFcuLink> link_, gcs_link_;
   std::unique_ptr<hal::flightlog::RecordingImu> imu_;
   std::unique_ptr<hal::flightlog::RecordingRangefinder> range_;
   std::unique_ptr<RecordingClock> clock_;

@@ -100,6 +100,13 @@ void on_app_record(void* ctx, const fl::RecordView& v) {
   else if (v.payload[0] == kAppRequestDisengage) app.disengage(v.t_ns);
 }
 
+// The replayed bytes equal the recorded ones (a damaged log: the recorded ones are a prefix).
+bool same_bytes(const std::vector<std::uint8_t>& rec, const std::vector<std::uint8_t>& rep, bool damaged) {
+  const std::size_t n = rec.size() < rep.size() ? rec.size() : rep.size();
+  return (n == 0 || std::memcmp(rec.data(), rep.data(), n) == 0) &&
+         (damaged ? rep.size() >= rec.size() : rep.size() == rec.size());
+}
+
 bool mkdirs(const std::string& p) {  // host-side output folders (not the loop)
   std::error_code ec;
   std::filesystem::create_directories(p, ec);
@@ -199,6 +206,7 @@ int run_log_replay(const LogReplayOptions& o, LogReplayResult& r, std::string& e
   AppHal h;
   h.camera = &hal->camera();
   h.fcu_link = (rc.hal_flags & kHalFcuLink) ? &hal->fcu() : nullptr;
+  h.gcs_link = (rc.hal_flags & kHalGcsLink) ? &hal->gcs() : nullptr;
   h.imu = (rc.hal_flags & kHalImu) ? &hal->imu() : nullptr;
   h.rangefinder = (rc.hal_flags & kHalRangefinder) ? &hal->rangefinder() : nullptr;
   h.clock = &clock;
@@ -279,9 +287,10 @@ int run_log_replay(const LogReplayOptions& o, LogReplayResult& r, std::string& e
   const auto& tx_rep = hal->fcu().written();
   r.fcu_tx_recorded = tx_rec.size();
   r.fcu_tx_replayed = tx_rep.size();
-  const std::size_t ncmp = tx_rec.size() < tx_rep.size() ? tx_rec.size() : tx_rep.size();
-  r.fcu_tx_match = (ncmp == 0 || std::memcmp(tx_rec.data(), tx_rep.data(), ncmp) == 0) &&
-                   (damaged ? tx_rep.size() >= tx_rec.size() : tx_rep.size() == tx_rec.size());
+  r.fcu_tx_match = same_bytes(tx_rec, tx_rep, damaged);
+  r.gcs_tx_recorded = hal->recorded_gcs_tx().size();
+  r.gcs_tx_replayed = hal->gcs().written().size();
+  r.gcs_tx_match = same_bytes(hal->recorded_gcs_tx(), hal->gcs().written(), damaged);
 
   if (rc.signed_link)
     r.warnings += "the run signed its MAVLink (gcs.signing_key); the key is not in the log, so the replay does not "

@@ -42,6 +42,8 @@ struct LogReplayResult {
   bool outputs_match = false;        // every recorded output identical (and none missing)
   std::uint64_t fcu_tx_recorded = 0, fcu_tx_replayed = 0;
   bool fcu_tx_match = false;         // the replayed FCU bytes equal the recorded ones (prefix if torn)
+  std::uint64_t gcs_tx_recorded = 0, gcs_tx_replayed = 0;
+  bool gcs_tx_match = false;         // the same for the ground station's link (gcs.udp)
   std::uint64_t setpoints = 0, track_lines = 0;
   std::string warnings;              // torn / corrupt / decimated / build notes, one per line
   std::string setpoints_path, tracks_path, summary_path;

@@ -51,6 +51,8 @@ enum class RecordType : std::uint16_t {
   kFcuRx = 7,         // raw bytes read from the FCU link
   kFcuTx = 8,         // raw bytes written to the FCU link (accepted part)
   kFrameDecimated = 9,// FrameHeaderPayload only: a frame the app got but the log skipped
+  kGcsRx = 10,        // raw bytes read from the ground-station link (gcs.udp)
+  kGcsTx = 11,        // raw bytes written to the ground-station link (accepted part)
   kAppFirst = 0x100,  // app outputs: opaque typed records (see app/core for their layouts)
 };
 

@@ -146,6 +146,16 @@ LogStatus FlightRecorder::log_fcu_tx(std::int64_t t_ns, const std::uint8_t* data
   return commit_record(to_u16(RecordType::kFcuTx), t_ns, data, n, nullptr, 0);
 }
 
+LogStatus FlightRecorder::log_gcs_rx(std::int64_t t_ns, const std::uint8_t* data, std::size_t n) {
+  if (n > 0 && data == nullptr) return LogStatus::kInvalidArgument;
+  return commit_record(to_u16(RecordType::kGcsRx), t_ns, data, n, nullptr, 0);
+}
+
+LogStatus FlightRecorder::log_gcs_tx(std::int64_t t_ns, const std::uint8_t* data, std::size_t n) {
+  if (n > 0 && data == nullptr) return LogStatus::kInvalidArgument;
+  return commit_record(to_u16(RecordType::kGcsTx), t_ns, data, n, nullptr, 0);
+}
+
 LogStatus FlightRecorder::log_frame(std::int64_t t_ns, const FrameView& f) {
   if (!open_) return LogStatus::kNotOpen;
   if (!f.valid()) return LogStatus::kInvalidArgument;

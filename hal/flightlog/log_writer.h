@@ -107,6 +107,9 @@ class FlightRecorder {
   LogStatus log_range(std::int64_t t_ns, const RangeSample& s);
   LogStatus log_fcu_rx(std::int64_t t_ns, const std::uint8_t* data, std::size_t n);
   LogStatus log_fcu_tx(std::int64_t t_ns, const std::uint8_t* data, std::size_t n);
+  // The ground-station link's bytes (kGcsRx / kGcsTx).
+  LogStatus log_gcs_rx(std::int64_t t_ns, const std::uint8_t* data, std::size_t n);
+  LogStatus log_gcs_tx(std::int64_t t_ns, const std::uint8_t* data, std::size_t n);
   // Any record (app outputs: type >= kAppFirst; the recorder does not look inside).
   LogStatus log_record(std::uint16_t type, std::int64_t t_ns, const void* payload, std::size_t n);
 

@@ -82,17 +82,20 @@ class RecordingRangefinder final : public Rangefinder {
   mutable std::uint32_t last_seq_ = 0;
 };
 
+// The FCU's UART (kFcuRx / kFcuTx), or with gcs = true the ground station's link (kGcsRx /
+// kGcsTx).
 class RecordingFcuLink final : public FcuLink {
  public:
-  RecordingFcuLink(FcuLink& inner, FlightRecorder& rec, const rt::Clock& clock) : in_(inner), rec_(rec), clock_(clock) {}
+  RecordingFcuLink(FcuLink& inner, FlightRecorder& rec, const rt::Clock& clock, bool gcs = false)
+      : in_(inner), rec_(rec), clock_(clock), gcs_(gcs) {}
   LinkStatus read(std::uint8_t* buf, std::size_t cap, std::size_t& n) override {
     const LinkStatus s = in_.read(buf, cap, n);
-    if (n > 0) (void)rec_.log_fcu_rx(clock_.now_ns(), buf, n);
+    if (n > 0) (void)(gcs_ ? rec_.log_gcs_rx(clock_.now_ns(), buf, n) : rec_.log_fcu_rx(clock_.now_ns(), buf, n));
     return s;
   }
   LinkStatus write(const std::uint8_t* buf, std::size_t len, std::size_t& n) override {
     const LinkStatus s = in_.write(buf, len, n);
-    if (n > 0) (void)rec_.log_fcu_tx(clock_.now_ns(), buf, n);
+    if (n > 0) (void)(gcs_ ? rec_.log_gcs_tx(clock_.now_ns(), buf, n) : rec_.log_fcu_tx(clock_.now_ns(), buf, n));
     return s;
   }
 
@@ -100,6 +103,7 @@ class RecordingFcuLink final : public FcuLink {
   FcuLink& in_;
   FlightRecorder& rec_;
   const rt::Clock& clock_;
+  bool gcs_;
 };
 
 }  // namespace kestrel::hal::flightlog

@@ -94,6 +94,7 @@ CameraStatus ReplayCamera::grab(FrameBuffer& out, std::int64_t timeout_ns) {
 }
 
 void ReplayFcuLink::push_rx(const std::uint8_t* p, std::size_t n) {
+  std::uint32_t kept = 0;
   for (std::size_t i = 0; i < n; ++i) {
     if (rx_size_ == rx_.size()) {
       ++rx_dropped_;
@@ -101,15 +102,26 @@ void ReplayFcuLink::push_rx(const std::uint8_t* p, std::size_t n) {
     }
     rx_[(rx_head_ + rx_size_) % rx_.size()] = p[i];
     ++rx_size_;
+    ++kept;
   }
+  if (kept > 0) reads_.push_back(kept);
 }
 
 LinkStatus ReplayFcuLink::read(std::uint8_t* buf, std::size_t cap, std::size_t& n) {
   n = 0;
-  while (n < cap && rx_size_ > 0) {
+  // One live read at a time: its bytes, never more (a datagram, or what the UART had then).
+  const std::size_t want = read_head_ < reads_.size() ? reads_[read_head_] : 0;
+  while (n < cap && n < want && rx_size_ > 0) {
     buf[n++] = rx_[rx_head_];
     rx_head_ = (rx_head_ + 1) % rx_.size();
     --rx_size_;
+  }
+  if (n > 0) {
+    reads_[read_head_] -= static_cast<std::uint32_t>(n);
+    if (reads_[read_head_] == 0 && ++read_head_ == reads_.size()) {
+      reads_.clear();
+      read_head_ = 0;
+    }
   }
   if (n == 0 && ended_) return LinkStatus::kClosed;
   return LinkStatus::kOk;
@@ -143,6 +155,7 @@ bool ReplayHal::peek() {
       ended_ = true;
       camera_.ended_ = true;
       fcu_.ended_ = true;
+      gcs_.ended_ = true;
     }
   }
   return have_pending_;
@@ -228,6 +241,13 @@ void ReplayHal::apply(const RecordView& v) {
     case RecordType::kFcuTx:
       fcu_tx_.insert(fcu_tx_.end(), v.payload, v.payload + v.len);
       fcu_.accept_.push_back(v.len);
+      break;
+    case RecordType::kGcsRx:
+      gcs_.push_rx(v.payload, v.len);
+      break;
+    case RecordType::kGcsTx:
+      gcs_tx_.insert(gcs_tx_.end(), v.payload, v.payload + v.len);
+      gcs_.accept_.push_back(v.len);
       break;
     default:
       if (v.type >= to_u16(RecordType::kAppFirst) && app_hook_ != nullptr) app_hook_(app_hook_ctx_, v);

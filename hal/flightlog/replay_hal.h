@@ -4,7 +4,7 @@
 // ReplayHal reads the log's records in order (LogSequence: all files of a log, corrupt or
 // torn parts skipped and counted) and advance_to(t) applies every record logged at or before
 // loop time t: a frame becomes the camera's newest frame, an IMU / rangefinder sample the
-// newest sample, FCU rx bytes are queued for FcuLink::read(). The driver sets its virtual
+// newest sample, FCU (and ground-station) rx bytes are queued for FcuLink::read(). The driver sets its virtual
 // clock to next_time() before each step, so the app sees the inputs at the loop times at which
 // the live app saw them. Recorded outputs (FCU tx bytes, app records type >= kAppFirst) are
 // collected as the expectation a replay is compared with; what the app writes during replay
@@ -100,6 +100,8 @@ class ReplayFcuLink final : public FcuLink {
  public:
   static constexpr std::size_t kRxCapacity = 1u << 16;
   ReplayFcuLink() : rx_(kRxCapacity) {}
+  // read() returns the bytes of one recorded read at a time (applied so far), as the live link
+  // returned them.
   LinkStatus read(std::uint8_t* buf, std::size_t cap, std::size_t& n) override;
   LinkStatus write(const std::uint8_t* buf, std::size_t len, std::size_t& n) override;
   // write() accepts as many bytes as the live link accepted for the corresponding write (the
@@ -115,6 +117,8 @@ class ReplayFcuLink final : public FcuLink {
   void push_rx(const std::uint8_t* p, std::size_t n);
   std::vector<std::uint8_t> rx_;
   std::size_t rx_head_ = 0, rx_size_ = 0;
+  std::vector<std::uint32_t> reads_;  // bytes of each live read not yet read again, FIFO
+  std::size_t read_head_ = 0;
   std::vector<std::uint8_t> tx_;
   std::vector<std::uint32_t> accept_;  // accepted lengths of the live writes, FIFO
   std::size_t accept_head_ = 0;
@@ -141,10 +145,12 @@ class ReplayHal {
   ReplayImu& imu() { return imu_; }
   ReplayRangefinder& rangefinder() { return range_; }
   ReplayFcuLink& fcu() { return fcu_; }
+  ReplayFcuLink& gcs() { return gcs_; }  // the ground station's link (kGcsRx / kGcsTx)
 
   // Outputs the live run recorded (app records and FCU tx bytes), in log order.
   const std::vector<RecordedOutput>& recorded_outputs() const { return outputs_; }
   const std::vector<std::uint8_t>& recorded_fcu_tx() const { return fcu_tx_; }
+  const std::vector<std::uint8_t>& recorded_gcs_tx() const { return gcs_tx_; }
   // First kSessionInfo payload (as text), if any.
   const std::string& session_info() const { return session_info_; }
   // Called with every app record (type >= kAppFirst) when it is applied: app-level inputs (a
@@ -169,9 +175,9 @@ class ReplayHal {
   ReplayCamera camera_;
   ReplayImu imu_;
   ReplayRangefinder range_;
-  ReplayFcuLink fcu_;
+  ReplayFcuLink fcu_, gcs_;
   std::vector<RecordedOutput> outputs_;
-  std::vector<std::uint8_t> fcu_tx_;
+  std::vector<std::uint8_t> fcu_tx_, gcs_tx_;
   std::string session_info_;
   void (*app_hook_)(void*, const RecordView&) = nullptr;
   void* app_hook_ctx_ = nullptr;

@@ -191,6 +191,7 @@ struct AppRigOptions {
   bool tlog = false;       // FCU link .tlog (fcu.tlog), flushed by the recorder task into /dev/null
   std::function<void()> params_write;  // called on the parameter writer's thread before each write
   std::function<void(app::AppConfig&)> configure;  // last changes to the configuration
+  bool gcs_link = false;   // a ground station's link (gcs.udp) as a second byte pipe (AppRig::gcs)
 };
 
 // The Application in virtual time on the fakes above: run_s() steps the autopilot and the
@@ -198,6 +199,7 @@ struct AppRigOptions {
 struct AppRig {
   rt::VirtualClock clock{1'000'000'000};
   MemoryLink link;
+  MemoryLink gcs;  // bound when AppRigOptions::gcs_link
   RigCamera camera;
   RigAutopilot ap{link};
   RigRangefinder range{clock};
@@ -237,6 +239,7 @@ struct AppRig {
     h.fcu_link = &link;
     h.clock = &clock;
     h.cost_clock = o.cost_clock;
+    if (o.gcs_link) h.gcs_link = &gcs;
     if (o.rangefinder) h.rangefinder = &range;
     if (o.tlog) {
       tlog_fd = ::open("/dev/null", O_WRONLY | O_CLOEXEC);

@@ -496,3 +496,57 @@ TEST_CASE("log replay: exact with non-default target, stop-mode, time-sync, came
   REQUIRE(r.fcu_tx_match);
   REQUIRE(r.fcu_tx_replayed == r.fcu_tx_recorded);
 }
+
+// A ground station on gcs.udp is an input like the FCU: what it sends is forwarded to the
+// autopilot, answered, or obeyed (a follow command). Its bytes are recorded (kGcsRx / kGcsTx)
+// and fed again by the replay, one live read at a time.
+TEST_CASE("log replay: exact with a ground station on the gcs.udp link") {
+  namespace mav = hal::mavlink;
+  const std::string d = tmpdir("gcs");
+  test::AppRigOptions o;
+  o.record_dir = d + "/log";
+  o.auto_engage = false;
+  o.gcs_link = true;
+  {
+    test::AppRig rig(o);
+    REQUIRE(rig.ok);
+    mav::LinkEncoder qgc(255, 190);
+    std::uint8_t b[mav::kMaxFrameLen];
+    auto send = [&](const auto& m) {
+      const std::size_t n = qgc.encode(m, b, sizeof b);
+      rig.gcs.to_kestrel.insert(rig.gcs.to_kestrel.end(), b, b + n);
+    };
+    for (int s = 0; s < 3; ++s) {
+      mav::Heartbeat hb;
+      hb.type = 6;  // MAV_TYPE_GCS: forwarded to the autopilot
+      hb.autopilot = 8;
+      send(hb);
+      if (s == 1) {
+        mav::ParamRequestList l;
+        l.target_system = 1;
+        l.target_component = 100;
+        send(l);
+        mav::CommandLong c;
+        c.command = mav::kMavCmdUser1;  // start following
+        c.target_system = 1;
+        c.target_component = mav::kMavCompIdOnboardComputer;
+        send(c);
+      }
+      rig.run_s(0.7);
+    }
+    REQUIRE(rig.app->follow_status().state != algo::FollowState::kIdle);  // the GCS's command was obeyed
+    REQUIRE(rig.app->gcs().stats().forwarded_to_fcu >= 3);
+    REQUIRE(!rig.gcs.from_kestrel.empty());
+    REQUIRE(rig.app->stop_recording() == hal::flightlog::LogStatus::kOk);
+  }
+  app::replay::LogReplayResult r;
+  std::string err;
+  REQUIRE(app::replay::run_log_replay({d + "/log", d + "/replay"}, r, err) == 0);
+  INFO(err << r.warnings << " fcu tx recorded " << r.fcu_tx_recorded << " replayed " << r.fcu_tx_replayed
+           << "; gcs tx recorded " << r.gcs_tx_recorded << " replayed " << r.gcs_tx_replayed);
+  REQUIRE(r.outputs_recorded > 0);
+  REQUIRE(r.outputs_match);
+  REQUIRE(r.fcu_tx_match);
+  REQUIRE(r.gcs_tx_recorded > 0);
+  REQUIRE(r.gcs_tx_match);
+}
