@@ -136,24 +136,25 @@ LogStatus FlightRecorder::log_range(std::int64_t t_ns, const RangeSample& s) {
   return commit_record(to_u16(RecordType::kRange), t_ns, b, encode_range(s, b), nullptr, 0);
 }
 
-LogStatus FlightRecorder::log_fcu_rx(std::int64_t t_ns, const std::uint8_t* data, std::size_t n) {
+LogStatus FlightRecorder::log_bytes(RecordType type, std::int64_t t_ns, const std::uint8_t* data, std::size_t n) {
   if (n > 0 && data == nullptr) return LogStatus::kInvalidArgument;
-  return commit_record(to_u16(RecordType::kFcuRx), t_ns, data, n, nullptr, 0);
+  return commit_record(to_u16(type), t_ns, data, n, nullptr, 0);
+}
+
+LogStatus FlightRecorder::log_fcu_rx(std::int64_t t_ns, const std::uint8_t* data, std::size_t n) {
+  return log_bytes(RecordType::kFcuRx, t_ns, data, n);
 }
 
 LogStatus FlightRecorder::log_fcu_tx(std::int64_t t_ns, const std::uint8_t* data, std::size_t n) {
-  if (n > 0 && data == nullptr) return LogStatus::kInvalidArgument;
-  return commit_record(to_u16(RecordType::kFcuTx), t_ns, data, n, nullptr, 0);
+  return log_bytes(RecordType::kFcuTx, t_ns, data, n);
 }
 
 LogStatus FlightRecorder::log_gcs_rx(std::int64_t t_ns, const std::uint8_t* data, std::size_t n) {
-  if (n > 0 && data == nullptr) return LogStatus::kInvalidArgument;
-  return commit_record(to_u16(RecordType::kGcsRx), t_ns, data, n, nullptr, 0);
+  return log_bytes(RecordType::kGcsRx, t_ns, data, n);
 }
 
 LogStatus FlightRecorder::log_gcs_tx(std::int64_t t_ns, const std::uint8_t* data, std::size_t n) {
-  if (n > 0 && data == nullptr) return LogStatus::kInvalidArgument;
-  return commit_record(to_u16(RecordType::kGcsTx), t_ns, data, n, nullptr, 0);
+  return log_bytes(RecordType::kGcsTx, t_ns, data, n);
 }
 
 LogStatus FlightRecorder::log_frame(std::int64_t t_ns, const FrameView& f) {

@@ -128,6 +128,7 @@ class FlightRecorder {
   std::uint32_t current_seq() const { return seq_; }
 
  private:
+  LogStatus log_bytes(RecordType type, std::int64_t t_ns, const std::uint8_t* data, std::size_t n);
   LogStatus commit_record(std::uint16_t type, std::int64_t t_ns, const void* a, std::size_t na, const void* b,
                           std::size_t nb);
   bool open_next_file();
