@@ -4,6 +4,8 @@
 // the replay HAL; both replays must write byte-identical outputs, and their outputs (tracks,
 // selection, setpoints as app records, and every FCU byte) must equal what the live run
 // recorded. A torn log replays its intact part with a clear message; an unreadable one fails.
+// Also in real time (POSIX clock) and with every other input the outputs depend on: external
+// engage/disengage requests, tuned gains, non-default keys, a ground station's link.
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
