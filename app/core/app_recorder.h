@@ -13,8 +13,9 @@
 //
 // App record layouts (type >= kAppFirst; little-endian, fixed order, written by encode_*):
 //   kAppConfig   once at init: "KCFG", layout fingerprint, t0 of the executive, which HAL
-//                devices were bound, the resolved camera intrinsics and the POD parts of the
-//                AppConfig (same build: a replay rebuilds the exact configuration from it)
+//                devices were bound, the resolved camera intrinsics and every AppConfig key the
+//                loop's outputs depend on (same build: a replay rebuilds the configuration from
+//                it), with the gains params_file tuned; not the signing key (flagged only)
 //   kAppVision   after every processed frame: frame seq, frame t_ns, statuses, H valid + H,
 //                measurement count, every track (id, good, pos, vel, cov, box, ratios, ages),
 //                selection (state, status, target id, has_target)
@@ -26,6 +27,9 @@
 //                tasks see the same times as the live run, real-time (POSIX clock) or virtual;
 //                the input records logged between two reads are applied before the app sees
 //                the second value. (The decorators stamp with the unrecorded clock.)
+//   kAppRequest  an engage/disengage request made through Application::engage()/disengage()
+//                (from outside the task table), when the fcu_rx task takes it: u8 kAppRequest*
+//                (an input: the replay makes the same request, the task takes it at the same read)
 #pragma once
 #include <cstddef>
 #include <cstdint>
@@ -52,7 +56,9 @@ enum class AppRecordType : std::uint16_t {
   kAppSetpoint = 0x102,
   kAppClock = 0x103,
   kAppRecorderDrops = 0x104,  // u64 records dropped so far (ring full), logged when it grows
+  kAppRequest = 0x105,        // u8: an external engage/disengage request taken by the fcu_rx task
 };
+enum : std::uint8_t { kAppRequestNone = 0, kAppRequestEngage = 1, kAppRequestDisengage = 2 };
 constexpr std::uint16_t to_u16(AppRecordType t) { return static_cast<std::uint16_t>(t); }
 
 // HAL devices bound in the recorded run (the replay binds the same replay fakes).
@@ -62,6 +68,7 @@ enum AppHalFlags : std::uint32_t {
   kHalRangefinder = 1u << 2,
   kHalCostClock = 1u << 3,  // task cost measured on a separate (unrecorded) clock
   kHalTlog = 1u << 4,       // a .tlog was written (FcuProtocol reads the loop clock to stamp it)
+  kHalGcsLink = 1u << 5,    // a ground station's link (gcs.udp)
 };
 
 constexpr std::size_t kMaxVisionRecordBytes = 128 + 116 * algo::kMaxTracks;  // fixed part + per track
@@ -78,6 +85,7 @@ struct RecordedConfig {
   std::int64_t t0_ns = 0;     // release of the executive's frame 0
   std::uint32_t hal_flags = 0;
   std::uint32_t layout = 0;   // fingerprint of the struct layouts of the build that wrote it
+  bool signed_link = false;   // the run signed its MAVLink (the key is not in the log)
 };
 std::size_t encode_config_record(const AppConfig& cfg, const algo::CameraIntrinsics& k, std::int64_t t0_ns,
                                  std::uint32_t hal_flags, std::uint8_t* out, std::size_t cap);
@@ -151,7 +159,7 @@ class AppRecorder {
   std::size_t ring_bytes_;
   hal::flightlog::FlightRecorder rec_;
   std::unique_ptr<hal::flightlog::RecordingCamera> cam_;
-  std::unique_ptr<hal::flightlog::RecordingFcuLink> link_;
+  std::unique_ptr<hal::flightlog::RecordingFcuLink> link_, gcs_link_;
   std::unique_ptr<hal::flightlog::RecordingImu> imu_;
   std::unique_ptr<hal::flightlog::RecordingRangefinder> range_;
   std::unique_ptr<RecordingClock> clock_;

@@ -165,6 +165,7 @@ bool Application::init(std::string& err) {
   if (!cfg_.gcs.params_file.empty()) {
     if (!params_.load(cfg_.gcs.params_file, err)) return false;
     params_.apply(fp);
+    param_writer_.start(cfg_.gcs.params_file, hal_.on_params_write, hal_.hook_ctx);
   }
   gcs_.set_param_server(&param_server_);
   if (follow_.init(fp) != algo::ControlStatus::kOk) {
@@ -177,7 +178,9 @@ bool Application::init(std::string& err) {
   if (recorder_) {
     // First record: what a replay needs to rebuild this run (config, intrinsics, t0, devices).
     std::vector<std::uint8_t> c(kMaxConfigRecordBytes);  // init time
-    const std::size_t n = encode_config_record(cfg_, k, t0, recorder_->hal_flags(), c.data(), c.size());
+    AppConfig recorded = cfg_;
+    params_.apply(recorded.control);  // the gains in use: the YAML's, or what params_file tuned
+    const std::size_t n = encode_config_record(recorded, k, t0, recorder_->hal_flags(), c.data(), c.size());
     if (n == 0) {
       err = "recorder: configuration record does not fit";
       return false;
@@ -185,6 +188,9 @@ bool Application::init(std::string& err) {
     recorder_->log_output(to_u16(AppRecordType::kAppConfig), t0, c.data(), n);
     recorder_->set_file_preamble(to_u16(AppRecordType::kAppConfig), t0, c.data(), n);  // every later file too
   }
+  // The periodic messages run from t0 (recorded), not from the construction (not recorded).
+  fcu_.start_schedule(t0);
+  gcs_.start_schedule(t0);
   exec_.start(t0);
   initialized_ = true;
   return true;
@@ -199,8 +205,8 @@ void Application::emit(AppRecordType type, std::int64_t t_ns, std::size_t n) {
   if (hal_.on_output) hal_.on_output(hal_.output_ctx, to_u16(type), t_ns, out_buf_.data(), n);
 }
 
-void Application::engage(std::int64_t t_ns) { follow_.engage(t_ns); }
-void Application::disengage(std::int64_t t_ns) { follow_.disengage(t_ns); }
+void Application::engage(std::int64_t) { request_.store(kAppRequestEngage, std::memory_order_release); }
+void Application::disengage(std::int64_t) { request_.store(kAppRequestDisengage, std::memory_order_release); }
 
 // --- tasks ---------------------------------------------------------------------------------
 
@@ -251,11 +257,19 @@ void Application::task_recorder(void* self, const rt::TaskTick&) {
   auto& a = *static_cast<Application*>(self);
   if (a.recorder_) a.recorder_->handover();  // the writer thread does the file I/O
   a.gcs_.flush_udp();  // the UDP ground station's datagrams (socket calls off the FCU tasks)
-  if (!a.cfg_.gcs.params_file.empty()) (void)a.params_.save_if_dirty(a.cfg_.gcs.params_file.c_str());
+  // A tuned parameter goes to gcs.params_file through the writer thread (no file I/O here).
+  if (a.params_.dirty() && a.param_writer_.offer(a.params_.values())) a.params_.clear_dirty();
   if (a.hal_.on_recorder) a.hal_.on_recorder(a.hal_.hook_ctx);
 }
 
 void Application::handle_commands(std::int64_t now) {
+  // An engage()/disengage() request is an input like a ground command: logged when taken.
+  const std::uint8_t req = request_.exchange(kAppRequestNone, std::memory_order_acq_rel);
+  if (req != kAppRequestNone) {
+    if (recorder_) recorder_->log_output(to_u16(AppRecordType::kAppRequest), now, &req, 1);
+    if (req == kAppRequestEngage) follow_.engage(now);
+    else follow_.disengage(now);
+  }
   hal::mavlink::GroundCommand c;
   while (fcu_.pop_command(c)) {
     ++counters_.commands;

@@ -21,6 +21,7 @@
 // disengages following (reported); dry_run never sends a setpoint.
 #pragma once
 #include <array>
+#include <atomic>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -75,6 +76,9 @@ struct AppHal {
   // Called on the recorder's writer thread (not the loop) after every chunk it wrote (tests: a
   // slow hook stands for a slow disk). Optional.
   void (*on_recorder_write)(void* ctx) = nullptr;
+  // Called on the parameter writer's thread (not the loop) before it writes gcs.params_file
+  // (tests: a slow hook stands for a slow disk). Optional.
+  void (*on_params_write)(void* ctx) = nullptr;
   // Key outputs as app records (app_recorder.h layouts: kAppVision after every processed frame,
   // kAppSetpoint after every control step), e.g. for log replay to compare with the recording.
   // Called from the tasks with a buffer that lives for the call only. Optional.
@@ -112,8 +116,12 @@ class Application {
   static constexpr std::size_t kTaskCount = 6;
   static const std::array<rt::TaskSpec, kTaskCount>& task_table();
 
-  void engage(std::int64_t t_ns);     // start following (as the ground command does)
-  void disengage(std::int64_t t_ns);  // stop following
+  // Start / stop following, as the ground command does. A request from outside the task table
+  // (any thread): the next fcu_rx run takes it at its own clock read and logs it as an input
+  // (kAppRequest), so that a replay makes it at the same point. The last request before that
+  // run wins. t_ns is not used (the task's time is).
+  void engage(std::int64_t t_ns);
+  void disengage(std::int64_t t_ns);
 
   // Observation (sim reports, replay outputs, annotated video).
   const VisionOutput& vision() const { return vision_.output(); }
@@ -162,6 +170,7 @@ class Application {
   hal::mavlink::GcsProtocol gcs_;
   TunableParams params_;                    // gains a GCS may tune (PARAM_SET), applied in control
   hal::mavlink::ParamServer param_server_;  // ... served by gcs_ at the camera component
+  ParamFileWriter param_writer_;            // ... and persisted off the loop (gcs.params_file)
   hal::mavlink::FcuImuSource fcu_imu_;
   hal::mavlink::FcuRangefinder fcu_range_;
   VisionPipeline vision_;
@@ -170,6 +179,7 @@ class Application {
   cv::Mat bgr_;  // appearance frame for re-identification (allocated at init)
   algo::FrontendDebug debug_;
   algo::SelectCommand pending_select_{};
+  std::atomic<std::uint8_t> request_{kAppRequestNone};  // engage()/disengage(), taken by fcu_rx
   rt::Executive exec_;
   AppCounters counters_;
   AppCounters reported_;  // counters at the last health report

@@ -107,6 +107,9 @@ class FlightRecorder {
   LogStatus log_range(std::int64_t t_ns, const RangeSample& s);
   LogStatus log_fcu_rx(std::int64_t t_ns, const std::uint8_t* data, std::size_t n);
   LogStatus log_fcu_tx(std::int64_t t_ns, const std::uint8_t* data, std::size_t n);
+  // The ground-station link's bytes (kGcsRx / kGcsTx).
+  LogStatus log_gcs_rx(std::int64_t t_ns, const std::uint8_t* data, std::size_t n);
+  LogStatus log_gcs_tx(std::int64_t t_ns, const std::uint8_t* data, std::size_t n);
   // Any record (app outputs: type >= kAppFirst; the recorder does not look inside).
   LogStatus log_record(std::uint16_t type, std::int64_t t_ns, const void* payload, std::size_t n);
 
@@ -125,6 +128,7 @@ class FlightRecorder {
   std::uint32_t current_seq() const { return seq_; }
 
  private:
+  LogStatus log_bytes(RecordType type, std::int64_t t_ns, const std::uint8_t* data, std::size_t n);
   LogStatus commit_record(std::uint16_t type, std::int64_t t_ns, const void* a, std::size_t na, const void* b,
                           std::size_t nb);
   bool open_next_file();

@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <functional>
 #include <memory>
 #include <string>
 #include <thread>
@@ -188,6 +189,9 @@ struct AppRigOptions {
   rt::Clock* cost_clock = nullptr;
   int slow_writer_ms = 0;  // the recorder's writer sleeps this long after every chunk (a slow disk)
   bool tlog = false;       // FCU link .tlog (fcu.tlog), flushed by the recorder task into /dev/null
+  std::function<void()> params_write;  // called on the parameter writer's thread before each write
+  std::function<void(app::AppConfig&)> configure;  // last changes to the configuration
+  bool gcs_link = false;   // a ground station's link (gcs.udp) as a second byte pipe (AppRig::gcs)
 };
 
 // The Application in virtual time on the fakes above: run_s() steps the autopilot and the
@@ -195,6 +199,7 @@ struct AppRigOptions {
 struct AppRig {
   rt::VirtualClock clock{1'000'000'000};
   MemoryLink link;
+  MemoryLink gcs;  // bound when AppRigOptions::gcs_link
   RigCamera camera;
   RigAutopilot ap{link};
   RigRangefinder range{clock};
@@ -202,6 +207,7 @@ struct AppRig {
   bool ok = false;
   std::string err;
   int slow_writer_ms = 0;
+  std::function<void()> params_write;
   hal::mavlink::TlogWriter tlog;
   int tlog_fd = -1;
   ~AppRig() {
@@ -226,12 +232,14 @@ struct AppRig {
       cfg.recorder.max_files = o.max_files;
       cfg.recorder.frame_decimation = o.frame_decimation;
     }
+    if (o.configure) o.configure(cfg);
     app::apply_mount(cfg);
     app::AppHal h;
     h.camera = &camera;
     h.fcu_link = &link;
     h.clock = &clock;
     h.cost_clock = o.cost_clock;
+    if (o.gcs_link) h.gcs_link = &gcs;
     if (o.rangefinder) h.rangefinder = &range;
     if (o.tlog) {
       tlog_fd = ::open("/dev/null", O_WRONLY | O_CLOEXEC);
@@ -247,6 +255,11 @@ struct AppRig {
       h.on_recorder_write = [](void* ctx) {
         std::this_thread::sleep_for(std::chrono::milliseconds(static_cast<AppRig*>(ctx)->slow_writer_ms));
       };
+      h.hook_ctx = this;
+    }
+    params_write = o.params_write;
+    if (params_write) {
+      h.on_params_write = [](void* ctx) { static_cast<AppRig*>(ctx)->params_write(); };
       h.hook_ctx = this;
     }
     app = std::make_unique<app::Application>(cfg, h);

@@ -4,6 +4,9 @@
 // the replay HAL; both replays must write byte-identical outputs, and their outputs (tracks,
 // selection, setpoints as app records, and every FCU byte) must equal what the live run
 // recorded. A torn log replays its intact part with a clear message; an unreadable one fails.
+// Also in real time (POSIX clock) and with every other input the outputs depend on: external
+// engage/disengage requests, tuned gains, non-default keys, a ground station's link.
+#include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -12,6 +15,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <functional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -327,4 +331,224 @@ TEST_CASE("log replay: exact with the FCU link .tlog on (fcu.tlog)") {
   REQUIRE(a.outputs_match);
   REQUIRE(a.fcu_tx_match);
   REQUIRE(a.fcu_tx_replayed == a.fcu_tx_recorded);
+}
+
+// The Application on the rig fakes (320x240, .tlog on) with the recorder on, on `clock` until
+// `seconds` after init; before_init runs between construction and init(), on_frame after every
+// minor frame (time since init). Then the log is replayed.
+struct LiveAndReplay {
+  bool engaged = false;  // following at some point of the live run
+  std::uint64_t dropped = 0;
+  int rc = -1;
+  std::string err;
+  app::replay::LogReplayResult r;
+};
+LiveAndReplay record_and_replay(const std::string& d, rt::Clock& clock, bool auto_engage, double seconds,
+                                const std::function<void()>& before_init,
+                                const std::function<void(app::Application&, std::int64_t)>& on_frame) {
+  LiveAndReplay out;
+  test::MemoryLink link;
+  test::RigCamera camera(clock, 320, 240, /*target=*/true);
+  test::RigAutopilot ap{link};
+  test::RigRangefinder range(clock);
+  static hal::mavlink::TlogWriter tlog;
+  static int null_fd = ::open("/dev/null", O_WRONLY | O_CLOEXEC);
+  app::AppConfig cfg;
+  cfg.camera.width = 320;
+  cfg.camera.height = 240;
+  cfg.auto_engage = auto_engage;
+  cfg.recorder.enabled = true;
+  cfg.recorder.dir = d + "/log";
+  cfg.recorder.sync = false;
+  app::apply_mount(cfg);
+  app::AppHal h;
+  h.camera = &camera;
+  h.fcu_link = &link;
+  h.clock = &clock;
+  h.rangefinder = &range;
+  h.tlog = &tlog;
+  h.on_recorder = [](void*) {
+    if (tlog.size() > 0) (void)tlog.flush(null_fd);
+  };
+  {
+    auto a = std::make_unique<app::Application>(cfg, h);
+    before_init();
+    std::string err;
+    REQUIRE(a->init(err));
+    const std::int64_t t0 = clock.now_ns();
+    while (clock.now_ns() < t0 + static_cast<std::int64_t>(seconds * 1e9)) {
+      ap.step(clock.now_ns());
+      (void)a->executive().run_minor_frame();
+      on_frame(*a, clock.now_ns() - t0);
+      out.engaged = out.engaged || a->follow_status().state != algo::FollowState::kIdle;
+    }
+    REQUIRE(a->stop_recording() == hal::flightlog::LogStatus::kOk);
+    out.dropped = a->recorder()->stats().records_dropped;
+  }
+  out.rc = app::replay::run_log_replay({d + "/log", d + "/replay"}, out.r, out.err);
+  return out;
+}
+
+void require_exact(const LiveAndReplay& x) {
+  INFO(x.err << x.r.warnings << " fcu tx recorded " << x.r.fcu_tx_recorded << " replayed " << x.r.fcu_tx_replayed);
+  REQUIRE(x.rc == 0);
+  REQUIRE(x.r.exact_clock);
+  REQUIRE(x.r.outputs_recorded > 0);
+  REQUIRE(x.r.first_mismatch == -1);
+  REQUIRE(x.r.outputs_match);
+  REQUIRE(x.r.fcu_tx_match);
+  REQUIRE(x.r.fcu_tx_replayed == x.r.fcu_tx_recorded);
+}
+
+// The clock moves while the Application is constructed (on a board: buffers, camera, a loaded
+// CPU), before init() starts recording. What is scheduled from then on (the heartbeats) must
+// follow from recorded reads, or the replay sends its heartbeats in other cycles.
+TEST_CASE("log replay: exact when time passes between the Application's construction and init") {
+  rt::VirtualClock clock{1'000'000'000};
+  const LiveAndReplay x = record_and_replay(
+      tmpdir("slow_ctor"), clock, /*auto_engage=*/true, 3.0, [&] { clock.advance_ns(300'000'000); },
+      [](app::Application&, std::int64_t) {});
+  REQUIRE(x.engaged);
+  REQUIRE(x.dropped == 0);
+  require_exact(x);
+}
+
+// Real time: the loop on the POSIX clock (frames skipped or late as the host allows), following
+// engaged and stopped through Application::engage()/disengage() from outside the task table (as
+// a test, a bench or a supervisor does). The log must hold every input the loop consumed, those
+// requests included, so that its replay reproduces every output and every FCU byte. Timing only
+// changes what is recorded, never whether the replay matches: the 16 MiB ring holds the whole
+// run even if the writer thread never ran.
+TEST_CASE("log replay: a real-time (POSIX clock) run with engage/disengage requests replays exactly") {
+  rt::PosixClock clock;
+  bool engage_sent = false, disengage_sent = false;
+  const LiveAndReplay x = record_and_replay(
+      tmpdir("rt_tlog"), clock, /*auto_engage=*/false, 2.0, [] {},
+      [&](app::Application& a, std::int64_t t) {
+        if (!engage_sent && t > 8 * rt::kNsPerS / 10) {
+          a.engage(0);
+          engage_sent = true;
+        }
+        if (!disengage_sent && t > 16 * rt::kNsPerS / 10) {
+          a.disengage(0);
+          disengage_sent = true;
+        }
+      });
+  REQUIRE(x.engaged);  // the live run followed (setpoints on the wire) between the requests
+  REQUIRE(x.dropped == 0);
+  require_exact(x);
+}
+
+// Gains a ground station tuned in an earlier run (gcs.params_file, loaded at init over the
+// YAML) are part of the recorded configuration: the replay runs with the gains the flight used.
+TEST_CASE("log replay: exact when gcs.params_file tuned the gains") {
+  const std::string d = tmpdir("tuned");
+  {
+    std::ofstream f(d + "/params.txt");
+    f << "KST_HEIGHT_SP 12.5\nKST_K1 0.7\n";
+  }
+  test::AppRigOptions o;
+  o.record_dir = d + "/log";
+  o.params_file = d + "/params.txt";
+  {
+    test::AppRig rig(o);
+    REQUIRE(rig.ok);
+    REQUIRE(rig.app->follow_params().height.height_sp_m == 12.5f);
+    rig.run_s(2.0);
+    REQUIRE(rig.app->counters().setpoints > 0);
+    REQUIRE(rig.app->stop_recording() == hal::flightlog::LogStatus::kOk);
+  }
+  app::replay::LogReplayResult r;
+  std::string err;
+  REQUIRE(app::replay::run_log_replay({d + "/log", d + "/replay"}, r, err) == 0);
+  INFO(err << r.warnings);
+  REQUIRE(r.outputs_recorded > 0);
+  REQUIRE(r.first_mismatch == -1);
+  REQUIRE(r.outputs_match);
+  REQUIRE(r.fcu_tx_match);
+}
+
+// Every key the outputs depend on is in the configuration record: the designated-target
+// tracker's, the stop mode, the FCU time sync, the camera component id and who may command.
+TEST_CASE("log replay: exact with non-default target, stop-mode, time-sync, camera-id and allow-list keys") {
+  const std::string d = tmpdir("keys");
+  test::AppRigOptions o;
+  o.record_dir = d + "/log";
+  o.configure = [](app::AppConfig& c) {
+    c.target.min_score = 0.5f;
+    c.target.model.learn_rate = 0.2f;
+    c.fcu.on_stop_mode = hal::mavlink::StopMode::kPosition;
+    c.fcu.time_sync = false;
+    c.gcs.camera_component_id = 101;
+    c.gcs.allowed_sysids = {1, 42, 255};
+    c.gcs.allow_broadcast = true;
+  };
+  {
+    test::AppRig rig(o);
+    REQUIRE(rig.ok);
+    rig.run_s(2.0);
+    REQUIRE(rig.app->stop_recording() == hal::flightlog::LogStatus::kOk);
+  }
+  app::replay::LogReplayResult r;
+  std::string err;
+  REQUIRE(app::replay::run_log_replay({d + "/log", d + "/replay"}, r, err) == 0);
+  INFO(err << r.warnings << " fcu tx recorded " << r.fcu_tx_recorded << " replayed " << r.fcu_tx_replayed);
+  REQUIRE(r.outputs_recorded > 0);
+  REQUIRE(r.outputs_match);
+  REQUIRE(r.fcu_tx_match);
+  REQUIRE(r.fcu_tx_replayed == r.fcu_tx_recorded);
+}
+
+// A ground station on gcs.udp is an input like the FCU: what it sends is forwarded to the
+// autopilot, answered, or obeyed (a follow command). Its bytes are recorded (kGcsRx / kGcsTx)
+// and fed again by the replay, one live read at a time.
+TEST_CASE("log replay: exact with a ground station on the gcs.udp link") {
+  namespace mav = hal::mavlink;
+  const std::string d = tmpdir("gcs");
+  test::AppRigOptions o;
+  o.record_dir = d + "/log";
+  o.auto_engage = false;
+  o.gcs_link = true;
+  {
+    test::AppRig rig(o);
+    REQUIRE(rig.ok);
+    mav::LinkEncoder qgc(255, 190);
+    std::uint8_t b[mav::kMaxFrameLen];
+    auto send = [&](const auto& m) {
+      const std::size_t n = qgc.encode(m, b, sizeof b);
+      rig.gcs.to_kestrel.insert(rig.gcs.to_kestrel.end(), b, b + n);
+    };
+    for (int s = 0; s < 3; ++s) {
+      mav::Heartbeat hb;
+      hb.type = 6;  // MAV_TYPE_GCS: forwarded to the autopilot
+      hb.autopilot = 8;
+      send(hb);
+      if (s == 1) {
+        mav::ParamRequestList l;
+        l.target_system = 1;
+        l.target_component = 100;
+        send(l);
+        mav::CommandLong c;
+        c.command = mav::kMavCmdUser1;  // start following
+        c.target_system = 1;
+        c.target_component = mav::kMavCompIdOnboardComputer;
+        send(c);
+      }
+      rig.run_s(0.7);
+    }
+    REQUIRE(rig.app->follow_status().state != algo::FollowState::kIdle);  // the GCS's command was obeyed
+    REQUIRE(rig.app->gcs().stats().forwarded_to_fcu >= 3);
+    REQUIRE(!rig.gcs.from_kestrel.empty());
+    REQUIRE(rig.app->stop_recording() == hal::flightlog::LogStatus::kOk);
+  }
+  app::replay::LogReplayResult r;
+  std::string err;
+  REQUIRE(app::replay::run_log_replay({d + "/log", d + "/replay"}, r, err) == 0);
+  INFO(err << r.warnings << " fcu tx recorded " << r.fcu_tx_recorded << " replayed " << r.fcu_tx_replayed
+           << "; gcs tx recorded " << r.gcs_tx_recorded << " replayed " << r.gcs_tx_replayed);
+  REQUIRE(r.outputs_recorded > 0);
+  REQUIRE(r.outputs_match);
+  REQUIRE(r.fcu_tx_match);
+  REQUIRE(r.gcs_tx_recorded > 0);
+  REQUIRE(r.gcs_tx_match);
 }
