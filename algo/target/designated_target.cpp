@@ -74,8 +74,8 @@ float DesignatedTarget::radius(const PxRect& r) const {
   return rad;
 }
 
-bool DesignatedTarget::start(const cv::Mat& grey, const PxRect& r, std::int64_t t_ns) {
-  if (!model_.start(grey, r)) return false;
+bool DesignatedTarget::start(const cv::Mat& img, const PxRect& r, std::int64_t t_ns) {
+  if (!model_.start(img, r)) return false;
   st_ = TargetStatus{};
   st_.state = TargetState::kTracking;
   last_ = r;
@@ -87,7 +87,7 @@ bool DesignatedTarget::start(const cv::Mat& grey, const PxRect& r, std::int64_t 
   return true;
 }
 
-const Measurement* DesignatedTarget::measure(const cv::Mat& grey, const FrameMotion& motion, const TrackList& prev,
+const Measurement* DesignatedTarget::measure(const cv::Mat& img, const FrameMotion& motion, const TrackList& prev,
                                              std::int64_t t_ns) {
   have_meas_ = false;
   st_.measured = false;
@@ -132,10 +132,10 @@ const Measurement* DesignatedTarget::measure(const cv::Mat& grey, const FrameMot
   fit_size(pred);
   const bool lost = st_.state == TargetState::kLost;
   const bool wide = lost && (st_.lost_frames % p_.wide_period) == 0;
-  ModelMatch m = model_.search(grey, pred, radius(pred), wide);
+  ModelMatch m = model_.search(img, pred, radius(pred), wide);
   // A match whose centre is off the image is none.
-  if (m.found && !(m.box.cx >= 0.0f && m.box.cy >= 0.0f && m.box.cx < static_cast<float>(grey.cols) &&
-                   m.box.cy < static_cast<float>(grey.rows)))
+  if (m.found && !(m.box.cx >= 0.0f && m.box.cy >= 0.0f && m.box.cx < static_cast<float>(img.cols) &&
+                   m.box.cy < static_cast<float>(img.rows)))
     m.found = false;
   if (m.found) fit_size(m.box);
   if (m.found && m.raw >= p_.min_score) {
@@ -144,11 +144,11 @@ const Measurement* DesignatedTarget::measure(const cv::Mat& grey, const FrameMot
   }
   st_.score = m.found ? m.raw : 0.0f;
   const bool short_gap = lost && !wide && st_.lost_frames <= p_.short_gap_frames && st_.id != 0;
-  const float stored = m.found ? model_.stored_score(grey, m.box) : -1.0f;
+  const float stored = m.found ? model_.stored_score(img, m.box) : -1.0f;
   if ((!lost || short_gap) && m.found && m.raw >= p_.min_score) {
     meas_ = measurement(m.box, m.raw);
     have_meas_ = true;
-    if (stored >= p_.stored_min_score) model_.learn(grey, m.box, m.raw);
+    if (stored >= p_.stored_min_score) model_.learn(img, m.box, m.raw);
     last_ = m.box;
   } else if (lost && m.found && m.raw >= p_.reacquire_score && stored >= p_.stored_min_score) {
     const bool same = found_frames_ > 0 && std::hypot(m.box.cx - found_.box.cx, m.box.cy - found_.box.cy) <= radius(m.box);
@@ -178,7 +178,7 @@ const Measurement* DesignatedTarget::measure(const cv::Mat& grey, const FrameMot
   return have_meas_ && st_.id != 0 ? &meas_ : nullptr;
 }
 
-SelectCommand DesignatedTarget::after_step(const cv::Mat& grey, mtt::Tracker& tracker, TrackList& tracks,
+SelectCommand DesignatedTarget::after_step(const cv::Mat& img, mtt::Tracker& tracker, TrackList& tracks,
                                            const SelectCommand& cmd, std::int64_t t_ns) {
   SelectCommand out = cmd;
   const auto select = [&](std::uint32_t id) {
@@ -206,7 +206,7 @@ SelectCommand DesignatedTarget::after_step(const cv::Mat& grey, mtt::Tracker& tr
   switch (cmd.kind) {
     case SelectCommand::Kind::kSelectBox: {
       out = SelectCommand{};
-      if (on && start(grey, to_px(cmd.box), t_ns)) {
+      if (on && start(img, to_px(cmd.box), t_ns)) {
         const std::uint32_t id = tracker.designate(measurement(last_, 1.0f), t_ns, tracks);
         st_.id = id;
         if (id != 0) out = select(id);
@@ -219,14 +219,14 @@ SelectCommand DesignatedTarget::after_step(const cv::Mat& grey, mtt::Tracker& tr
       out = SelectCommand{};
       if (const TrackReport* t = nearest_good(cmd.box.center(), p_.point_radius)) {
         out = select(t->id);
-        if (on && start(grey, to_px(t->box), t_ns) && tracker.set_designated(t->id)) st_.id = t->id;
+        if (on && start(img, to_px(t->box), t_ns) && tracker.set_designated(t->id)) st_.id = t->id;
       }
       break;
     }
     case SelectCommand::Kind::kSelectId: {
       if (!on) break;
       for (const TrackReport& t : tracks.tracks)
-        if (t.id == cmd.id && t.id != 0 && start(grey, to_px(t.box), t_ns) && tracker.set_designated(t.id)) st_.id = t.id;
+        if (t.id == cmd.id && t.id != 0 && start(img, to_px(t.box), t_ns) && tracker.set_designated(t.id)) st_.id = t.id;
       break;
     }
     case SelectCommand::Kind::kClear:
@@ -277,9 +277,9 @@ SelectCommand DesignatedTarget::after_step(const cv::Mat& grey, mtt::Tracker& tr
       const TrackReport& t = *cand[i];
       const Eigen::Vector2d c = cam_.project(t.pos.cast<double>());
       const PxRect at{static_cast<float>(c.x()), static_cast<float>(c.y()), last_.w, last_.h};
-      const ModelMatch m = model_.search(grey, at, std::max(p_.min_radius_px, p_.radius_box * std::max(at.w, at.h)), false);
+      const ModelMatch m = model_.search(img, at, std::max(p_.min_radius_px, p_.radius_box * std::max(at.w, at.h)), false);
       if (m.found && m.raw >= p_.reacquire_score && (!bm.found || m.score > bm.score) &&
-          model_.stored_score(grey, m.box) >= p_.stored_min_score) {
+          model_.stored_score(img, m.box) >= p_.stored_min_score) {
         bm = m;
         best = &t;
       }

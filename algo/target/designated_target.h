@@ -70,11 +70,12 @@ class DesignatedTarget {
  public:
   bool init(const TargetParams& p, const CameraModel& cam);
   bool enabled() const { return p_.enabled; }
-  // Step 1 (see above). prev: the previous frame's track list. nullptr: no measurement.
-  const Measurement* measure(const cv::Mat& grey, const FrameMotion& motion, const TrackList& prev, std::int64_t t_ns);
+  // Step 1 (see above). img: the frame, BGR (matched in colour) or grey, the same type on every
+  // frame of a designation. prev: the previous frame's track list. nullptr: no measurement.
+  const Measurement* measure(const cv::Mat& img, const FrameMotion& motion, const TrackList& prev, std::int64_t t_ns);
   // Step 3. cmd: this frame's selection command; returns the one the selector gets (a
   // designation becomes kSelectId of the designated track; a re-acquisition too).
-  SelectCommand after_step(const cv::Mat& grey, mtt::Tracker& tracker, TrackList& tracks, const SelectCommand& cmd,
+  SelectCommand after_step(const cv::Mat& img, mtt::Tracker& tracker, TrackList& tracks, const SelectCommand& cmd,
                            std::int64_t t_ns);
   const TargetStatus& status() const { return st_; }
   void reset();
@@ -83,7 +84,7 @@ class DesignatedTarget {
   PxRect to_px(const Box& b) const;
   Box to_box(const PxRect& r) const;
   Measurement measurement(const PxRect& r, float score) const;
-  bool start(const cv::Mat& grey, const PxRect& r, std::int64_t t_ns);
+  bool start(const cv::Mat& img, const PxRect& r, std::int64_t t_ns);
   float radius(const PxRect& r) const;
 
   TargetParams p_;

@@ -19,49 +19,59 @@ bool TargetModel::init(const TargetModelParams& p) {
   return true;
 }
 
-void TargetModel::sample(const cv::Mat& grey, float cx, float cy, float step, int w, int h, float* out) {
-  const int W = grey.cols, H = grey.rows;
+void TargetModel::sample(const cv::Mat& img, float cx, float cy, float step, int w, int h, float* out) {
+  const int W = img.cols, H = img.rows, nc = img.channels();
   const float x0 = cx - 0.5f * static_cast<float>(w - 1) * step, y0 = cy - 0.5f * static_cast<float>(h - 1) * step;
   // Above 1.5 frame pixels per model pixel: 4 bilinear taps a quarter step apart (anti-alias).
   const bool multi = step > 1.5f;
   const float q = multi ? 0.25f * step : 0.0f;
-  auto at = [&](float x, float y) {
+  auto at = [&](float x, float y, int c) {
     x = std::clamp(x, 0.0f, static_cast<float>(W - 1));
     y = std::clamp(y, 0.0f, static_cast<float>(H - 1));
     const int xi = std::min(static_cast<int>(x), W - 2 < 0 ? 0 : W - 2), yi = std::min(static_cast<int>(y), H - 2 < 0 ? 0 : H - 2);
     const float fx = x - static_cast<float>(xi), fy = y - static_cast<float>(yi);
-    const std::uint8_t* r0 = grey.ptr<std::uint8_t>(yi);
-    const std::uint8_t* r1 = grey.ptr<std::uint8_t>(std::min(yi + 1, H - 1));
-    const int x1 = std::min(xi + 1, W - 1);
-    const float a = r0[xi] + fx * (static_cast<float>(r0[x1]) - r0[xi]);
-    const float b = r1[xi] + fx * (static_cast<float>(r1[x1]) - r1[xi]);
+    const std::uint8_t* r0 = img.ptr<std::uint8_t>(yi);
+    const std::uint8_t* r1 = img.ptr<std::uint8_t>(std::min(yi + 1, H - 1));
+    const int i0 = xi * nc + c, i1 = std::min(xi + 1, W - 1) * nc + c;
+    const float a = r0[i0] + fx * (static_cast<float>(r0[i1]) - r0[i0]);
+    const float b = r1[i0] + fx * (static_cast<float>(r1[i1]) - r1[i0]);
     return a + fy * (b - a);
   };
-  for (int j = 0; j < h; ++j) {
-    const float y = y0 + static_cast<float>(j) * step;
-    for (int i = 0; i < w; ++i) {
-      const float x = x0 + static_cast<float>(i) * step;
-      out[j * w + i] = multi ? 0.25f * (at(x - q, y - q) + at(x + q, y - q) + at(x - q, y + q) + at(x + q, y + q)) : at(x, y);
+  for (int c = 0; c < nc; ++c) {
+    float* o = out + c * w * h;
+    for (int j = 0; j < h; ++j) {
+      const float y = y0 + static_cast<float>(j) * step;
+      for (int i = 0; i < w; ++i) {
+        const float x = x0 + static_cast<float>(i) * step;
+        o[j * w + i] = multi ? 0.25f * (at(x - q, y - q, c) + at(x + q, y - q, c) + at(x - q, y + q, c) + at(x + q, y + q, c))
+                             : at(x, y, c);
+      }
     }
   }
 }
 
-bool TargetModel::normalise(const float* src, int n, float* dst, float& norm) {
-  double s = 0;
-  for (int i = 0; i < n; ++i) s += src[i];
-  const float mean = static_cast<float>(s / n);
+bool TargetModel::normalise(const float* src, int n, int nc, float* dst, float& norm) {
   double s2 = 0;
-  for (int i = 0; i < n; ++i) {
-    dst[i] = src[i] - mean;
-    s2 += static_cast<double>(dst[i]) * dst[i];
+  for (int c = 0; c < nc; ++c) {
+    const float* a = src + c * n;
+    float* d = dst + c * n;
+    double s = 0;
+    for (int i = 0; i < n; ++i) s += a[i];
+    const float mean = static_cast<float>(s / n);
+    for (int i = 0; i < n; ++i) {
+      d[i] = a[i] - mean;
+      s2 += static_cast<double>(d[i]) * d[i];
+    }
   }
   norm = static_cast<float>(std::sqrt(s2));
-  return norm > 1e-3f * static_cast<float>(n);  // not flat
+  return norm > 1e-3f * static_cast<float>(n * nc);  // not flat
 }
 
-bool TargetModel::start(const cv::Mat& grey, const PxRect& box) {
+bool TargetModel::start(const cv::Mat& img, const PxRect& box) {
   active_ = false;
-  if (!init_ || grey.empty() || grey.type() != CV_8UC1 || grey.cols < 2 || grey.rows < 2) return false;
+  if (!init_ || img.empty() || (img.type() != CV_8UC1 && img.type() != CV_8UC3) || img.cols < 2 || img.rows < 2) return false;
+  type_ = img.type();
+  nc_ = img.channels();
   if (!(std::isfinite(box.cx) && std::isfinite(box.cy) && box.w >= 2.0f && box.h >= 2.0f && std::isfinite(box.w) &&
         std::isfinite(box.h)))
     return false;
@@ -70,8 +80,8 @@ bool TargetModel::start(const cv::Mat& grey, const PxRect& box) {
   bh_ = box.h * f;
   tw_ = std::clamp(static_cast<int>(std::lround(bw_)), p_.min_template_px, kTemplateMaxPx);
   th_ = std::clamp(static_cast<int>(std::lround(bh_)), p_.min_template_px, kTemplateMaxPx);
-  sample(grey, box.cx, box.cy, 1.0f / f, tw_, th_, tmpl_.data());
-  if (!normalise(tmpl_.data(), tw_ * th_, tmpl_zm_.data(), tnorm_)) return false;
+  sample(img, box.cx, box.cy, 1.0f / f, tw_, th_, tmpl_.data());
+  if (!normalise(tmpl_.data(), tw_ * th_, nc_, tmpl_zm_.data(), tnorm_)) return false;
   init_zm_ = tmpl_zm_;
   init_norm_ = tnorm_;
   active_ = true;
@@ -79,35 +89,45 @@ bool TargetModel::start(const cv::Mat& grey, const PxRect& box) {
 }
 
 float TargetModel::correlate(const float* tmpl, float tnorm, int sw, int sh, int r, float& dx, float& dy, float& raw) {
-  // Integral images of the patch and of its square.
+  // Integral images of the patch and of its square, per channel.
   const int iw = sw + 1;
-  for (int i = 0; i < iw; ++i) sum_[static_cast<std::size_t>(i)] = sum2_[static_cast<std::size_t>(i)] = 0.0;
-  for (int y = 0; y < sh; ++y) {
-    double row = 0, row2 = 0;
-    sum_[static_cast<std::size_t>((y + 1) * iw)] = sum2_[static_cast<std::size_t>((y + 1) * iw)] = 0.0;
-    for (int x = 0; x < sw; ++x) {
-      const double v = search_[static_cast<std::size_t>(y * sw + x)];
-      row += v;
-      row2 += v * v;
-      sum_[static_cast<std::size_t>((y + 1) * iw + x + 1)] = sum_[static_cast<std::size_t>(y * iw + x + 1)] + row;
-      sum2_[static_cast<std::size_t>((y + 1) * iw + x + 1)] = sum2_[static_cast<std::size_t>(y * iw + x + 1)] + row2;
+  for (int c = 0; c < nc_; ++c) {
+    Integral& si = sum_[static_cast<std::size_t>(c)];
+    Integral& si2 = sum2_[static_cast<std::size_t>(c)];
+    const float* plane = search_.data() + c * sw * sh;
+    for (int i = 0; i < iw; ++i) si[static_cast<std::size_t>(i)] = si2[static_cast<std::size_t>(i)] = 0.0;
+    for (int y = 0; y < sh; ++y) {
+      double row = 0, row2 = 0;
+      si[static_cast<std::size_t>((y + 1) * iw)] = si2[static_cast<std::size_t>((y + 1) * iw)] = 0.0;
+      for (int x = 0; x < sw; ++x) {
+        const double v = plane[y * sw + x];
+        row += v;
+        row2 += v * v;
+        si[static_cast<std::size_t>((y + 1) * iw + x + 1)] = si[static_cast<std::size_t>(y * iw + x + 1)] + row;
+        si2[static_cast<std::size_t>((y + 1) * iw + x + 1)] = si2[static_cast<std::size_t>(y * iw + x + 1)] + row2;
+      }
     }
   }
   const int n = tw_ * th_, side = 2 * r + 1;
-  auto box_sum = [&](const std::array<double, (kSearchMaxPx + 1) * (kSearchMaxPx + 1)>& s, int u, int v) {
+  auto box_sum = [&](const Integral& s, int u, int v) {
     return s[static_cast<std::size_t>((v + th_) * iw + u + tw_)] - s[static_cast<std::size_t>(v * iw + u + tw_)] -
            s[static_cast<std::size_t>((v + th_) * iw + u)] + s[static_cast<std::size_t>(v * iw + u)];
   };
   const auto ncc_at = [&](int u, int v) {
     float dot = 0;
-    for (int y = 0; y < th_; ++y) {
-      const float* a = tmpl + y * tw_;
-      const float* b = search_.data() + (v + y) * sw + u;
-      for (int x = 0; x < tw_; ++x) dot += a[x] * b[x];
+    double var = 0;
+    for (int c = 0; c < nc_; ++c) {
+      const float* tc = tmpl + c * n;
+      const float* pc = search_.data() + c * sw * sh;
+      for (int y = 0; y < th_; ++y) {
+        const float* a = tc + y * tw_;
+        const float* b = pc + (v + y) * sw + u;
+        for (int x = 0; x < tw_; ++x) dot += a[x] * b[x];
+      }
+      const double s = box_sum(sum_[static_cast<std::size_t>(c)], u, v), s2 = box_sum(sum2_[static_cast<std::size_t>(c)], u, v);
+      var += s2 - s * s / n;
     }
-    const double s = box_sum(sum_, u, v), s2 = box_sum(sum2_, u, v);
-    const double var = s2 - s * s / n;
-    return var > 1e-6 * n ? static_cast<float>(dot / (static_cast<double>(tnorm) * std::sqrt(var))) : 0.0f;
+    return var > 1e-6 * n * nc_ ? static_cast<float>(dot / (static_cast<double>(tnorm) * std::sqrt(var))) : 0.0f;
   };
   const float rr = static_cast<float>(std::max(r, 1));
   const auto penalised = [&](int u, int v, float c) {
@@ -149,9 +169,9 @@ float TargetModel::correlate(const float* tmpl, float tnorm, int sw, int sh, int
   return best;
 }
 
-ModelMatch TargetModel::search(const cv::Mat& grey, const PxRect& pred, float radius_px, bool wide) {
+ModelMatch TargetModel::search(const cv::Mat& img, const PxRect& pred, float radius_px, bool wide) {
   ModelMatch m;
-  if (!active_ || grey.empty() || grey.type() != CV_8UC1 || !(pred.h > 0.0f) || !std::isfinite(pred.h) ||
+  if (!active_ || !matches_type(img) || !(pred.h > 0.0f) || !std::isfinite(pred.h) ||
       !std::isfinite(pred.cx) || !std::isfinite(pred.cy) || !(radius_px >= 0.0f) || !std::isfinite(radius_px))
     return m;
   const float step0 = pred.h / bh_;
@@ -166,7 +186,7 @@ ModelMatch TargetModel::search(const cv::Mat& grey, const PxRect& pred, float ra
     if (!(step > 1e-3f)) continue;
     const int r = std::clamp(static_cast<int>(std::ceil(radius_px / step)), 1, kSearchMaxRadius);
     const int sw = tw_ + 2 * r, sh = th_ + 2 * r;
-    sample(grey, pred.cx, pred.cy, step, sw, sh, search_.data());
+    sample(img, pred.cx, pred.cy, step, sw, sh, search_.data());
     float dx = 0, dy = 0, raw = 0;
     float sc = correlate(tmpl_zm_.data(), tnorm_, sw, sh, r, dx, dy, raw);
     if (wide) {
@@ -184,7 +204,7 @@ ModelMatch TargetModel::search(const cv::Mat& grey, const PxRect& pred, float ra
     const PxRect box{pred.cx + dx * step, pred.cy + dy * step, bw_ * g, bh_ * g};
     // The scale is chosen with the stored first template too: a blended template is smoother
     // and alone it prefers a larger, blurrier view of the target (the box would creep up).
-    const float crit = 0.5f * (sc + stored_score(grey, box));
+    const float crit = 0.5f * (sc + stored_score(img, box));
     if (!m.found || crit > best_crit) {
       best_crit = crit;
       m.found = true;
@@ -197,24 +217,24 @@ ModelMatch TargetModel::search(const cv::Mat& grey, const PxRect& pred, float ra
   return m;
 }
 
-float TargetModel::stored_score(const cv::Mat& grey, const PxRect& box) {
-  if (!active_ || grey.empty() || grey.type() != CV_8UC1 || !(box.h > 0.0f) || !std::isfinite(box.h)) return -1.0f;
-  const int n = tw_ * th_;
-  sample(grey, box.cx, box.cy, box.h / bh_, tw_, th_, patch_.data());
+float TargetModel::stored_score(const cv::Mat& img, const PxRect& box) {
+  if (!active_ || !matches_type(img) || !(box.h > 0.0f) || !std::isfinite(box.h)) return -1.0f;
+  const int n = tw_ * th_ * nc_;
+  sample(img, box.cx, box.cy, box.h / bh_, tw_, th_, patch_.data());
   float norm = 0;
-  if (!normalise(patch_.data(), n, search_.data(), norm)) return 0.0f;
+  if (!normalise(patch_.data(), tw_ * th_, nc_, search_.data(), norm)) return 0.0f;
   double dot = 0;
   for (int i = 0; i < n; ++i) dot += static_cast<double>(search_[static_cast<std::size_t>(i)]) * init_zm_[static_cast<std::size_t>(i)];
   return static_cast<float>(dot / (static_cast<double>(norm) * init_norm_));
 }
 
-void TargetModel::learn(const cv::Mat& grey, const PxRect& box, float score) {
-  if (!active_ || !(score >= p_.learn_min_score) || !(p_.learn_rate > 0.0f) || !(box.h > 0.0f)) return;
-  const int n = tw_ * th_;
-  sample(grey, box.cx, box.cy, box.h / bh_, tw_, th_, patch_.data());
+void TargetModel::learn(const cv::Mat& img, const PxRect& box, float score) {
+  if (!active_ || !matches_type(img) || !(score >= p_.learn_min_score) || !(p_.learn_rate > 0.0f) || !(box.h > 0.0f)) return;
+  const int n = tw_ * th_ * nc_;
+  sample(img, box.cx, box.cy, box.h / bh_, tw_, th_, patch_.data());
   for (int i = 0; i < n; ++i) tmpl_[static_cast<std::size_t>(i)] += p_.learn_rate * (patch_[static_cast<std::size_t>(i)] - tmpl_[static_cast<std::size_t>(i)]);
   float norm = 0;
-  if (normalise(tmpl_.data(), n, patch_.data(), norm)) {
+  if (normalise(tmpl_.data(), tw_ * th_, nc_, patch_.data(), norm)) {
     tmpl_zm_ = patch_;
     tnorm_ = norm;
   }

@@ -1,4 +1,5 @@
-// Appearance model of the one designated target: a grey template of the target's box,
+// Appearance model of the one designated target: a template of the target's box, in colour
+// when the frame is BGR (a target and ground of the same grey level still differ in colour),
 // matched by normalized cross-correlation (zero-mean, own implementation: imgproc's
 // matchTemplate allocates temporaries per call) in a small search window, at a few scales
 // around the current one (the box follows the target's scale change), and blended slowly into
@@ -21,6 +22,7 @@ constexpr int kTemplateMaxPx = 24;  // longer template side at the model's scale
 constexpr int kSearchMaxRadius = 24;  // search radius cap, template pixels
 constexpr int kSearchMaxPx = kTemplateMaxPx + 2 * kSearchMaxRadius;
 constexpr int kMaxScales = 5;
+constexpr int kMaxChannels = 3;  // a BGR frame is matched in colour, a grey one in grey
 
 // A box in pixels: centre and size.
 struct PxRect {
@@ -51,26 +53,29 @@ struct ModelMatch {
 class TargetModel {
  public:
   bool init(const TargetModelParams& p);  // false: bad parameters
-  // Takes the template from the box of this grey frame; false (inactive) if it is degenerate.
-  bool start(const cv::Mat& grey, const PxRect& box);
+  // Takes the template from the box of this frame (CV_8UC1 grey or CV_8UC3 colour: the model
+  // then matches frames of that type only); false (inactive) if it is degenerate.
+  bool start(const cv::Mat& img, const PxRect& box);
   void stop() { active_ = false; }
   bool active() const { return active_; }
   // Best match of the template in the window of `radius_px` frame pixels around pred's centre,
   // at pred's size times the scales (wide: the stored model too, and scales down to smaller).
-  ModelMatch search(const cv::Mat& grey, const PxRect& pred, float radius_px, bool wide = false);
+  ModelMatch search(const cv::Mat& img, const PxRect& pred, float radius_px, bool wide = false);
   // NCC of the stored first template with the patch at `box` (no search).
-  float stored_score(const cv::Mat& grey, const PxRect& box);
+  float stored_score(const cv::Mat& img, const PxRect& box);
   // Blends the patch at `box` into the template (only if score >= learn_min_score).
-  void learn(const cv::Mat& grey, const PxRect& box, float score);
+  void learn(const cv::Mat& img, const PxRect& box, float score);
   int template_w() const { return tw_; }
   int template_h() const { return th_; }
   const TargetModelParams& params() const { return p_; }
 
  private:
-  // Samples the frame around (cx, cy) at `step` frame pixels per model pixel into out (w x h).
-  static void sample(const cv::Mat& grey, float cx, float cy, float step, int w, int h, float* out);
-  // Zero-mean template and its norm (false: flat).
-  static bool normalise(const float* src, int n, float* dst, float& norm);
+  // Samples the frame around (cx, cy) at `step` frame pixels per model pixel into out (w x h per
+  // channel, channel planes one after the other).
+  static void sample(const cv::Mat& img, float cx, float cy, float step, int w, int h, float* out);
+  // Zero-mean (per channel: nc planes of n values) template and its norm (false: flat).
+  static bool normalise(const float* src, int n, int nc, float* dst, float& norm);
+  bool matches_type(const cv::Mat& img) const { return !img.empty() && img.type() == type_ && img.cols >= 2 && img.rows >= 2; }
   // Best zero-mean NCC of tmpl over the search patch; position relative to the patch centre.
   // Returns the penalised score (distance from the centre) and the raw NCC there.
   float correlate(const float* tmpl, float tnorm, int sw, int sh, int r, float& dx, float& dy, float& raw);
@@ -78,11 +83,13 @@ class TargetModel {
   TargetModelParams p_;
   bool init_ = false, active_ = false;
   int tw_ = 0, th_ = 0;  // template size
+  int nc_ = 1, type_ = CV_8UC1;  // channels of the frames the template is matched in
   float bw_ = 0, bh_ = 0;  // the box in template pixels (the template may be wider than a thin box)
-  std::array<float, kTemplateMaxPx * kTemplateMaxPx> tmpl_{}, tmpl_zm_{}, init_zm_{}, patch_{};
+  std::array<float, kMaxChannels * kTemplateMaxPx * kTemplateMaxPx> tmpl_{}, tmpl_zm_{}, init_zm_{}, patch_{};
   float tnorm_ = 0, init_norm_ = 0;
-  std::array<float, kSearchMaxPx * kSearchMaxPx> search_{};
-  std::array<double, (kSearchMaxPx + 1) * (kSearchMaxPx + 1)> sum_{}, sum2_{};
+  std::array<float, kMaxChannels * kSearchMaxPx * kSearchMaxPx> search_{};
+  using Integral = std::array<double, (kSearchMaxPx + 1) * (kSearchMaxPx + 1)>;
+  std::array<Integral, kMaxChannels> sum_{}, sum2_{};
   std::array<float, (2 * kSearchMaxRadius + 1) * (2 * kSearchMaxRadius + 1)> ncc_{};
 };
 

@@ -70,7 +70,7 @@ Result run(int w, int h, int frames, std::uint32_t seed) {
   cv::Rect r;
   frame_at(0, grey, bgr, r);
   (void)tracker->step(scan, motion, tracks);
-  (void)dt.after_step(grey, *tracker, tracks, algo::designate_box_px(cam, r.x, r.y, r.width, r.height), 0);
+  (void)dt.after_step(bgr, *tracker, tracks, algo::designate_box_px(cam, r.x, r.y, r.width, r.height), 0);
   cv::Ptr<cv::TrackerMIL> mil = cv::TrackerMIL::create();
   mil->init(bgr, r);
   Series model, milt;
@@ -85,11 +85,11 @@ Result run(int w, int h, int frames, std::uint32_t seed) {
     motion.H = Eigen::Matrix3d::Identity();
     motion.H(0, 2) = -3.0 / cam.intrinsics().fx;
     const double t0 = thread_cpu_ms();
-    const algo::Measurement* m = dt.measure(grey, motion, tracks, t);
+    const algo::Measurement* m = dt.measure(bgr, motion, tracks, t);  // BGR: as the pipeline gives it
     const double t1 = thread_cpu_ms();
     (void)tracker->step(scan, motion, tracks, m);
     const double t2 = thread_cpu_ms();
-    (void)dt.after_step(grey, *tracker, tracks, algo::SelectCommand{}, t);
+    (void)dt.after_step(bgr, *tracker, tracks, algo::SelectCommand{}, t);
     const double t3 = thread_cpu_ms();
     model.add((t1 - t0) + (t3 - t2));
     if (dt.status().measured) ++measured;

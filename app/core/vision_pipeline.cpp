@@ -62,6 +62,9 @@ const VisionOutput& VisionPipeline::process(const cv::Mat& grey, std::int64_t t_
   out_.frontend_status = frontend_.process(grey, t_ns, ctx, out_.motion, out_.scan, debug);
   const std::int64_t t1 = now_ns ? now_ns() : 0;
   std::int64_t target_ns = 0;
+  // The target model matches in colour when the frame comes in colour too.
+  const bool colour = appearance != nullptr && appearance->type() == CV_8UC3 && appearance->size() == grey.size();
+  const cv::Mat& target_img = colour ? *appearance : grey;
   // The tracker needs strictly increasing scan times. A frame rejected for its time (or
   // before the first good frame) does not step it; any other failure steps it with an empty
   // scan and an invalid motion so the tracks coast.
@@ -69,7 +72,7 @@ const VisionOutput& VisionPipeline::process(const cv::Mat& grey, std::int64_t t_
     out_.scan.t_ns = t_ns;
     out_.motion.t_ns = t_ns;
     const std::int64_t ta = now_ns ? now_ns() : 0;
-    const algo::Measurement* dm = target_.measure(grey, out_.motion, out_.tracks, t_ns);
+    const algo::Measurement* dm = target_.measure(target_img, out_.motion, out_.tracks, t_ns);
     target_ns += (now_ns ? now_ns() : 0) - ta;
     out_.tracker_status = tracker_.step(out_.scan, out_.motion, out_.tracks, dm);
     last_scan_t_ns_ = t_ns;
@@ -97,7 +100,7 @@ const VisionOutput& VisionPipeline::process(const cv::Mat& grey, std::int64_t t_
         if (t.id == out_.stationary.id) frontend_.request_density(t.pos);
   }
   const std::int64_t t2 = now_ns ? now_ns() : 0;
-  const algo::SelectCommand sel_cmd = target_.after_step(grey, tracker_, out_.tracks, cmd, out_.tracks.t_ns);
+  const algo::SelectCommand sel_cmd = target_.after_step(target_img, tracker_, out_.tracks, cmd, out_.tracks.t_ns);
   out_.target = target_.status();
   target_ns += (now_ns ? now_ns() : 0) - t2;
   out_.selection = selector_.step(out_.tracks, appearance, sel_cmd, out_.tracks.t_ns);

@@ -1,5 +1,5 @@
 // algo/target: the appearance model follows a textured target across a moving, scaling view
-// and not its look-alike neighbour; the designated target keeps its track and ID through a stop
+// and not its look-alike neighbour, in colour when the frame is BGR; the designated target keeps its track and ID through a stop
 // (no motion measurements) and is re-found after an occlusion; designation commands from pixels
 // and image fractions; no allocation after init.
 #include <catch2/catch.hpp>
@@ -72,6 +72,45 @@ TEST_CASE("target model: follows a moving, growing target and not its look-alike
     box = r.box;
   }
   REQUIRE(box.h == Approx(36.0f * s).epsilon(0.08));
+}
+
+TEST_CASE("target model: a BGR frame is matched in colour (a target of the ground's grey level)", "[target]") {
+  // The target is a pattern of two colours of the same grey level (about 100) on a grey ground:
+  // in grey it is flat, in colour it is the only pattern there.
+  std::mt19937 rng(5);
+  cv::Mat pat(30, 18, CV_8UC3);
+  for (int y = 0; y < pat.rows; ++y)
+    for (int x = 0; x < pat.cols; ++x)
+      pat.at<cv::Vec3b>(y, x) = (rng() % 2) != 0 ? cv::Vec3b(100, 100, 100) : cv::Vec3b(45, 70, 180);
+  cv::GaussianBlur(pat, pat, cv::Size(3, 3), 0.8);
+  const cv::Mat bg(kH, kW, CV_8UC3, cv::Scalar(100, 100, 100));
+  float cx = 80, cy = 120;
+  const auto frame = [&]() {
+    cv::Mat f = bg.clone();
+    pat.copyTo(f(cv::Rect(static_cast<int>(cx) - 9, static_cast<int>(cy) - 15, 18, 30)));
+    return f;
+  };
+  cv::Mat f = frame(), grey;
+  cv::cvtColor(f, grey, cv::COLOR_BGR2GRAY);
+  TargetModel g, c;
+  REQUIRE(g.init(TargetModelParams{}));
+  REQUIRE(c.init(TargetModelParams{}));
+  REQUIRE_FALSE(g.start(grey, PxRect{cx, cy, 18, 30}));  // nothing to match in grey
+  REQUIRE(c.start(f, PxRect{cx, cy, 18, 30}));
+  REQUIRE(c.search(grey, PxRect{cx, cy, 18, 30}, 8.0f).found == false);  // a colour model matches colour frames only
+  PxRect box{cx, cy, 18, 30};
+  for (int k = 1; k <= 20; ++k) {
+    cx += 3.0f;
+    f = frame();
+    kestrel::test::AllocGuard guard;
+    const ModelMatch r = c.search(f, PxRect{box.cx + 2.0f, box.cy, box.w, box.h}, 10.0f);
+    c.learn(f, r.box, r.raw);
+    REQUIRE(guard.count() == 0);
+    REQUIRE(r.found);
+    REQUIRE(r.raw > 0.8f);
+    REQUIRE(std::hypot(r.box.cx - cx, r.box.cy - cy) < 1.5f);
+    box = r.box;
+  }
 }
 
 TEST_CASE("designated target: kept through a stop, re-found after an occlusion, same ID while tracked", "[target]") {
