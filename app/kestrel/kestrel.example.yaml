@@ -228,8 +228,9 @@ stationary:
   max_hold_s: 30.0
 target:
   # The designated target (a box or point from the ground station, MAV_CMD_CAMERA_TRACK_RECTANGLE /
-  # TRACK_POINT): a grey template matched by normalized cross-correlation where the homography
-  # and its track predict it, the appearance measurement of its track (algo/target).
+  # TRACK_POINT): a template (colour from a BGR frame, else grey) matched by normalized
+  # cross-correlation where the homography and its track predict it, the appearance measurement
+  # of its track (algo/target).
   enabled: true
   # NCC that keeps the target; NCC that re-finds it once lost
   min_score: 0.45
