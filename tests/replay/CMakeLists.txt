@@ -40,6 +40,6 @@ if(TARGET kestrel_app_replay)
     set_tests_properties(test_video_replay_designated_${_clip} PROPERTIES WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
                          LABELS "real_footage" TIMEOUT 1200)
   endforeach()
-  set_tests_properties(test_video_replay_designated_car14 test_video_replay_designated_person12_1
-                       test_video_replay_designated_group2_2 PROPERTIES DISABLED TRUE)
+  set_tests_properties(test_video_replay_designated_person12_1 test_video_replay_designated_group2_2
+                       PROPERTIES DISABLED TRUE)
 endif()
