@@ -59,7 +59,7 @@ struct TargetParams {
 // The YAML keys of section `target` (rtos_shim/containers/param_table.h).
 inline constexpr rt::ParamDef kTargetParamTable[] = {
     rt::param<TargetParams>("enabled", [](TargetParams& p) -> auto& { return p.enabled; },
-        "the designated target (a ground-station box or point) gets an appearance model: a template matched by normalized cross-correlation where its track predicts it"),
+        "the designated target (a ground-station box or point) gets an appearance model: a template (colour from a BGR frame, else grey) matched by normalized cross-correlation where its track predicts it"),
     rt::param<TargetParams>("min_score", [](TargetParams& p) -> auto& { return p.min_score; }, -0.99, 0.99, "",
         "NCC that keeps the target"),
     rt::param<TargetParams>("reacquire_score", [](TargetParams& p) -> auto& { return p.reacquire_score; }, -0.99, 0.99, "",
@@ -89,11 +89,12 @@ class DesignatedTarget {
  public:
   bool init(const TargetParams& p, const CameraModel& cam);
   bool enabled() const { return p_.enabled; }
-  // Step 1 (see above). prev: the previous frame's track list. nullptr: no measurement.
-  const Measurement* measure(const cv::Mat& grey, const FrameMotion& motion, const TrackList& prev, std::int64_t t_ns);
+  // Step 1 (see above). img: the frame, BGR (matched in colour) or grey, the same type on every
+  // frame of a designation. prev: the previous frame's track list. nullptr: no measurement.
+  const Measurement* measure(const cv::Mat& img, const FrameMotion& motion, const TrackList& prev, std::int64_t t_ns);
   // Step 3. cmd: this frame's selection command; returns the one the selector gets (a
   // designation becomes kSelectId of the designated track; a re-acquisition too).
-  SelectCommand after_step(const cv::Mat& grey, mtt::Tracker& tracker, TrackList& tracks, const SelectCommand& cmd,
+  SelectCommand after_step(const cv::Mat& img, mtt::Tracker& tracker, TrackList& tracks, const SelectCommand& cmd,
                            std::int64_t t_ns);
   const TargetStatus& status() const { return st_; }
   void reset();
@@ -102,7 +103,7 @@ class DesignatedTarget {
   PxRect to_px(const Box& b) const;
   Box to_box(const PxRect& r) const;
   Measurement measurement(const PxRect& r, float score) const;
-  bool start(const cv::Mat& grey, const PxRect& r, std::int64_t t_ns);
+  bool start(const cv::Mat& img, const PxRect& r, std::int64_t t_ns);
   float radius(const PxRect& r) const;
 
   TargetParams p_;

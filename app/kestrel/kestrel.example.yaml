@@ -315,7 +315,8 @@ stationary:
 # the designated target's appearance model (algo/target)
 target:
   # the designated target (a ground-station box or point) gets an appearance model: a template
-  # matched by normalized cross-correlation where its track predicts it
+  # (colour from a BGR frame, else grey) matched by normalized cross-correlation where its track
+  # predicts it
   enabled: true
   # NCC that keeps the target [-0.99 .. 0.99]
   min_score: 0.45
