@@ -187,7 +187,10 @@ WorldStatus World::compile_route(std::size_t i, SimRng& rng) {
         Eigen::Vector2d p;
         int tries = 0;
         do {
-          p = c + Eigen::Vector2d(rng.uniform(-0.5, 0.5), rng.uniform(-0.5, 0.5)) * rc.size_m;
+          // One draw per statement (a call's argument order is unspecified and differs between
+          // x86-64 and aarch64 GCC); y first keeps the routes these seeds have always made.
+          const double dy = rng.uniform(-0.5, 0.5);
+          p = c + Eigen::Vector2d(rng.uniform(-0.5, 0.5), dy) * rc.size_m;
         } while (k > 0 && (p - last).norm() < 0.3 * rc.size_m && ++tries < 50);
         (void)pts.push_back(p);
         last = p;

@@ -89,9 +89,16 @@ struct TwoViewScene {
 inline Eigen::Matrix3d random_rotation(std::mt19937& rng, double max_deg) {
   std::normal_distribution<double> g(0, 1);
   std::uniform_real_distribution<double> u(0, 1);
-  Eigen::Vector3d axis(g(rng), g(rng), g(rng));
+  // Draws are sequenced one per statement (C++ leaves the order of a call's arguments open, and
+  // GCC evaluates them right to left on x86-64 but left to right on aarch64); the last component
+  // is drawn first, the order in which these seeded scenes were first generated.
+  Eigen::Vector3d axis;
+  axis.z() = g(rng);
+  axis.y() = g(rng);
+  axis.x() = g(rng);
   axis.normalize();
-  return Eigen::AngleAxisd(u(rng) * max_deg * M_PI / 180.0, axis).toRotationMatrix();
+  const double angle = u(rng) * max_deg * M_PI / 180.0;
+  return Eigen::AngleAxisd(angle, axis).toRotationMatrix();
 }
 
 // Generates a two-view scene. Points are drawn by casting rays through random pixels of the
@@ -112,6 +119,15 @@ inline TwoViewScene make_two_view(const SceneParams& sp, std::uint32_t seed) {
   s.H = s.R + s.t * s.n.transpose() / s.d;
   s.H /= s.H(2, 2);
   const double hx = 0.5 * sp.width_px / sp.f_px, hy = 0.5 * sp.height_px / sp.f_px;
+  // Two draws, y before x (see random_rotation).
+  auto noise2 = [&] {
+    const double y = noise(rng);
+    return Eigen::Vector2d(noise(rng), y);
+  };
+  auto uniform2 = [&] {
+    const double y = (2 * u01(rng) - 1) * hy;
+    return Eigen::Vector2d((2 * u01(rng) - 1) * hx, y);
+  };
   auto in_img = [&](const Eigen::Vector2d& e) { return std::fabs(e.x()) < hx && std::fabs(e.y()) < hy; };
   auto proj = [&](const CameraPose& p, const Eigen::Vector3d& Xw, Eigen::Vector2d& e) {
     const Eigen::Vector3d Xc = p.to_cam(Xw);
@@ -122,7 +138,7 @@ inline TwoViewScene make_two_view(const SceneParams& sp, std::uint32_t seed) {
   // Random ground point seen by the previous camera.
   auto ground_point = [&](Eigen::Vector3d& Xw) {
     for (int tries = 0; tries < 100; ++tries) {
-      const Eigen::Vector2d e((2 * u01(rng) - 1) * hx, (2 * u01(rng) - 1) * hy);
+      const Eigen::Vector2d e = uniform2();
       const Eigen::Vector3d ray = s.prev_pose.R_wc * Eigen::Vector3d(e.x(), e.y(), 1.0);
       if (ray.z() > -1e-3) continue;
       const double lam = -s.prev_pose.C.z() / ray.z();
@@ -135,8 +151,8 @@ inline TwoViewScene make_two_view(const SceneParams& sp, std::uint32_t seed) {
   auto add = [&](const Eigen::Vector3d& Xp, const Eigen::Vector3d& Xc, PointClass cls, double hm, int obj) {
     Correspondence c;
     if (!proj(s.prev_pose, Xp, c.prev_true) || !proj(s.cur_pose, Xc, c.cur_true)) return false;
-    c.prev = c.prev_true + Eigen::Vector2d(noise(rng), noise(rng));
-    c.cur = c.cur_true + Eigen::Vector2d(noise(rng), noise(rng));
+    c.prev = c.prev_true + noise2();
+    c.cur = c.cur_true + noise2();
     c.cls = cls;
     c.height_m = hm;
     c.object = obj;
@@ -155,7 +171,8 @@ inline TwoViewScene make_two_view(const SceneParams& sp, std::uint32_t seed) {
     const int per = 4;
     for (int k = 0; k < per && i < sp.n_structure; ++k) {
       const double z = sp.min_structure_m + u01(rng) * (top - sp.min_structure_m);
-      const Eigen::Vector3d X = base + Eigen::Vector3d((u01(rng) - 0.5) * 2, (u01(rng) - 0.5) * 2, z);
+      const double dy = (u01(rng) - 0.5) * 2;  // y first: see random_rotation
+      const Eigen::Vector3d X = base + Eigen::Vector3d((u01(rng) - 0.5) * 2, dy, z);
       if (add(X, X, PointClass::kStructure, z, -1)) ++i;
     }
   }
@@ -170,15 +187,18 @@ inline TwoViewScene make_two_view(const SceneParams& sp, std::uint32_t seed) {
     }
     const int want = sp.n_mover / sp.n_targets;
     for (int i = 0, guard = 0; i < want && guard < 200 * want; ++guard) {
-      const Eigen::Vector3d off((u01(rng) - 0.5) * 1.8, (u01(rng) - 0.5) * 4.5, u01(rng) * 1.5);
+      Eigen::Vector3d off;  // z, y, x: see random_rotation
+      off.z() = u01(rng) * 1.5;
+      off.y() = (u01(rng) - 0.5) * 4.5;
+      off.x() = (u01(rng) - 0.5) * 1.8;
       const Eigen::Vector3d Xp = centre + off;
       if (add(Xp, Xp + v * sp.dt_s, PointClass::kMover, off.z(), obj)) ++i;
     }
   }
   for (int i = 0; i < sp.n_outlier; ++i) {
     Correspondence c;
-    c.prev_true = Eigen::Vector2d((2 * u01(rng) - 1) * hx, (2 * u01(rng) - 1) * hy);
-    c.cur_true = Eigen::Vector2d((2 * u01(rng) - 1) * hx, (2 * u01(rng) - 1) * hy);
+    c.prev_true = uniform2();
+    c.cur_true = uniform2();
     c.prev = c.prev_true;
     c.cur = c.cur_true;
     c.cls = PointClass::kOutlier;

@@ -59,7 +59,9 @@ void run_sequence(double height_m, double alpha, std::uint32_t seed, int frames,
   std::uint32_t next_id = 1;
   for (int i = 0; i < 600; ++i) {
     Eigen::Vector3d X;
-    if (!ground_at((2 * u01(rng) - 1) * 0.6, (2 * u01(rng) - 1) * 0.45, X)) continue;
+    // One draw per statement, y before x (see random_rotation in tests/geometry/scene.h).
+    const double ey = (2 * u01(rng) - 1) * 0.45;
+    if (!ground_at((2 * u01(rng) - 1) * 0.6, ey, X)) continue;
     WorldPoint w;
     w.id = next_id++;
     if (i < 300) {
@@ -85,7 +87,8 @@ void run_sequence(double height_m, double alpha, std::uint32_t seed, int frames,
       if (Xc.z() < 0.5) continue;
       const Eigen::Vector2d e = Xc.head<2>() / Xc.z();
       if (std::fabs(e.x()) > 0.64 || std::fabs(e.y()) > 0.48) continue;
-      obs[k][i] = e + Eigen::Vector2d(noise(rng), noise(rng));
+      const double ny = noise(rng);
+      obs[k][i] = e + Eigen::Vector2d(noise(rng), ny);
       vis[k][i] = true;
     }
   MultiViewParallax mv(mvp);
