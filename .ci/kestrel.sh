@@ -103,10 +103,8 @@ build host-asan
 run_ctest host-asan -LE 'audit|interop' -E '^test_target$' || fail=1
 build aarch64-release
 # Every test under qemu-user (the audits and the MAVLink interop need host tools). The package
-# test (label package) builds and checks kestrel_<version>_arm64.deb. test_motion_seg is left
-# out: on aarch64 it fails its recall limits (different numbers than x86, not a time-out; an
-# open defect, see the README's Cross-compile section).
-run_ctest aarch64-release -LE 'audit|interop|real_footage' -E '^test_motion_seg$' || fail=1
+# test (label package) builds and checks kestrel_<version>_arm64.deb.
+run_ctest aarch64-release -LE 'audit|interop|real_footage' || fail=1
 build armhf-release
 log "package armhf"
 ver=$(sed -n 's/^CMAKE_PROJECT_VERSION:STATIC=//p' build/armhf-release/CMakeCache.txt)

@@ -87,6 +87,40 @@ TEST_CASE("prng: deterministic and roughly uniform", "[geometry]") {
   REQUIRE(ransac_iterations_needed(1.0, 4, 0.999, 1000) == 1);
 }
 
+// The seeded scenes the geometry and motion-segmentation limits were set on are the same on
+// every target: only the last bits may differ (FMA contraction, libm), not which random draw
+// went where. The reference values are x86-64's.
+TEST_CASE("scene: a seed makes the same scene on every architecture", "[geometry]") {
+  SceneParams sp;
+  sp.n_structure = 40;
+  sp.n_mover = 20;
+  sp.n_outlier = 10;
+  sp.random_target_velocity = true;
+  const auto s = kestrel::test::make_two_view(sp, 7);
+  REQUIRE(s.pts.size() == 420);
+  struct Ref {
+    std::size_t i;
+    PointClass cls;
+    double px, py, cx, cy;
+  };
+  const Ref refs[] = {
+      {0, PointClass::kGround, 0.2921870673114792, -0.43056162940555731, 0.30316066947956133, -0.42183530912660638},
+      {1, PointClass::kMover, 0.16110380489744716, -0.14337158302883302, 0.16093713590597511, -0.12069999403082957},
+      {2, PointClass::kGround, -0.038403119052593027, 0.14967451250000469, -0.035738935937265133, 0.18087988973247665},
+      {419, PointClass::kGround, -0.5290132839076247, -0.22695345868381103, -0.53293719112882454, -0.21158840925586717},
+  };
+  for (const auto& r : refs) {
+    const auto& c = s.pts[r.i];
+    CHECK(c.cls == r.cls);
+    CHECK(std::fabs(c.prev.x() - r.px) < 1e-12);
+    CHECK(std::fabs(c.prev.y() - r.py) < 1e-12);
+    CHECK(std::fabs(c.cur.x() - r.cx) < 1e-12);
+    CHECK(std::fabs(c.cur.y() - r.cy) < 1e-12);
+  }
+  CHECK(std::fabs(s.R(0, 1) - -0.0029719236603951557) < 1e-12);
+  CHECK(std::fabs(s.t.x() - -0.0052671874392182377) < 1e-12);
+}
+
 TEST_CASE("homography: 4-point solver is exact on noise-free points", "[geometry]") {
   SceneParams sp;
   sp.sigma_px = 0;
