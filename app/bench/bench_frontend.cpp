@@ -20,6 +20,8 @@
 //   --json         one JSON object per stage, then one with totals and ratios
 //   --cv-threads N OpenCV threads for the reference (default 1: both pipelines single-core)
 //   --no-reference Kestrel only (e.g. under callgrind)
+//   --only P       run one pipeline: kestrel, paper, lfl, or none (frames rendered, nothing run);
+//                  an instruction count of P minus that of none is P's own (tools/insn_count.sh)
 //   --sweep        features 200/500/1000/2000 at 640x480 and 1280x720 (one summary line each)
 #include <algorithm>
 #include <cmath>
@@ -39,6 +41,16 @@
 #include "app/bench/bench.h"
 #include "rtos_shim/clock/clock.h"
 #include "tests/frontend/synthetic_scene.h"
+
+// Region markers for tools/insn_count.py (qemu-user's block log names the main binary's
+// symbols): each is called before the code of its region, so a guest instruction count can be
+// split by pipeline in one run. They do nothing.
+extern "C" {
+[[gnu::noinline]] void kestrel_insn_region_kestrel() { asm volatile(""); }
+[[gnu::noinline]] void kestrel_insn_region_paper() { asm volatile(""); }
+[[gnu::noinline]] void kestrel_insn_region_lfl() { asm volatile(""); }
+[[gnu::noinline]] void kestrel_insn_region_other() { asm volatile(""); }
+}
 
 #ifdef KESTREL_HAVE_CALIB3D
 #include <opencv2/calib3d.hpp>
@@ -76,6 +88,7 @@ struct Config {
   std::uint32_t seed = 7;
   bool json = false, reference = true;
   int cv_threads = 1;
+  unsigned pipelines = 7;  // bit 0 Kestrel, bit 1 the paper's pipeline, bit 2 like for like
 };
 
 // One OpenCV pipeline's per-stage times and scores.
@@ -270,13 +283,17 @@ int run_config(const Config& c, Result& r) {
 
   // Interleaved, frame by frame: Kestrel on frame k, then each reference on (k-1, k).
   for (int k = 0; k < c.frames; ++k) {
-    kestrel_frame(k);
+    kestrel_insn_region_kestrel();
+    if (c.pipelines & 1u) kestrel_frame(k);
 #ifdef KESTREL_HAVE_CALIB3D
     if (c.reference && k >= 1) {
-      reference_frame(k, paper, r.paper);
-      reference_frame(k, lfl, r.lfl);
+      kestrel_insn_region_paper();
+      if (c.pipelines & 2u) reference_frame(k, paper, r.paper);
+      kestrel_insn_region_lfl();
+      if (c.pipelines & 4u) reference_frame(k, lfl, r.lfl);
     }
 #endif
+    kestrel_insn_region_other();
   }
   return 0;
 }
@@ -346,6 +363,15 @@ int run(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--cv-threads") && i + 1 < argc) c.cv_threads = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--no-reference")) c.reference = false;
     else if (!std::strcmp(argv[i], "--sweep")) sweep = true;
+    else if (!std::strcmp(argv[i], "--only") && i + 1 < argc) {
+      const char* p = argv[++i];
+      c.pipelines = !std::strcmp(p, "kestrel") ? 1u : !std::strcmp(p, "paper") ? 2u : !std::strcmp(p, "lfl") ? 4u
+                    : !std::strcmp(p, "none") ? 0u : 8u;
+      if (c.pipelines == 8u) {
+        std::fprintf(stderr, "--only kestrel|paper|lfl|none\n");
+        return 2;
+      }
+    }
     else if (!std::strcmp(argv[i], "--size") && i + 1 < argc) {
       if (std::sscanf(argv[++i], "%dx%d", &c.w, &c.h) != 2 || c.w < 64 || c.h < 64) {
         std::fprintf(stderr, "--size WxH\n");
@@ -354,7 +380,7 @@ int run(int argc, char** argv) {
     } else {
       std::fprintf(stderr,
                    "usage: kestrel-bench frontend [--features N] [--size WxH] [--frames N] [--seed N] [--json] "
-                   "[--cv-threads N] [--no-reference] [--sweep]\n");
+                   "[--cv-threads N] [--no-reference] [--only kestrel|paper|lfl|none] [--sweep]\n");
       return 2;
     }
   }
