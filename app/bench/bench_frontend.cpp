@@ -42,7 +42,7 @@
 #include "rtos_shim/clock/clock.h"
 #include "tests/frontend/synthetic_scene.h"
 
-// Region markers for tools/insn_count.py (qemu-user's block log names the main binary's
+// Region markers for app/bench/insn_count.py (qemu-user's block log names the main binary's
 // symbols): each is called before the code of its region, so a guest instruction count can be
 // split by pipeline in one run. They do nothing.
 extern "C" {
