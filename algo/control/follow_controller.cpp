@@ -84,6 +84,8 @@ ControlStatus FollowController::set_params(const FollowParams& p) {
   pos_.set_params(p.position);
   head_.set_params(p.heading);
   height_.set_params(p.height);
+  observer_.set_params(p.position, p.dt_max_s);
+  lost_continue_.set_params(p);
   return ControlStatus::kOk;
 }
 
@@ -100,8 +102,7 @@ ControlStatus FollowController::init(const FollowParams& p) {
   sp_ = Setpoint{};
   have_t_ = false;
   fresh_entry_ = true;
-  fd_have_ = false;
-  fd_mv_t_ = 0;
+  observer_.reset();
   init_ = true;
   return ControlStatus::kOk;
 }
@@ -144,13 +145,12 @@ const Setpoint& FollowController::hold(SetpointReason r, std::int64_t t_ns) {
 }
 
 const Setpoint& FollowController::lost_command(SetpointReason r, std::int64_t t_ns) {
-  const float t_lost = age_s(t_ns, st_.state_since_ns);
-  if (r != SetpointReason::kTargetLost || !continue_ok_ || !(p_.lost_continue_s > 0.0f) || !(t_lost <= p_.lost_continue_s))
+  Eigen::Vector2f v;
+  if (r != SetpointReason::kTargetLost || !lost_continue_.velocity(age_s(t_ns, st_.state_since_ns), v))
     return hold(r, t_ns);
   hold(r, t_ns);  // the hold's fields (yaw, reason), then the velocity
   sp_.mode = SetpointMode::kVelocity;
-  const float k = p_.lost_continue_decay_s > 0.0f ? std::exp(-t_lost / p_.lost_continue_decay_s) : 1.0f;
-  sp_.vel_ned = Eigen::Vector3f(k * continue_vel_.x(), k * continue_vel_.y(), 0.0f);
+  sp_.vel_ned = Eigen::Vector3f(v.x(), v.y(), 0.0f);
   sp_.accel_ned.setZero();
   return sp_;
 }
@@ -270,83 +270,29 @@ const Setpoint& FollowController::step(const TargetInput& target, const Attitude
     vmeas = &vel->vel_ned;
   const Eigen::Vector3f vc = vmeas != nullptr ? *vmeas : pos_.velocity_estimate();
   if (fault == SetpointReason::kFollowing && p_.position.rate_source == LosRateSource::kFiniteDiff) {
-    // Target-velocity observer on the NED relative position (yaw-free by construction).
+    // The target-velocity observer stage (target_velocity_observer.h) on the NED relative
+    // position; eps_dot^v = R_v^n (v_t - v_c) / h.
     const float h = height_.height_m();
     const Eigen::Vector3f rel3 = h * (geo_.r_nv * Eigen::Vector3f(eps_v.x(), eps_v.y(), 1.0f));
-    const Eigen::Vector2f rel = rel3.head<2>();
-    const bool same = fd_have_ && fd_id_ == tr->id && t_ns > fd_t_ && age_s(t_ns, fd_t_) <= p_.dt_max_s;
-    const bool hold_fd = coasting && fd_vt_ok_ && fd_have_ && fd_id_ == tr->id;
-    bool ab_step = false;
-    if (hold_fd) {
-      // A coasting track is a prediction, not a measurement: its position drifts with the
-      // vehicle's own rotation (a stopped car's coasted track seems to move). Hold the
-      // estimate; the observer resumes on the next measured position.
-    } else if (same) {
-      const float hdt = age_s(t_ns, fd_t_);
-      const Eigen::Vector2f vt_raw = vc.head<2>() + (rel - fd_rel_) / hdt;
-      if (fd_vt_ok_) {
-        // The low-pass estimate: the observer in kLowPass, the heading law's input in both.
-        fd_vt_lp_ += (hdt / (p_.position.fd_tau_s + hdt)) * (vt_raw - fd_vt_lp_);
-        if (p_.position.fd_filter == FdFilter::kAlphaBeta) {
-          // Predict with the vehicle velocity as known input, correct by the innovation.
-          const float w = p_.position.fd_omega_rps;
-          const float ga = std::fmin(1.0f, 2.0f * p_.position.fd_zeta * w * hdt);
-          const float gb = std::fmin(1.0f, w * w * hdt * hdt);
-          const Eigen::Vector2f pred = fd_rel_f_ + (fd_vt_ - vc.head<2>()) * hdt;
-          const Eigen::Vector2f r = rel - pred;
-          fd_rel_f_ = pred + ga * r;
-          fd_vt_ += (gb / hdt) * r;
-          ab_step = true;
-        } else {
-          fd_vt_ = fd_vt_lp_;
-        }
-      } else {
-        fd_vt_ = vt_raw;
-        fd_vt_lp_ = fd_vt_;
-        fd_vt_ok_ = true;
-      }
-    } else if (!(fd_have_ && fd_id_ == tr->id && t_ns == fd_t_)) {
-      // New episode: the seed (follow_params.h, fd_seed); kDifference starts from the first
-      // one-frame difference on the next step.
-      fd_vt_ok_ = false;
-      if (p_.position.fd_seed == FdSeed::kVehicle) {
-        fd_vt_ = vc.head<2>();
-        fd_vt_ok_ = vc.head<2>().allFinite();
-      } else if (p_.position.fd_seed == FdSeed::kTrack || p_.position.fd_seed == FdSeed::kMeasurement) {
-        Eigen::Vector2f vg;
-        const bool from_meas = p_.position.fd_seed == FdSeed::kMeasurement && !coasting && tr->meas_vel_valid &&
-                               ground_velocity(eps_c, tr->meas_vel, h, vg);
-        if (from_meas || ground_velocity(eps_c, tr->vel, h, vg)) {
-          fd_vt_ = vg;
-          fd_vt_ok_ = true;
-        }
-      }
-      fd_vt_lp_ = fd_vt_;  // both estimates start from the seed
-    }
-    // The measurement's own velocity corrects both estimates (follow_params.h, fd_meas_vel_tau_s).
-    // Once per track list (the control loop may run twice on one).
-    Eigen::Vector2f vgm;
-    if (p_.position.fd_meas_vel_tau_s > 0.0f && !coasting && fd_vt_ok_ && tr->meas_vel_valid &&
-        target.t_ns > fd_mv_t_ && ground_velocity(eps_c, tr->meas_vel, h, vgm)) {
-      const float mdt = fd_mv_t_ > 0 ? std::fmin(age_s(target.t_ns, fd_mv_t_), p_.dt_max_s) : dt;
-      const float k = mdt / (p_.position.fd_meas_vel_tau_s + mdt);
-      fd_vt_ += k * (vgm - fd_vt_);
-      fd_vt_lp_ += k * (vgm - fd_vt_lp_);
-      fd_mv_t_ = target.t_ns;
-    }
-    if (!hold_fd) {
-      if (!ab_step) fd_rel_f_ = rel;  // the alpha-beta filter starts on the measurement
-      fd_have_ = true;
-      fd_id_ = tr->id;
-      fd_rel_ = rel;
-      fd_t_ = t_ns;
-    }
-    const Eigen::Vector2f dv = fd_vt_ok_ ? Eigen::Vector2f(fd_vt_ - vc.head<2>()) : Eigen::Vector2f::Zero();
+    TargetVelocityObserver::Input in;
+    in.id = tr->id;
+    in.t_ns = t_ns;
+    in.list_t_ns = target.t_ns;
+    in.dt = dt;
+    in.rel = rel3.head<2>();
+    in.vc = vc.head<2>();
+    in.coasting = coasting;
+    in.meas_ok = !coasting && tr->meas_vel_valid && ground_velocity(eps_c, tr->meas_vel, h, in.meas);
+    in.track_ok = ground_velocity(eps_c, tr->vel, h, in.track);
+    observer_.update(in);
+    const Eigen::Vector2f dv =
+        observer_.velocity_ok() ? Eigen::Vector2f(observer_.velocity() - vc.head<2>()) : Eigen::Vector2f::Zero();
     const Eigen::Vector3f dv_v = geo_.r_nv.transpose() * Eigen::Vector3f(dv.x(), dv.y(), 0.0f);
     eps_dot_v = dv_v.head<2>() / h;
-    if (ab_step && fd_rel_f_.allFinite()) {
+    if (observer_.filtered_position_ok()) {
       // The inverse of rel = h R_n^v (eps^v, 1) (R_n^v turns about the vertical only).
-      const Eigen::Vector3f ef = geo_.r_nv.transpose() * Eigen::Vector3f(fd_rel_f_.x(), fd_rel_f_.y(), h);
+      const Eigen::Vector2f& rf = observer_.filtered_position();
+      const Eigen::Vector3f ef = geo_.r_nv.transpose() * Eigen::Vector3f(rf.x(), rf.y(), h);
       eps_v = ef.head<2>() / h;
     }
   }
@@ -396,9 +342,8 @@ const Setpoint& FollowController::step(const TargetInput& target, const Attitude
     head_.reset(geo_.yaw_rad);
     height_.reset_integrator();
     yaw_rate_ff_ = 0.0f;
-    cont_have_ = false;
+    lost_continue_.restart(t_ns);
     fresh_entry_ = false;
-    episode_since_ns_ = t_ns;
   }
   st_.target_id = tr->id;
   st_.coasting = coasting;
@@ -412,19 +357,8 @@ const Setpoint& FollowController::step(const TargetInput& target, const Attitude
   PositionOutput po;
   Eigen::Vector2f rate_err = eps_dot_v;
   Eigen::Vector2f a_ff = Eigen::Vector2f::Zero();
-  const float ff = p_.position.eps_d_rotation_ff;
-  if (ff > 0.0f) {
-    // Rotating eps_d feedforward (follow_params.h): in the non-yawing frame the desired point
-    // moves at psi_dot e3 x eps_d (same convention as the yaw-rate compensation above), so the
-    // error rate is eps_dot_nr - psi_dot e3 x eps_d; that term is scaled by ff.
-    // psi_dot: the heading law's last yaw-rate setpoint, not the measured Euler yaw rate, which
-    // mixes pitch rate into yaw when rolled (q sin(phi) / cos(theta)) and, times (k1+k2) h,
-    // fed the vehicle's own tilt motion back (+-11 m/s^2 limit cycle in tests/control).
-    const float w = yaw_rate_ff_;
-    const Eigen::Vector2f& ed = p_.position.eps_d_v;
-    rate_err -= (ff * w) * Eigen::Vector2f(-ed.y(), ed.x());
-    a_ff = (h * w * w) * ed;  // centripetal part: exact, not scaled
-  }
+  // The rotating-eps_d feedforward stage, on the heading law's last yaw-rate setpoint.
+  eps_d_rotation_feedforward(p_.position.eps_d_rotation_ff, yaw_rate_ff_, p_.position.eps_d_v, h, rate_err, a_ff);
   pos_.step(eps_v, rate_err, lambda, geo_.r_nv, vmeas, dt, po, a_ff);
   st_.accel_saturated = po.accel_saturated;
   st_.vel_limited = po.vel_limited;
@@ -433,8 +367,8 @@ const Setpoint& FollowController::step(const TargetInput& target, const Attitude
   const Eigen::Vector2f& rate_nr = eps_dot_v;  // LOS rate in a non-yawing frame
   Eigen::Vector3f vt = vc + geo_.r_nv * (h * Eigen::Vector3f(rate_nr.x(), rate_nr.y(), 0.0f));
   if (p_.position.rate_source == LosRateSource::kFiniteDiff && p_.position.fd_filter == FdFilter::kAlphaBeta &&
-      fd_vt_ok_ && fd_vt_lp_.allFinite())
-    vt.head<2>() = fd_vt_lp_;  // the heading law keeps the low-pass estimate (follow_params.h)
+      observer_.velocity_ok() && observer_.velocity_lp().allFinite())
+    vt.head<2>() = observer_.velocity_lp();  // the heading law keeps the low-pass estimate (follow_params.h)
   vt.z() = 0.0f;
   HeadingOutput ho;
   if (coasting && p_.heading.hold_coasting)
@@ -474,32 +408,11 @@ const Setpoint& FollowController::step(const TargetInput& target, const Attitude
   }
   sp_ = s;
   st_.reason = SetpointReason::kFollowing;
-  // The lost_continue_s velocity: the position law's target velocity (observer) if it has one,
-  // low-passed with lost_continue_tau_s and only if it stayed within lost_continue_tol_mps of
-  // that for the last lost_continue_tau_s (follow_params.h).
-  {
-    const Eigen::Vector2f vcont = (p_.position.rate_source == LosRateSource::kFiniteDiff && fd_vt_ok_)
-                                      ? fd_vt_
-                                      : Eigen::Vector2f(ho.v_target_ned);
-    const bool usable = vcont.allFinite() && vcont.norm() <= p_.position.vel_max_mps;
-    const float tau = p_.lost_continue_tau_s;
-    bool steady = usable;
-    if (tau > 0.0f) {
-      if (!usable) {
-        cont_have_ = false;
-      } else if (!cont_have_) {
-        cont_lp_ = vcont;
-        cont_have_ = true;
-        cont_agree_since_ns_ = t_ns;
-      } else {
-        cont_lp_ += (dt / (tau + dt)) * (vcont - cont_lp_);
-        if ((vcont - cont_lp_).norm() > p_.lost_continue_tol_mps) cont_agree_since_ns_ = t_ns;
-      }
-      steady = usable && cont_have_ && age_s(t_ns, cont_agree_since_ns_) >= tau;
-    }
-    continue_ok_ = steady && age_s(t_ns, episode_since_ns_) >= p_.lost_continue_after_s;
-    continue_vel_ = continue_ok_ ? (tau > 0.0f ? cont_lp_ : vcont) : Eigen::Vector2f::Zero();
-  }
+  // The fly-on stage watches the position law's target velocity (the observer's) if it has one.
+  lost_continue_.observe((p_.position.rate_source == LosRateSource::kFiniteDiff && observer_.velocity_ok())
+                             ? observer_.velocity()
+                             : Eigen::Vector2f(ho.v_target_ned),
+                         dt, t_ns);
   return sp_;
 }
 

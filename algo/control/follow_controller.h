@@ -10,16 +10,24 @@
 // the configured limits. Time comes in as an argument; the target's image position is
 // propagated from the track list's time to t_ns with its rate. No allocation after init, no
 // capacity limits (one target).
+// The behaviours beyond the paper are stages of their own, composed by step() in this order:
+// the target-velocity observer (target_velocity_observer.h: eq. (14)'s rate and the filtered
+// relative position), the rotating-eps_d feedforward (eps_d_feedforward.h) into the position
+// law, and the fly-on after a loss (lost_continue.h). The ride-through of a coasting target is
+// the state machine's own rule (coast_s).
 #pragma once
 #include <cstdint>
 
 #include <Eigen/Core>
 
+#include "algo/control/eps_d_feedforward.h"
 #include "algo/control/follow_params.h"
 #include "algo/control/heading_controller.h"
 #include "algo/control/height_controller.h"
+#include "algo/control/lost_continue.h"
 #include "algo/control/position_controller.h"
 #include "algo/control/setpoint.h"
+#include "algo/control/target_velocity_observer.h"
 #include "algo/control/virtual_frame.h"
 #include "algo/types/types.h"
 
@@ -108,22 +116,9 @@ class FollowController {
   bool have_t_ = false;
   bool fresh_entry_ = true;  // reset loops on the next follow step
   float yaw_rate_ff_ = 0.0f;  // last yaw-rate setpoint: psi_dot of the eps_d rotation feedforward
-  Eigen::Vector2f continue_vel_ = Eigen::Vector2f::Zero();  // target ground velocity, last follow step
-  bool continue_ok_ = false;
-  Eigen::Vector2f cont_lp_ = Eigen::Vector2f::Zero();  // ... low-passed (lost_continue_tau_s)
-  bool cont_have_ = false;
-  std::int64_t cont_agree_since_ns_ = 0;  // the estimate within lost_continue_tol_mps of cont_lp_ since
-  std::int64_t episode_since_ns_ = 0;  // start of this follow episode (same target, no long gap)
-  // Finite-difference target-velocity observer state (LosRateSource::kFiniteDiff).
-  std::uint32_t fd_id_ = 0;
-  Eigen::Vector2f fd_rel_ = Eigen::Vector2f::Zero();  // NED relative position, m
-  Eigen::Vector2f fd_vt_ = Eigen::Vector2f::Zero();   // filtered target velocity, m/s
-  Eigen::Vector2f fd_rel_f_ = Eigen::Vector2f::Zero();  // kAlphaBeta: filtered relative position
-  Eigen::Vector2f fd_vt_lp_ = Eigen::Vector2f::Zero();  // the low-pass estimate (heading law)
-  std::int64_t fd_t_ = 0;
-  bool fd_have_ = false;
-  std::int64_t fd_mv_t_ = 0;  // the track list whose measurement velocity was last applied
-  bool fd_vt_ok_ = false;
+  // The stages beyond the paper, composed by step() (each in its own file).
+  TargetVelocityObserver observer_;
+  LostContinue lost_continue_;
 };
 
 }  // namespace kestrel::algo

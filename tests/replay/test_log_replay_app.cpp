@@ -445,7 +445,7 @@ TEST_CASE("log replay: exact when gcs.params_file tuned the gains") {
   const std::string d = tmpdir("tuned");
   {
     std::ofstream f(d + "/params.txt");
-    f << "KST_HEIGHT_SP 12.5\nKST_K1 0.7\n";
+    f << "KST_HEIGHT_SP 12.5\nKST_K1 0.9\n";
   }
   test::AppRigOptions o;
   o.record_dir = d + "/log";
