@@ -59,6 +59,11 @@ endif()
 message(STATUS "OpenCV headers ${KESTREL_OPENCV_INCLUDE}; calib3d oracle: ${KESTREL_HAVE_CALIB3D}")
 
 # --- project-wide flags (our code only; third-party headers are SYSTEM) --------------
+# No fused multiply-add contraction: GCC contracts a*b+c into one rounding on aarch64 and armhf
+# (and on x86 with FMA), so the board would compute other floats than the x86 build the tests and
+# the simulator run. Without it the same inputs give the same bytes on every target: a flight
+# log from the board replays bit for bit on a laptop.
+add_compile_options(-ffp-contract=off)
 set(KESTREL_WARNINGS -Wall -Wextra -Werror -Wnon-virtual-dtor -Wno-psabi)
 if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
   # `#pragma omp simd` is a hint: clang warns when it cannot vectorize a loop (the fuzz build).

@@ -102,9 +102,9 @@ build host-asan
 # designated-target loop that the release build's interposer does not; not found yet.
 run_ctest host-asan -LE 'audit|interop' -E '^test_target$' || fail=1
 build aarch64-release
-# Every test under qemu-user (the audits and the MAVLink interop need host tools). The package
-# test (label package) builds and checks kestrel_<version>_arm64.deb.
-run_ctest aarch64-release -LE 'audit|interop|real_footage' || fail=1
+# Every test under qemu-user, the real footage too (the audits and the MAVLink interop need host
+# tools). The package test (label package) builds and checks kestrel_<version>_arm64.deb.
+run_ctest aarch64-release -LE 'audit|interop' || fail=1
 build armhf-release
 log "package armhf"
 ver=$(sed -n 's/^CMAKE_PROJECT_VERSION:STATIC=//p' build/armhf-release/CMakeCache.txt)
