@@ -4,13 +4,6 @@
 #include <limits>
 
 namespace kestrel::algo {
-namespace {
-
-constexpr float kNs = 1e-9f;
-
-float age_s(std::int64_t now, std::int64_t then) { return kNs * static_cast<float>(now - then); }
-
-}  // namespace
 
 const char* to_string(SetpointReason r) {
   switch (r) {

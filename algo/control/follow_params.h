@@ -21,6 +21,9 @@
 
 namespace kestrel::algo {
 
+// Seconds from `then` to `now` (nanosecond stamps), as the controller and its stages count them.
+inline float age_s(std::int64_t now, std::int64_t then) { return 1e-9f * static_cast<float>(now - then); }
+
 enum class OutputMode : std::uint8_t { kAccel = 0, kVelocity };  // follow-mode setpoint kind
 
 // Where the kFiniteDiff target-velocity observer starts (PositionParams::fd_seed).

@@ -3,10 +3,6 @@
 #include <cmath>
 
 namespace kestrel::algo {
-namespace {
-float age_s(std::int64_t now, std::int64_t then) { return 1e-9f * static_cast<float>(now - then); }
-}  // namespace
-
 void LostContinue::observe(const Eigen::Vector2f& v, float dt, std::int64_t t_ns) {
   const bool usable = v.allFinite() && v.norm() <= p_.position.vel_max_mps;
   const float tau = p_.lost_continue_tau_s;

@@ -3,10 +3,6 @@
 #include <cmath>
 
 namespace kestrel::algo {
-namespace {
-float age_s(std::int64_t now, std::int64_t then) { return 1e-9f * static_cast<float>(now - then); }
-}  // namespace
-
 void TargetVelocityObserver::update(const Input& in) {
   const bool same = have_ && id_ == in.id && in.t_ns > t_ && age_s(in.t_ns, t_) <= dt_max_s_;
   // A coasting track is a prediction, not a measurement: its position drifts with the
