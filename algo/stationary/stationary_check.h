@@ -47,7 +47,10 @@ struct StationaryParams {
   bool enabled = true;
   float min_gap_s = 0.2f;      // no measurement for this long before the first decision
   int min_members = 6;         // features needed (noted, and still tracked)
-  float alive_frac = 0.5f;     // part of the noted features still tracked
+  // Part of the noted features still tracked. KLT keeps nearly all the features of a target
+  // that stands still; a target that goes under an occluder loses many of them, and the few that
+  // survive slid onto the occluder's edge, which stands still too.
+  float alive_frac = 0.7f;
   float box_margin = 0.25f;    // features within the track's box grown by this part of its size
   // A target that stops slows down first, and its measurements end as it falls below the front
   // end's threshold; one that goes (occluded, or moving where the front end labels it parallax)

@@ -303,7 +303,7 @@ stationary:
   # noted features still tracked that a hold needs [1 .. 64]
   min_members: 6
   # part of the noted features still tracked [0.01 .. 1]
-  alive_frac: 0.5
+  alive_frac: 0.7
   # features within the track box grown by this part of its size [0 .. 10]
   box_margin: 0.25
   # not held if last measured faster than this, normalized units per second (a stopping target slows
