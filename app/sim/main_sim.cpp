@@ -105,7 +105,7 @@ void usage() {
       "  --realtime    pace the virtual time with the wall clock (for a ground station)\n"
       "  --gcs-udp HOST:PORT  a ground station over UDP, like a SITL: the simulated autopilot's\n"
       "                streams and Kestrel's camera component; the GCS starts following (no\n"
-      "                scripted start), and the followed car's true image box is printed\n"
+      "                scripted start or designation), and the followed car's true image box is printed\n"
       "                (\"truth t=.. box x0 y0 x1 y1\", normalized 0..1) twice a second\n"
       "  --list        list the bundled scenarios\n"
       "  --suite       every bundled scenario x seeds at full length, in parallel child runs; prints a\n"
@@ -403,6 +403,7 @@ int main(int argc, char** argv) {
     sc.sim.fcu.gcs_streams = true;
     sc.sim.fcu.start_follow_s = -1;
     sc.sim.fcu.restart_follow_s = -1;
+    sc.sim.designations.clear();  // the ground station designates, not the scenario's operator
     cfg.auto_engage = false;
     cfg.gcs.udp = opt.gcs_udp;
     if (const auto us = gcs_udp.open(opt.gcs_udp.c_str()); us != hal::linux_hal::UdpStatus::kOk) {

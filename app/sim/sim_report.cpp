@@ -138,6 +138,7 @@ double rms(const std::vector<double>& v) {
 bool Recorder::init(const hs::Scenario& sc, const hs::Simulator& sim, const std::string& out, bool video,
                     bool full_video, std::string& err) {
   sc_ = &sc;
+  score_other_ = !sc.sim.designations.empty() || sc.pass.max_switches_to_other >= 0;
   const double fps = sc.sim.camera.fps;
   const std::size_t frames = static_cast<std::size_t>(std::min(sc.duration_s, kEvalWindowS) * fps) + 64;
   if (sc.duration_s > kEvalWindowS)
@@ -295,6 +296,25 @@ void Recorder::score_followed(const Application& app, const hs::Simulator& sim, 
     followed_track_ = nearest;
   }
   last_tracked_ = ok;
+  if (!score_other_) return;
+  // Following, but with the followed track on another target: not on the followed one (the
+  // frame counts as lost) and within another's gate (the same gate), e.g. a look-alike. Each
+  // such episode counts once. A track within both gates (side by side) is on the followed one.
+  bool other = false;
+  if (following && !followed_on_target) {
+    for (const auto& tk : tracks) {
+      if (tk.id == 0 || tk.id != app.follow_status().target_id || !tk.pos.allFinite()) continue;
+      for (std::size_t j = 0; j < tr.n_targets; ++j) {
+        const hs::TargetTruth& tj = tr.targets[j];
+        if (static_cast<int>(j) == fi || !tj.in_front) continue;
+        const double d = fx_ * (tk.pos.cast<double>() - tj.eps_c).norm();
+        if (d <= std::max(40.0, 0.75 * fx_ * (tj.box_max - tj.box_min).norm())) other = true;
+      }
+    }
+  }
+  if (other && !on_other_) ++switches_to_other_;
+  if (other) ++other_frames_;
+  on_other_ = other;
 }
 
 void Recorder::write_video_frame(const Application& app, const Slot& slot, bool followed_ok) {
@@ -386,6 +406,8 @@ int Recorder::finish(Application& app, hs::Simulator& sim, const RunTotals& tot,
   if (p.yaw_rms_max >= 0) checks.push_back({"yaw_error_rms", rms(yaw_c), p.yaw_rms_max, true});
   if (p.mota_min > -1e6 && p.mota_min != -1) checks.push_back({"mota", mot.mota, p.mota_min, false});
   if (p.max_id_switches >= 0) checks.push_back({"followed_id_switches", static_cast<double>(followed_id_switches_), p.max_id_switches, true});
+  if (p.max_switches_to_other >= 0)
+    checks.push_back({"switches_to_other", static_cast<double>(switches_to_other_), p.max_switches_to_other, true});
   if (p.max_heap_after_init >= 0) checks.push_back({"heap_allocs_after_init", static_cast<double>(tot.heap_after_init), p.max_heap_after_init, true});
   bool pass = true;
   for (const auto& c : checks) pass = pass && (c.max ? c.value <= c.limit : c.value >= c.limit);
@@ -404,6 +426,9 @@ int Recorder::finish(Application& app, hs::Simulator& sim, const RunTotals& tot,
                    rms(yaw_c), rms(yaw_all), sc.turn_exclusion_s);
       std::fprintf(f, "  \"time_lost_s\": %.4f,\n  \"time_lost_target_hidden_s\": %.4f,\n  \"followed_id_switches\": %u,\n",
                    lost_s, lost_hidden_s, followed_id_switches_);
+      if (score_other_)
+        std::fprintf(f, "  \"designation\": {\"sent\": %u, \"skipped\": %u, \"time_on_other_s\": %.4f, \"switches_to_other\": %u},\n",
+                     ss.designations_sent, ss.designations_skipped, static_cast<double>(other_frames_) / fps, switches_to_other_);
       std::fprintf(f, "  \"mot\": {\"mota\": %.6f, \"motp_px\": %.4f, \"gt\": %d, \"matches\": %d, \"false_positives\": %d, "
                       "\"misses\": %d, \"id_switches\": %d, \"fragmentations\": %d, \"idf1\": %.6f},\n",
                    mot.mota, mot.motp, mot.num_gt, mot.matches, mot.false_positives, mot.misses, mot.id_switches,
@@ -518,6 +543,9 @@ int Recorder::finish(Application& app, hs::Simulator& sim, const RunTotals& tot,
   std::printf("  MOTA %.3f, ID switches %d (followed %u); overruns %llu, slips %llu; heap after init %llu\n", mot.mota,
               mot.id_switches, followed_id_switches_, static_cast<unsigned long long>(exe.total_overruns()),
               static_cast<unsigned long long>(exe.total_slips()), static_cast<unsigned long long>(tot.heap_after_init));
+  if (score_other_)
+    std::printf("  designations sent %u (skipped %u); on another target %.2f s, switches to another %u\n", ss.designations_sent,
+                ss.designations_skipped, static_cast<double>(other_frames_) / fps, switches_to_other_);
   for (const auto& c : checks) {
     const bool ok = c.max ? c.value <= c.limit : c.value >= c.limit;
     std::printf("  %-4s %-24s %.4f (%s %.4f)\n", ok ? "ok" : "FAIL", c.name, c.value, c.max ? "<=" : ">=", c.limit);

@@ -94,6 +94,12 @@ class Recorder {
   std::uint64_t vision_frames_ = 0, lost_frames_ = 0, lost_frames_hidden_ = 0;
   std::uint32_t followed_track_ = 0, followed_id_switches_ = 0;
   bool last_tracked_ = false;
+  // Designation scenarios (an operator `designate:`, or a switches-to-other criterion): is
+  // Kestrel's followed track on another target than the scored (designated) one?
+  bool score_other_ = false;
+  bool on_other_ = false;
+  std::uint64_t other_frames_ = 0;
+  std::uint32_t switches_to_other_ = 0;
   double fx_ = 1, fy_ = 1, cx_ = 0, cy_ = 0;
 };
 

@@ -335,10 +335,18 @@ void parse_fault(Ctx& c, const cv::FileNode& n, const std::string& p, FaultWindo
   get_int(c, n, p, "target", f.target, -1, static_cast<int>(kMaxTargets) - 1);
 }
 
+void parse_designation(Ctx& c, const cv::FileNode& n, const std::string& p, Designation& d) {
+  if (!check_keys(c, n, p, {"t", "target", "as"})) return;
+  if (n["t"].empty()) c.err(join(p, "t"), "missing");
+  get_num(c, n, p, "t", d.t_s, 0, 1e6);
+  get_int(c, n, p, "target", d.target, -1, static_cast<int>(kMaxTargets) - 1);
+  get_enum(c, n, p, "as", d.as, {{"rectangle", DesignateAs::kRectangle}, {"point", DesignateAs::kPoint}});
+}
+
 void parse(Ctx& c, const cv::FileNode& root, Scenario& s) {
   check_keys(c, root, "", {"name", "description", "duration_s", "seed", "settle_s", "turn_exclusion_s", "physics_dt_s",
                            "app_config", "height_sp_m", "world", "targets", "vehicle", "camera", "fcu", "uart", "faults",
-                           "pass"});
+                           "designate", "pass"});
   get_str(c, root, "", "name", s.name);
   get_str(c, root, "", "description", s.description);
   get_num(c, root, "", "duration_s", s.duration_s, 0.1, 36000);
@@ -508,16 +516,40 @@ void parse(Ctx& c, const cv::FileNode& root, Scenario& s) {
       if (s.sim.faults.push_back(f) != rt::Status::kOk) c.err(p, "too many faults (capacity " + std::to_string(kMaxFaults) + ")");
     }
   }
+  const cv::FileNode dn = root["designate"];
+  if (!dn.empty() && !dn.isNone()) {
+    if (!dn.isSeq()) c.err("designate", "expected a sequence");
+    int i = 0;
+    int followed = -1;
+    for (std::size_t k = 0; k < s.sim.world.targets.size(); ++k)
+      if (s.sim.world.targets[k].followed && followed < 0) followed = static_cast<int>(k);
+    for (const auto& e : dn) {
+      Designation d;
+      const std::string p = "designate[" + std::to_string(i++) + "]";
+      parse_designation(c, e, p, d);
+      // The report scores the followed target: the operator designates that one.
+      if (followed < 0) c.err(p, "no target has followed: 1 (the designated target is the one scored)");
+      else if (d.target >= 0 && d.target != followed)
+        c.err(join(p, "target"), std::to_string(d.target) + " is not the followed target (targets[" + std::to_string(followed) +
+                                     "], the one scored)");
+      if (!s.sim.designations.empty() && d.t_s < s.sim.designations[s.sim.designations.size() - 1].t_s)
+        c.err(join(p, "t"), "designations must be in time order");
+      if (s.sim.designations.push_back(d) != rt::Status::kOk)
+        c.err(p, "too many designations (capacity " + std::to_string(kMaxDesignations) + ")");
+    }
+  }
   const cv::FileNode pn = root["pass"];
   PassCriteria& pc = s.pass;
   if (check_keys(c, pn, "pass", {"max_lost_s", "follow_rms_max", "follow_max_max", "yaw_rms_max", "mota_min",
-                                  "max_id_switches", "max_overruns", "max_heap_after_init", "min_speedup"})) {
+                                  "max_id_switches", "max_switches_to_other", "max_overruns", "max_heap_after_init",
+                                  "min_speedup"})) {
     get_num(c, pn, "pass", "max_lost_s", pc.max_lost_s, 0, 1e6);
     get_num(c, pn, "pass", "follow_rms_max", pc.follow_rms_max, 0, 100);
     get_num(c, pn, "pass", "follow_max_max", pc.follow_max_max, 0, 100);
     get_num(c, pn, "pass", "yaw_rms_max", pc.yaw_rms_max, 0, 10);
     get_num(c, pn, "pass", "mota_min", pc.mota_min, -1e6, 1);
     get_num(c, pn, "pass", "max_id_switches", pc.max_id_switches, 0, 1e6);
+    get_num(c, pn, "pass", "max_switches_to_other", pc.max_switches_to_other, 0, 1e6);
     get_num(c, pn, "pass", "max_overruns", pc.max_overruns, 0, 1e9);
     get_num(c, pn, "pass", "max_heap_after_init", pc.max_heap_after_init, 0, 1e9);
     get_num(c, pn, "pass", "min_speedup", pc.min_speedup, 0, 1e6);

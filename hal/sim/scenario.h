@@ -21,6 +21,7 @@ struct PassCriteria {
   double yaw_rms_max = -1;         // yaw error RMS, rad, outside turn_exclusion_s after each turn
   double mota_min = -1;            // CLEAR-MOT accuracy over all targets
   double max_id_switches = -1;     // ID switches of the followed target
+  double max_switches_to_other = -1; // times Kestrel's followed track went onto another target
   double max_overruns = -1;        // task budget overruns
   double max_heap_after_init = -1; // heap allocations after init
   double min_speedup = -1;         // sim speed as a multiple of real time (timing.json only)

@@ -182,6 +182,13 @@ void SimFcu::handle(const mv::Frame& f, std::int64_t now_ns, const VehicleState&
   send(ack);
 }
 
+void SimFcu::relay_gcs_command(const mv::CommandLong& c) {
+  const std::size_t n = gcs_.encode(c, tx_.data(), tx_.size());
+  std::size_t w = 0;
+  if (n > 0) (void)link_->write(tx_.data(), n, w);
+  ++stats_.gcs_commands;
+}
+
 double SimFcu::range_reading(const VehicleState& truth, const World& world, bool& in_range) {
   const Eigen::Vector3d down = truth.q_nb * Eigen::Vector3d(0, 0, 1);
   const double t = world.raycast(truth.p, down, cfg_.range.max_m + 5, true);
@@ -217,10 +224,7 @@ void SimFcu::step(std::int64_t now_ns, const VehicleState& truth, const World& w
     c.command = mv::kMavCmdUser1;
     c.target_system = cfg_.sysid;
     c.target_component = mv::kMavCompIdOnboardComputer;
-    const std::size_t n = gcs_.encode(c, tx_.data(), tx_.size());
-    std::size_t w = 0;
-    if (n > 0) (void)link_->write(tx_.data(), n, w);
-    ++stats_.gcs_commands;
+    relay_gcs_command(c);
   }
   // Yaw setpoint: integrate a yaw-rate setpoint, take an absolute yaw, or hold.
   {

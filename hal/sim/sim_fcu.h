@@ -98,6 +98,9 @@ class SimFcu {
   void init(const SimFcuConfig& cfg, FcuLink& link, const VehicleState& s0, std::uint64_t seed);
   // One physics step at time now_ns: drain and handle received bytes, emit due telemetry.
   void step(std::int64_t now_ns, const VehicleState& truth, const World& world);
+  // A ground station's command relayed to Kestrel as the scripted follow command is (system
+  // 255, component 190), e.g. the simulated operator's designation (simulator.h).
+  void relay_gcs_command(const mavlink::CommandLong& c);
   // The command the FCU's controllers give the airframe now.
   AccelCommand command(const VehicleState& truth) const;
 

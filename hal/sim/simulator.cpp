@@ -1,5 +1,7 @@
 #include "hal/sim/simulator.h"
 
+#include "hal/mavlink/messages_gcs.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -22,6 +24,42 @@ const char* to_string(FaultKind k) {
     case FaultKind::kExposure: return "exposure";
   }
   return "?";
+}
+
+bool designation_command(DesignateAs as, const TargetTruth& tt, const algo::CameraModel& cam, std::uint8_t target_sysid,
+                         std::uint8_t camera_compid, mavlink::CommandLong& out) {
+  if (!tt.in_front || !tt.in_image || !tt.drawn) return false;
+  const auto& k = cam.intrinsics();
+  const auto frac = [&](const Eigen::Vector2d& n) {
+    const Eigen::Vector2d px = cam.project(n);
+    return Eigen::Vector2d(std::clamp(px.x() / k.width, 0.0, 1.0), std::clamp(px.y() / k.height, 0.0, 1.0));
+  };
+  mavlink::CommandLong c;
+  c.target_system = target_sysid;
+  c.target_component = camera_compid;
+  if (as == DesignateAs::kPoint) {
+    const Eigen::Vector2d p = frac(tt.eps_c);
+    c.command = mavlink::kMavCmdCameraTrackPoint;
+    c.param1 = static_cast<float>(p.x());
+    c.param2 = static_cast<float>(p.y());
+    c.param3 = 0;  // radius: a click
+  } else {
+    // The box's four corners through the lens (the drawn box of a distorted image).
+    Eigen::Vector2d lo(1, 1), hi(0, 0);
+    for (int i = 0; i < 4; ++i) {
+      const Eigen::Vector2d n((i & 1) ? tt.box_max.x() : tt.box_min.x(), (i & 2) ? tt.box_max.y() : tt.box_min.y());
+      const Eigen::Vector2d f = frac(n);
+      lo = lo.cwiseMin(f);
+      hi = hi.cwiseMax(f);
+    }
+    c.command = mavlink::kMavCmdCameraTrackRectangle;
+    c.param1 = static_cast<float>(lo.x());
+    c.param2 = static_cast<float>(lo.y());
+    c.param3 = static_cast<float>(hi.x());
+    c.param4 = static_cast<float>(hi.y());
+  }
+  out = c;
+  return true;
 }
 
 std::int64_t SimClock::now_ns() const { return sim_.now_ns(); }
@@ -66,6 +104,12 @@ bool Simulator::init(const SimConfig& cfg, const char** why) {
   fault_value_.fill(0);
   stats_ = SimStats{};
   truth_ = FrameTruth{};
+  next_designation_ = 0;
+  for (std::size_t i = 1; i < cfg.designations.size(); ++i)
+    if (cfg.designations[i].t_s < cfg.designations[i - 1].t_s) return fail("designations must be in time order");
+  for (const auto& d : cfg.designations)
+    if (d.target >= static_cast<int>(cfg.world.targets.size()) || (d.target < 0 && world_.followed_index() < 0))
+      return fail("designation of a target that does not exist (or -1 with no followed target)");
   return true;
 }
 
@@ -100,6 +144,24 @@ void Simulator::update_faults() {
   if (now[static_cast<std::size_t>(FaultKind::kUartCorrupt)]) uf.corrupt_prob = std::max(uf.corrupt_prob, val[static_cast<std::size_t>(FaultKind::kUartCorrupt)]);
   uart_.to_fcu().set_faults(uf);
   uart_.to_companion().set_faults(uf);
+}
+
+void Simulator::operator_actions() {
+  while (next_designation_ < cfg_.designations.size()) {
+    const Designation& d = cfg_.designations[next_designation_];
+    if (t_ns_ < static_cast<std::int64_t>(std::llround(d.t_s * 1e9))) return;
+    ++next_designation_;
+    const int ti = d.target >= 0 ? d.target : world_.followed_index();
+    mavlink::CommandLong c;
+    if (ti >= 0 && static_cast<std::size_t>(ti) < truth_.n_targets &&
+        designation_command(d.as, truth_.targets[static_cast<std::size_t>(ti)], renderer_.camera(), cfg_.fcu.sysid,
+                            mavlink::kMavCompIdCamera, c)) {
+      fcu_.relay_gcs_command(c);
+      ++stats_.designations_sent;
+    } else {
+      ++stats_.designations_skipped;
+    }
+  }
 }
 
 void Simulator::compute_truth(FrameTruth& out) const {
@@ -199,6 +261,7 @@ void Simulator::physics_step() {
   update_faults();
   const double dt = static_cast<double>(dt_ns_) * 1e-9;
   world_.step(static_cast<double>(t_ns_ + dt_ns_) * 1e-9, dt);
+  if (!cfg_.designations.empty()) operator_actions();
   fcu_.step(t_ns_, vehicle_.state(), world_);
   vehicle_.step(fcu_.command(vehicle_.state()), dt);
   t_ns_ += dt_ns_;

@@ -17,6 +17,7 @@
 
 #include "algo/camera/camera_model.h"
 #include "hal/interfaces/camera.h"
+#include "hal/mavlink/messages.h"
 #include "hal/sim/renderer.h"
 #include "hal/sim/sim_fcu.h"
 #include "hal/sim/sim_uart.h"
@@ -29,6 +30,7 @@ namespace kestrel::hal::sim {
 
 constexpr std::size_t kMaxFaults = 32;
 constexpr std::size_t kFrameSlots = 4;
+constexpr std::size_t kMaxDesignations = 8;
 
 enum class FaultKind : std::uint8_t {
   kCameraDrop,       // value: probability a frame is dropped
@@ -53,6 +55,26 @@ struct FaultWindow {
   double value = 1.0;
   int target = -1;
 };
+
+// The simulated ground-station operator designating a target (scenario `designate:`): at t_s
+// the FCU relays to Kestrel's camera component, as a ground station's COMMAND_LONG would come
+// (system 255), MAV_CMD_CAMERA_TRACK_RECTANGLE around the target's image box or
+// MAV_CMD_CAMERA_TRACK_POINT at its centre, in fractions 0..1 of the last captured frame (what
+// the operator sees). A target not in the image then is not designated (counted as skipped).
+// Kestrel gets only those bytes: nothing of the truth reaches its modules otherwise.
+enum class DesignateAs : std::uint8_t { kRectangle, kPoint };
+struct Designation {
+  double t_s = 0;
+  int target = -1;  // target index; -1: the followed one
+  DesignateAs as = DesignateAs::kRectangle;
+};
+
+// The command the operator sends for target truth `tt` (normalized image box and centre) on
+// camera `cam`: to system target_sysid, component camera_compid. false (out untouched) when
+// the target is not in front of the camera, its centre not in the image, or it is not drawn.
+struct TargetTruth;
+bool designation_command(DesignateAs as, const TargetTruth& tt, const algo::CameraModel& cam, std::uint8_t target_sysid,
+                         std::uint8_t camera_compid, mavlink::CommandLong& out);
 
 struct SimCameraConfig {
   algo::CameraIntrinsics intrinsics = algo::intrinsics_from_hfov(640, 480, 70);
@@ -82,6 +104,7 @@ struct SimConfig {
   SimCameraConfig camera;
   bool colour = false;  // render BGR as well (annotated video)
   rt::StaticVector<FaultWindow, kMaxFaults> faults;
+  rt::StaticVector<Designation, kMaxDesignations> designations;  // in time order
 };
 
 // Ground truth of one rendered frame.
@@ -141,6 +164,7 @@ struct SimStats {
   std::uint64_t frames_rendered = 0;
   std::uint64_t frames_dropped = 0;
   std::array<std::uint32_t, kFaultKinds> fault_activations{};
+  std::uint32_t designations_sent = 0, designations_skipped = 0;
 };
 
 // Called after every frame capture (rendered or dropped), outside Kestrel's tasks.
@@ -190,6 +214,7 @@ class Simulator {
   void physics_step();
   void capture();
   void update_faults();
+  void operator_actions();
 
   SimConfig cfg_;
   SimClock clock_;
@@ -210,6 +235,7 @@ class Simulator {
   std::array<bool, kFaultKinds> active_{};
   std::array<double, kFaultKinds> fault_value_{};
   int occluded_target_ = -1;
+  std::size_t next_designation_ = 0;
   FrameTruth truth_{};
   SimStats stats_{};
   FrameObserver observer_ = nullptr;

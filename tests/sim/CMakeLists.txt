@@ -1,5 +1,5 @@
 kestrel_add_test(test_sim_world SOURCES test_sim_world.cpp DEPS kestrel_hal_sim)
-kestrel_add_test(test_sim_fcu SOURCES test_sim_fcu.cpp test_mode_switch.cpp DEPS kestrel_hal_sim kestrel_hal_fcu)
+kestrel_add_test(test_sim_fcu SOURCES test_sim_fcu.cpp test_mode_switch.cpp test_sim_designation.cpp DEPS kestrel_hal_sim kestrel_hal_fcu)
 
 # Closed-loop scenarios (label `sim`): kestrel-sim on every bundled scenario at full length and
 # its default seed, with the shipped configuration (no scenario may change a behaviour key). A
