@@ -5,6 +5,7 @@
 #include <catch2/catch.hpp>
 
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <string>
 #include <vector>
@@ -20,9 +21,11 @@ namespace mv = kestrel::hal::mavlink;
 
 namespace {
 
-// A scenario file in the test's working folder: a car (followed) and a parked twin, plus `extra`.
+// A scenario file in a scratch folder: a car (followed) and a parked twin, plus `extra`.
 std::string write_scenario(const std::string& name, const std::string& extra) {
-  const std::string path = name + ".yaml";
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "kestrel_test_sim_designation";
+  std::filesystem::create_directories(dir);
+  const std::string path = (dir / (name + ".yaml")).string();
   std::ofstream f(path);
   f << "%YAML:1.0\n---\n"
        "duration_s: 20\n"
