@@ -11,6 +11,7 @@
 #include <cstdint>
 
 #include "hal/mavlink/message_table.h"
+#include "hal/mavlink/wire.h"
 
 namespace kestrel::hal::mavlink {
 
@@ -41,7 +42,7 @@ struct Frame {
 
   template <typename M>
   M as() const {
-    return M::unpack(payload.data());
+    return unpack<M>(payload.data());
   }
 };
 
@@ -60,7 +61,7 @@ template <typename M>
 std::size_t encode(const M& m, std::uint8_t sysid, std::uint8_t compid, std::uint8_t seq,
                    std::uint8_t* out, std::size_t out_cap) {
   std::uint8_t p[kMaxPayloadLen] = {};
-  m.pack(p);
+  pack(m, p);
   return encode_v2(M::kId, p, sysid, compid, seq, out, out_cap);
 }
 

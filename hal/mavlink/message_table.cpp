@@ -2,34 +2,48 @@
 
 #include <array>
 
+#include "hal/mavlink/messages.h"
+#include "hal/mavlink/messages_gcs.h"
+#include "hal/mavlink/wire.h"
+
 namespace kestrel::hal::mavlink {
 namespace {
 
-// Lengths and CRC_EXTRA from MAVLink common.xml (minimal.xml for HEARTBEAT).
+// One row: id and payload lengths come from the message struct's field list, CRC_EXTRA and
+// name from MAVLink common.xml (minimal.xml for HEARTBEAT).
+template <typename M>
+constexpr MessageInfo row(std::uint8_t crc_extra, const char* name) {
+  constexpr wire::Sizer s = wire::layout<M>();
+  static_assert(s.size_ordered, "base fields must be in wire order (largest type first)");
+  static_assert(s.max_len <= 255 && s.min_len >= 1);
+  return {M::kId, static_cast<std::uint8_t>(s.min_len), static_cast<std::uint8_t>(s.max_len),
+          crc_extra, name};
+}
+
 constexpr std::array<MessageInfo, 23> kTable{{
-    {0, 9, 9, 50, "HEARTBEAT"},
-    {1, 31, 43, 124, "SYS_STATUS"},
-    {11, 6, 6, 89, "SET_MODE"},
-    {20, 20, 20, 214, "PARAM_REQUEST_READ"},
-    {21, 2, 2, 159, "PARAM_REQUEST_LIST"},
-    {22, 25, 25, 220, "PARAM_VALUE"},
-    {23, 23, 23, 168, "PARAM_SET"},
-    {30, 28, 28, 39, "ATTITUDE"},
-    {31, 32, 48, 246, "ATTITUDE_QUATERNION"},
-    {32, 28, 28, 185, "LOCAL_POSITION_NED"},
-    {33, 28, 28, 104, "GLOBAL_POSITION_INT"},
-    {75, 35, 35, 158, "COMMAND_INT"},
-    {76, 33, 33, 152, "COMMAND_LONG"},
-    {77, 3, 10, 143, "COMMAND_ACK"},
-    {84, 53, 53, 143, "SET_POSITION_TARGET_LOCAL_NED"},
-    {85, 51, 51, 140, "POSITION_TARGET_LOCAL_NED"},
-    {105, 62, 63, 93, "HIGHRES_IMU"},
-    {132, 14, 39, 85, "DISTANCE_SENSOR"},
-    {245, 2, 2, 130, "EXTENDED_SYS_STATE"},
-    {250, 30, 30, 49, "DEBUG_VECT"},
-    {253, 51, 54, 83, "STATUSTEXT"},
-    {259, 235, 237, 92, "CAMERA_INFORMATION"},
-    {275, 31, 32, 126, "CAMERA_TRACKING_IMAGE_STATUS"},
+    row<Heartbeat>(50, "HEARTBEAT"),
+    row<SysStatus>(124, "SYS_STATUS"),
+    row<SetMode>(89, "SET_MODE"),
+    row<ParamRequestRead>(214, "PARAM_REQUEST_READ"),
+    row<ParamRequestList>(159, "PARAM_REQUEST_LIST"),
+    row<ParamValue>(220, "PARAM_VALUE"),
+    row<ParamSet>(168, "PARAM_SET"),
+    row<AttitudeMsg>(39, "ATTITUDE"),
+    row<AttitudeQuaternion>(246, "ATTITUDE_QUATERNION"),
+    row<LocalPositionNed>(185, "LOCAL_POSITION_NED"),
+    row<GlobalPositionInt>(104, "GLOBAL_POSITION_INT"),
+    row<CommandInt>(158, "COMMAND_INT"),
+    row<CommandLong>(152, "COMMAND_LONG"),
+    row<CommandAck>(143, "COMMAND_ACK"),
+    row<SetPositionTargetLocalNed>(143, "SET_POSITION_TARGET_LOCAL_NED"),
+    row<PositionTargetLocalNed>(140, "POSITION_TARGET_LOCAL_NED"),
+    row<HighresImu>(93, "HIGHRES_IMU"),
+    row<DistanceSensor>(85, "DISTANCE_SENSOR"),
+    row<ExtendedSysState>(130, "EXTENDED_SYS_STATE"),
+    row<DebugVect>(49, "DEBUG_VECT"),
+    row<StatusText>(83, "STATUSTEXT"),
+    row<CameraInformation>(92, "CAMERA_INFORMATION"),
+    row<CameraTrackingImageStatus>(126, "CAMERA_TRACKING_IMAGE_STATUS"),
 }};
 
 constexpr bool sorted() {

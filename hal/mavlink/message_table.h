@@ -1,7 +1,8 @@
 // The MAVLink message table Kestrel speaks (a subset of common.xml): msgid -> minimum payload
 // length (base fields), maximum length (with extensions) and CRC_EXTRA. Sorted by msgid and
 // searched by binary search; values cross-checked against node-mavlink's mappings by the
-// interop test (tests/interop/). Adding a message: one row here plus its struct in messages.h.
+// interop test (tests/interop/). Adding a message: its struct with its field list in
+// messages.h (the lengths come from there) and one row in message_table.cpp.
 #pragma once
 #include <cstddef>
 #include <cstdint>

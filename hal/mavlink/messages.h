@@ -1,10 +1,11 @@
 // MAVLink message structs Kestrel sends and receives, in common.xml units and names. Each has
-// kId, pack() writing the full (max-length) payload in wire order (fields sorted by type size,
-// extensions last, little-endian) and unpack() reading a payload that the parser has zero-filled
-// to the maximum length (so truncated and extension fields read as 0). Enum values Kestrel
-// uses are below. No heap.
+// kId and fields(io, m): its one field list in wire order (base fields sorted by type size,
+// then kExtensions and the MAVLink 2 extension fields), which pack()/unpack() and the message
+// table's lengths walk (wire.h). Enum values Kestrel uses are below. No heap.
 #pragma once
 #include <cstdint>
+
+#include "hal/mavlink/wire.h"
 
 namespace kestrel::hal::mavlink {
 
@@ -65,8 +66,9 @@ struct Heartbeat {
   std::uint8_t base_mode = 0;
   std::uint8_t system_status = 0;
   std::uint8_t mavlink_version = kMavlinkVersion;
-  void pack(std::uint8_t* p) const;
-  static Heartbeat unpack(const std::uint8_t* p);
+  static constexpr void fields(auto& io, auto& m) {
+    io(m.custom_mode, m.type, m.autopilot, m.base_mode, m.system_status, m.mavlink_version);
+  }
 };
 
 struct SetMode {
@@ -74,8 +76,9 @@ struct SetMode {
   std::uint32_t custom_mode = 0;
   std::uint8_t target_system = 0;
   std::uint8_t base_mode = 0;
-  void pack(std::uint8_t* p) const;
-  static SetMode unpack(const std::uint8_t* p);
+  static constexpr void fields(auto& io, auto& m) {
+    io(m.custom_mode, m.target_system, m.base_mode);
+  }
 };
 
 struct AttitudeMsg {
@@ -83,8 +86,9 @@ struct AttitudeMsg {
   std::uint32_t time_boot_ms = 0;
   float roll = 0, pitch = 0, yaw = 0;                  // rad
   float rollspeed = 0, pitchspeed = 0, yawspeed = 0;  // rad/s
-  void pack(std::uint8_t* p) const;
-  static AttitudeMsg unpack(const std::uint8_t* p);
+  static constexpr void fields(auto& io, auto& m) {
+    io(m.time_boot_ms, m.roll, m.pitch, m.yaw, m.rollspeed, m.pitchspeed, m.yawspeed);
+  }
 };
 
 struct AttitudeQuaternion {
@@ -93,16 +97,19 @@ struct AttitudeQuaternion {
   float q1 = 1, q2 = 0, q3 = 0, q4 = 0;  // w, x, y, z (body FRD -> NED)
   float rollspeed = 0, pitchspeed = 0, yawspeed = 0;
   float repr_offset_q[4] = {0, 0, 0, 0};  // extension
-  void pack(std::uint8_t* p) const;
-  static AttitudeQuaternion unpack(const std::uint8_t* p);
+  static constexpr void fields(auto& io, auto& m) {
+    io(m.time_boot_ms, m.q1, m.q2, m.q3, m.q4, m.rollspeed, m.pitchspeed, m.yawspeed,
+       kExtensions, m.repr_offset_q);
+  }
 };
 
 struct LocalPositionNed {
   static constexpr std::uint32_t kId = 32;
   std::uint32_t time_boot_ms = 0;
   float x = 0, y = 0, z = 0, vx = 0, vy = 0, vz = 0;
-  void pack(std::uint8_t* p) const;
-  static LocalPositionNed unpack(const std::uint8_t* p);
+  static constexpr void fields(auto& io, auto& m) {
+    io(m.time_boot_ms, m.x, m.y, m.z, m.vx, m.vy, m.vz);
+  }
 };
 
 struct CommandLong {
@@ -112,8 +119,10 @@ struct CommandLong {
   std::uint8_t target_system = 0;
   std::uint8_t target_component = 0;
   std::uint8_t confirmation = 0;
-  void pack(std::uint8_t* p) const;
-  static CommandLong unpack(const std::uint8_t* p);
+  static constexpr void fields(auto& io, auto& m) {
+    io(m.param1, m.param2, m.param3, m.param4, m.param5, m.param6, m.param7, m.command,
+       m.target_system, m.target_component, m.confirmation);
+  }
 };
 
 struct CommandAck {
@@ -124,8 +133,10 @@ struct CommandAck {
   std::int32_t result_param2 = 0;
   std::uint8_t target_system = 0;
   std::uint8_t target_component = 0;
-  void pack(std::uint8_t* p) const;
-  static CommandAck unpack(const std::uint8_t* p);
+  static constexpr void fields(auto& io, auto& m) {
+    io(m.command, m.result, kExtensions, m.progress, m.result_param2, m.target_system,
+       m.target_component);
+  }
 };
 
 struct SetPositionTargetLocalNed {
@@ -136,8 +147,10 @@ struct SetPositionTargetLocalNed {
   std::uint8_t target_system = 0;
   std::uint8_t target_component = 0;
   std::uint8_t coordinate_frame = 0;
-  void pack(std::uint8_t* p) const;
-  static SetPositionTargetLocalNed unpack(const std::uint8_t* p);
+  static constexpr void fields(auto& io, auto& m) {
+    io(m.time_boot_ms, m.x, m.y, m.z, m.vx, m.vy, m.vz, m.afx, m.afy, m.afz, m.yaw, m.yaw_rate,
+       m.type_mask, m.target_system, m.target_component, m.coordinate_frame);
+  }
 };
 
 struct PositionTargetLocalNed {
@@ -146,8 +159,10 @@ struct PositionTargetLocalNed {
   float x = 0, y = 0, z = 0, vx = 0, vy = 0, vz = 0, afx = 0, afy = 0, afz = 0, yaw = 0, yaw_rate = 0;
   std::uint16_t type_mask = 0;
   std::uint8_t coordinate_frame = 0;
-  void pack(std::uint8_t* p) const;
-  static PositionTargetLocalNed unpack(const std::uint8_t* p);
+  static constexpr void fields(auto& io, auto& m) {
+    io(m.time_boot_ms, m.x, m.y, m.z, m.vx, m.vy, m.vz, m.afx, m.afy, m.afz, m.yaw, m.yaw_rate,
+       m.type_mask, m.coordinate_frame);
+  }
 };
 
 struct HighresImu {
@@ -159,8 +174,11 @@ struct HighresImu {
   float abs_pressure = 0, diff_pressure = 0, pressure_alt = 0, temperature = 0;
   std::uint16_t fields_updated = 0;
   std::uint8_t id = 0;  // extension
-  void pack(std::uint8_t* p) const;
-  static HighresImu unpack(const std::uint8_t* p);
+  static constexpr void fields(auto& io, auto& m) {
+    io(m.time_usec, m.xacc, m.yacc, m.zacc, m.xgyro, m.ygyro, m.zgyro, m.xmag, m.ymag, m.zmag,
+       m.abs_pressure, m.diff_pressure, m.pressure_alt, m.temperature, m.fields_updated,
+       kExtensions, m.id);
+  }
 };
 
 struct DistanceSensor {
@@ -177,16 +195,20 @@ struct DistanceSensor {
   float vertical_fov = 0;
   float quaternion[4] = {0, 0, 0, 0};
   std::uint8_t signal_quality = 0;     // 0 unknown, 1 invalid .. 100 perfect
-  void pack(std::uint8_t* p) const;
-  static DistanceSensor unpack(const std::uint8_t* p);
+  static constexpr void fields(auto& io, auto& m) {
+    io(m.time_boot_ms, m.min_distance, m.max_distance, m.current_distance, m.type, m.id,
+       m.orientation, m.covariance, kExtensions, m.horizontal_fov, m.vertical_fov, m.quaternion,
+       m.signal_quality);
+  }
 };
 
 struct ExtendedSysState {
   static constexpr std::uint32_t kId = 245;
   std::uint8_t vtol_state = 0;
   std::uint8_t landed_state = 0;
-  void pack(std::uint8_t* p) const;
-  static ExtendedSysState unpack(const std::uint8_t* p);
+  static constexpr void fields(auto& io, auto& m) {
+    io(m.vtol_state, m.landed_state);
+  }
 };
 
 struct DebugVect {
@@ -194,8 +216,9 @@ struct DebugVect {
   std::uint64_t time_usec = 0;
   float x = 0, y = 0, z = 0;
   char name[11] = {};  // 10 on the wire + NUL
-  void pack(std::uint8_t* p) const;
-  static DebugVect unpack(const std::uint8_t* p);
+  static constexpr void fields(auto& io, auto& m) {
+    io(m.time_usec, m.x, m.y, m.z, m.name);
+  }
 };
 
 struct StatusText {
@@ -204,8 +227,9 @@ struct StatusText {
   char text[51] = {};  // 50 on the wire + NUL
   std::uint16_t id = 0;        // extensions
   std::uint8_t chunk_seq = 0;
-  void pack(std::uint8_t* p) const;
-  static StatusText unpack(const std::uint8_t* p);
+  static constexpr void fields(auto& io, auto& m) {
+    io(m.severity, m.text, kExtensions, m.id, m.chunk_seq);
+  }
 };
 
 struct CameraTrackingImageStatus {
@@ -216,8 +240,11 @@ struct CameraTrackingImageStatus {
   std::uint8_t tracking_mode = 0;
   std::uint8_t target_data = 0;
   std::uint8_t camera_device_id = 0;  // extension
-  void pack(std::uint8_t* p) const;
-  static CameraTrackingImageStatus unpack(const std::uint8_t* p);
+  static constexpr void fields(auto& io, auto& m) {
+    io(m.point_x, m.point_y, m.radius, m.rec_top_x, m.rec_top_y, m.rec_bottom_x,
+       m.rec_bottom_y, m.tracking_status, m.tracking_mode, m.target_data, kExtensions,
+       m.camera_device_id);
+  }
 };
 
 }  // namespace kestrel::hal::mavlink

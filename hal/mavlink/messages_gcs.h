@@ -1,9 +1,10 @@
 // MAVLink messages of the ground-station side (common.xml): the parameter protocol, COMMAND_INT,
 // the camera protocol's CAMERA_INFORMATION, and the vehicle overview a GCS shows (SYS_STATUS,
-// GLOBAL_POSITION_INT). Same conventions as messages.h: pack() writes the full payload in wire
-// order, unpack() reads a zero-filled payload. No heap.
+// GLOBAL_POSITION_INT). Same conventions as messages.h: one field list in wire order each. No heap.
 #pragma once
 #include <cstdint>
+
+#include "hal/mavlink/wire.h"
 
 namespace kestrel::hal::mavlink {
 
@@ -33,8 +34,13 @@ struct SysStatus {
   std::uint16_t errors_count1 = 0, errors_count2 = 0, errors_count3 = 0, errors_count4 = 0;
   std::int8_t battery_remaining = -1;  // % (-1 unknown)
   std::uint32_t present_extended = 0, enabled_extended = 0, health_extended = 0;  // extensions
-  void pack(std::uint8_t* p) const;
-  static SysStatus unpack(const std::uint8_t* p);
+  static constexpr void fields(auto& io, auto& m) {
+    io(m.onboard_control_sensors_present, m.onboard_control_sensors_enabled,
+       m.onboard_control_sensors_health, m.load, m.voltage_battery, m.current_battery,
+       m.drop_rate_comm, m.errors_comm, m.errors_count1, m.errors_count2, m.errors_count3,
+       m.errors_count4, m.battery_remaining, kExtensions, m.present_extended, m.enabled_extended,
+       m.health_extended);
+  }
 };
 
 struct ParamRequestRead {
@@ -42,15 +48,17 @@ struct ParamRequestRead {
   std::int16_t param_index = -1;  // -1: use param_id
   std::uint8_t target_system = 0, target_component = 0;
   char param_id[17] = {};  // 16 on the wire + NUL
-  void pack(std::uint8_t* p) const;
-  static ParamRequestRead unpack(const std::uint8_t* p);
+  static constexpr void fields(auto& io, auto& m) {
+    io(m.param_index, m.target_system, m.target_component, m.param_id);
+  }
 };
 
 struct ParamRequestList {
   static constexpr std::uint32_t kId = 21;
   std::uint8_t target_system = 0, target_component = 0;
-  void pack(std::uint8_t* p) const;
-  static ParamRequestList unpack(const std::uint8_t* p);
+  static constexpr void fields(auto& io, auto& m) {
+    io(m.target_system, m.target_component);
+  }
 };
 
 struct ParamValue {
@@ -59,8 +67,9 @@ struct ParamValue {
   std::uint16_t param_count = 0, param_index = 0;
   char param_id[17] = {};
   std::uint8_t param_type = kMavParamTypeReal32;
-  void pack(std::uint8_t* p) const;
-  static ParamValue unpack(const std::uint8_t* p);
+  static constexpr void fields(auto& io, auto& m) {
+    io(m.param_value, m.param_count, m.param_index, m.param_id, m.param_type);
+  }
 };
 
 struct ParamSet {
@@ -69,8 +78,9 @@ struct ParamSet {
   std::uint8_t target_system = 0, target_component = 0;
   char param_id[17] = {};
   std::uint8_t param_type = kMavParamTypeReal32;
-  void pack(std::uint8_t* p) const;
-  static ParamSet unpack(const std::uint8_t* p);
+  static constexpr void fields(auto& io, auto& m) {
+    io(m.param_value, m.target_system, m.target_component, m.param_id, m.param_type);
+  }
 };
 
 struct GlobalPositionInt {
@@ -80,8 +90,9 @@ struct GlobalPositionInt {
   std::int32_t alt = 0, relative_alt = 0;  // mm
   std::int16_t vx = 0, vy = 0, vz = 0;     // cm/s
   std::uint16_t hdg = 65535;               // cdeg, UINT16_MAX unknown
-  void pack(std::uint8_t* p) const;
-  static GlobalPositionInt unpack(const std::uint8_t* p);
+  static constexpr void fields(auto& io, auto& m) {
+    io(m.time_boot_ms, m.lat, m.lon, m.alt, m.relative_alt, m.vx, m.vy, m.vz, m.hdg);
+  }
 };
 
 struct CommandInt {
@@ -92,8 +103,10 @@ struct CommandInt {
   std::uint16_t command = 0;
   std::uint8_t target_system = 0, target_component = 0;
   std::uint8_t frame = 0, current = 0, autocontinue = 0;
-  void pack(std::uint8_t* p) const;
-  static CommandInt unpack(const std::uint8_t* p);
+  static constexpr void fields(auto& io, auto& m) {
+    io(m.param1, m.param2, m.param3, m.param4, m.x, m.y, m.z, m.command, m.target_system,
+       m.target_component, m.frame, m.current, m.autocontinue);
+  }
 };
 
 struct CameraInformation {
@@ -110,8 +123,12 @@ struct CameraInformation {
   char cam_definition_uri[141] = {};  // 140 on the wire + NUL
   std::uint8_t gimbal_device_id = 0;  // extensions
   std::uint8_t camera_device_id = 0;
-  void pack(std::uint8_t* p) const;
-  static CameraInformation unpack(const std::uint8_t* p);
+  static constexpr void fields(auto& io, auto& m) {
+    io(m.time_boot_ms, m.firmware_version, m.focal_length, m.sensor_size_h, m.sensor_size_v,
+       m.flags, m.resolution_h, m.resolution_v, m.cam_definition_version, m.vendor_name,
+       m.model_name, m.lens_id, m.cam_definition_uri, kExtensions, m.gimbal_device_id,
+       m.camera_device_id);
+  }
 };
 
 }  // namespace kestrel::hal::mavlink

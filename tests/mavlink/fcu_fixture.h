@@ -41,7 +41,7 @@ struct Fixture {
   template <typename M>
   void from(std::uint8_t sysid, std::uint8_t compid, const M& m, int version = 2) {
     std::uint8_t p[kMaxPayloadLen] = {};
-    m.pack(p);
+    pack(m, p);
     std::uint8_t b[kMaxFrameLen];
     const std::size_t n = version == 1 ? encode_v1(M::kId, p, sysid, compid, other_seq++, b, sizeof b)
                                        : encode_v2(M::kId, p, sysid, compid, other_seq++, b, sizeof b);

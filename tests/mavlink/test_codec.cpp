@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <iterator>
 #include <random>
 #include <string>
 #include <vector>
@@ -106,6 +107,23 @@ TEST_CASE("Trailing zeros are truncated on send and zero-filled on receive", "[m
   REQUIRE(d.current_distance == 1234);
   REQUIRE(d.signal_quality == 77);
   REQUIRE(d.horizontal_fov == 0.0f);
+}
+
+TEST_CASE("The table's lengths, derived from the field lists, are common.xml's", "[mavlink]") {
+  // msgid, base length, length with extensions: as MAVLink's own generator gives them.
+  const std::uint16_t want[][3] = {
+      {0, 9, 9},      {1, 31, 43},    {11, 6, 6},     {20, 20, 20},     {21, 2, 2},
+      {22, 25, 25},   {23, 23, 23},   {30, 28, 28},   {31, 32, 48},     {32, 28, 28},
+      {33, 28, 28},   {75, 35, 35},   {76, 33, 33},   {77, 3, 10},      {84, 53, 53},
+      {85, 51, 51},   {105, 62, 63},  {132, 14, 39},  {245, 2, 2},      {250, 30, 30},
+      {253, 51, 54},  {259, 235, 237}, {275, 31, 32}};
+  REQUIRE(message_count() == std::size(want));
+  for (const auto& w : want) {
+    const MessageInfo* info = find_message(w[0]);
+    REQUIRE(info != nullptr);
+    CHECK(info->min_len == w[1]);
+    CHECK(info->max_len == w[2]);
+  }
 }
 
 TEST_CASE("Every message round-trips with random field values", "[mavlink]") {
@@ -295,7 +313,7 @@ TEST_CASE("MAVLink 1 frames are accepted", "[mavlink]") {
   a.time_boot_ms = 42;
   a.roll = 0.5f;
   a.yawspeed = -1.25f;
-  a.pack(pl);
+  pack(a, pl);
   std::uint8_t buf[kMaxFrameLen];
   const std::size_t n = encode_v1(AttitudeMsg::kId, pl, 7, 1, 9, buf, sizeof buf);
   REQUIRE(n == 6 + 28 + 2);
