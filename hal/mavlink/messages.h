@@ -139,26 +139,27 @@ struct CommandAck {
   }
 };
 
-struct SetPositionTargetLocalNed {
-  static constexpr std::uint32_t kId = 84;
+// The setpoint shared by SET_POSITION_TARGET_LOCAL_NED (the command) and
+// POSITION_TARGET_LOCAL_NED (the autopilot's report of it); each lists its own wire order.
+struct LocalNedTarget {
   std::uint32_t time_boot_ms = 0;
   float x = 0, y = 0, z = 0, vx = 0, vy = 0, vz = 0, afx = 0, afy = 0, afz = 0, yaw = 0, yaw_rate = 0;
   std::uint16_t type_mask = 0;
+  std::uint8_t coordinate_frame = 0;
+};
+
+struct SetPositionTargetLocalNed : LocalNedTarget {
+  static constexpr std::uint32_t kId = 84;
   std::uint8_t target_system = 0;
   std::uint8_t target_component = 0;
-  std::uint8_t coordinate_frame = 0;
   static constexpr void fields(auto& io, auto& m) {
     io(m.time_boot_ms, m.x, m.y, m.z, m.vx, m.vy, m.vz, m.afx, m.afy, m.afz, m.yaw, m.yaw_rate,
        m.type_mask, m.target_system, m.target_component, m.coordinate_frame);
   }
 };
 
-struct PositionTargetLocalNed {
+struct PositionTargetLocalNed : LocalNedTarget {
   static constexpr std::uint32_t kId = 85;
-  std::uint32_t time_boot_ms = 0;
-  float x = 0, y = 0, z = 0, vx = 0, vy = 0, vz = 0, afx = 0, afy = 0, afz = 0, yaw = 0, yaw_rate = 0;
-  std::uint16_t type_mask = 0;
-  std::uint8_t coordinate_frame = 0;
   static constexpr void fields(auto& io, auto& m) {
     io(m.time_boot_ms, m.x, m.y, m.z, m.vx, m.vy, m.vz, m.afx, m.afy, m.afz, m.yaw, m.yaw_rate,
        m.type_mask, m.coordinate_frame);

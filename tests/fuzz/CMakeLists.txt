@@ -19,12 +19,12 @@ function(kestrel_add_fuzzer name)
 endfunction()
 set(_m ${PROJECT_SOURCE_DIR}/hal/mavlink)
 kestrel_add_fuzzer(fuzz_mavlink_parser fuzz_mavlink_parser.cpp
-  ${_m}/parser.cpp ${_m}/frame.cpp ${_m}/message_table.cpp ${_m}/messages.cpp)
+  ${_m}/parser.cpp ${_m}/frame.cpp ${_m}/message_table.cpp)
 kestrel_add_fuzzer(fuzz_tfmini_parser fuzz_tfmini_parser.cpp ${PROJECT_SOURCE_DIR}/hal/linux/tfmini_parser.cpp)
 kestrel_add_fuzzer(fuzz_y4m_reader fuzz_y4m_reader.cpp ${PROJECT_SOURCE_DIR}/hal/replay/y4m_camera.cpp)
 kestrel_add_fuzzer(fuzz_fcu_protocol fuzz_fcu_protocol.cpp
   ${_m}/fcu_protocol.cpp ${_m}/command_gate.cpp ${_m}/signing.cpp ${_m}/sha256.cpp ${_m}/tlog.cpp
-  ${_m}/parser.cpp ${_m}/frame.cpp ${_m}/message_table.cpp ${_m}/messages.cpp)
+  ${_m}/parser.cpp ${_m}/frame.cpp ${_m}/message_table.cpp)
 set(_fl ${PROJECT_SOURCE_DIR}/hal/flightlog)
 kestrel_add_fuzzer(fuzz_flight_log fuzz_flight_log.cpp ${_fl}/log_reader.cpp ${_fl}/crc32.cpp)
 add_custom_target(kestrel_fuzzers DEPENDS fuzz_mavlink_parser fuzz_tfmini_parser fuzz_y4m_reader fuzz_fcu_protocol
