@@ -261,7 +261,9 @@ void Recorder::score_followed(const Application& app, const hs::Simulator& sim, 
   const int fi = sim.world().followed_index();
   if (fi < 0 || t < sc_->settle_s) return;
   const hs::TargetTruth& ft = tr.targets[static_cast<std::size_t>(fi)];
-  const double gate_px = std::max(40.0, 0.75 * fx_ * (ft.box_max - ft.box_min).norm());
+  // A track is on target tt within this many pixels of its centre.
+  const auto gate_of = [this](const hs::TargetTruth& tt) { return std::max(40.0, 0.75 * fx_ * (tt.box_max - tt.box_min).norm()); };
+  const double gate_px = gate_of(ft);
   std::uint32_t nearest = 0;
   double best = 1e18;
   bool followed_on_target = false;
@@ -298,7 +300,7 @@ void Recorder::score_followed(const Application& app, const hs::Simulator& sim, 
   last_tracked_ = ok;
   if (!score_other_) return;
   // Following, but with the followed track on another target: not on the followed one (the
-  // frame counts as lost) and within another's gate (the same gate), e.g. a look-alike. Each
+  // frame counts as lost) and within another's gate (gate_of), e.g. a look-alike. Each
   // such episode counts once. A track within both gates (side by side) is on the followed one.
   bool other = false;
   if (following && !followed_on_target) {
@@ -308,7 +310,7 @@ void Recorder::score_followed(const Application& app, const hs::Simulator& sim, 
         const hs::TargetTruth& tj = tr.targets[j];
         if (static_cast<int>(j) == fi || !tj.in_front) continue;
         const double d = fx_ * (tk.pos.cast<double>() - tj.eps_c).norm();
-        if (d <= std::max(40.0, 0.75 * fx_ * (tj.box_max - tj.box_min).norm())) other = true;
+        if (d <= gate_of(tj)) other = true;
       }
     }
   }
